@@ -1,0 +1,1 @@
+"""What crosses process boundaries: typed records, MAVLink helpers, the Zenoh bus."""

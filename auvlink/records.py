@@ -1,0 +1,41 @@
+"""Typed records that cross module and process boundaries."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class NavFix:
+    """A navigation fix as a real vehicle's sensors give it: earth-frame pose, no velocity.
+
+    Any field the sensors do not measure is NaN (a dropout of that channel).
+    """
+
+    t: float
+    x: float
+    y: float
+    z: float
+    psi: float
+
+
+@dataclass(frozen=True)
+class RawMissionItem:
+    """One mission item as the MAVLink mission protocol carries it, before interpretation.
+
+    x and y are as received: for MISSION_ITEM_INT the integer fields (lat/lon * 1e7, or local
+    metres * 1e4), for the float MISSION_ITEM the float values; ``is_int`` says which.
+    """
+
+    seq: int
+    frame: int
+    command: int
+    param1: float
+    param2: float
+    param3: float
+    param4: float
+    x: float
+    y: float
+    z: float
+    autocontinue: int = 1
+    is_int: bool = True

@@ -1,0 +1,1 @@
+"""Headless ground station: missions, commands, parameters, recording and log review."""

@@ -1,0 +1,1 @@
+"""Software-in-the-loop simulator of the paper's fully actuated AUV."""
