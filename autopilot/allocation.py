@@ -86,9 +86,8 @@ class ThrustAllocator:
             Z += c * t
             N += d * t
         if not saturated:
-            saturated = (
-                abs(X - fx) + abs(Y - fy) + abs(Z - fz) + abs(N - fn)
-                > 1e-6 * (1.0 + abs(fx) + abs(fy) + abs(fz) + abs(fn))
+            saturated = abs(X - fx) + abs(Y - fy) + abs(Z - fz) + abs(N - fn) > 1e-6 * (
+                1.0 + abs(fx) + abs(fy) + abs(fz) + abs(fn)
             )
         return Allocation(tuple(thrust), (X, Y, Z, N), saturated)
 

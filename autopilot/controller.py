@@ -13,13 +13,13 @@ import math
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
-from auvlink.records import NavFix
-from auvlink.vehicle import VehicleParams
 from autopilot.allocation import ThrustAllocator, ThrusterGeometry
 from autopilot.defaults import AXES, nominal_gains
 from autopilot.ladrc import AxisGains, LadrcAxis
 from autopilot.pid import PidAxis
 from autopilot.trajectory import Axes, ReferenceSample
+from auvlink.records import NavFix
+from auvlink.vehicle import VehicleParams
 
 
 class AxisLaw(Protocol):
@@ -115,8 +115,7 @@ class MotionController:
 
 def thruster_geometry(vehicle: VehicleParams) -> list[ThrusterGeometry]:
     return [
-        ThrusterGeometry(t.generalised_force(), t.max_thrust, t.vertical)
-        for t in vehicle.thrusters
+        ThrusterGeometry(t.generalised_force(), t.max_thrust, t.vertical) for t in vehicle.thrusters
     ]
 
 

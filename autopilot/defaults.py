@@ -8,8 +8,8 @@ of a 2 cm position noise. b0 = 1/m from the paper's Table 2.
 
 from __future__ import annotations
 
-from auvlink.vehicle import VehicleParams
 from autopilot.ladrc import AxisGains
+from auvlink.vehicle import VehicleParams
 
 AXES = ("x", "y", "z", "psi")
 CONTROL_RATE_HZ = 100.0

@@ -8,8 +8,11 @@ Every reference the loops track (the paper's spiral, a held pose, mission legs) 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
+
+from auvlink.records import NavFix
 
 Axes = tuple[float, float, float, float]
 ZERO: Axes = (0.0, 0.0, 0.0, 0.0)
@@ -26,7 +29,25 @@ class ReferenceSample:
 
 
 class Trajectory(Protocol):
+    """A reference known in advance: a function of time only."""
+
     def sample(self, t: float) -> ReferenceSample: ...
+
+
+class ReferenceSource(Protocol):
+    """A reference that depends on where the vehicle is (guidance flying a mission)."""
+
+    def reference(self, t: float, fix: NavFix) -> ReferenceSample: ...
+
+
+def reference_of(
+    source: Trajectory | ReferenceSource,
+) -> Callable[[float, NavFix], ReferenceSample]:
+    """The (t, fix) -> reference function of either kind of source."""
+    if hasattr(source, "reference"):
+        return source.reference
+    sample = source.sample
+    return lambda t, fix: sample(t)
 
 
 @dataclass(frozen=True)

@@ -177,9 +177,7 @@ def _from_doc(doc: dict, source: str) -> VehicleParams:
     tau = _number(thr_doc, "time_constant", "thruster", default=0.0)
     default_max = _number(thr_doc, "max_thrust", "thruster", default=math.inf)
     _no_extra(thr_doc, {"time_constant", "max_thrust"}, "thruster")
-    thrusters = tuple(
-        _thruster(i, t, default_max) for i, t in enumerate(doc.get("thrusters", []))
-    )
+    thrusters = tuple(_thruster(i, t, default_max) for i, t in enumerate(doc.get("thrusters", [])))
     sim = doc.get("simulation", {})
     rate = _number(sim, "physics_rate", "simulation", default=400.0)
     buoy = _number(sim, "net_buoyancy", "simulation", default=0.0)

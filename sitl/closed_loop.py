@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvlink.vehicle import VehicleParams
 from autopilot.controller import ControlOutput, MotionController
-from autopilot.trajectory import Trajectory
+from autopilot.trajectory import ReferenceSource, Trajectory, reference_of
+from auvlink.vehicle import VehicleParams
 from sitl.dynamics import VehicleModel, VehicleState
 from sitl.events import Event
 from sitl.sensors import NavSensor
@@ -56,7 +56,7 @@ def _rate_divisor(physics_rate: float, rate: float, what: str) -> int:
 def run_closed_loop(
     vehicle: VehicleParams,
     controller: MotionController,
-    trajectory: Trajectory,
+    trajectory: Trajectory | ReferenceSource,
     duration: float,
     initial: VehicleState | None = None,
     events: Sequence[Event] = (),
@@ -65,6 +65,7 @@ def run_closed_loop(
     progress: Callable[[float], None] | None = None,
 ) -> RunLog:
     """Fly ``trajectory`` for ``duration`` s; events fire at their times (from t = 0)."""
+    reference = reference_of(trajectory)
     model = VehicleModel(vehicle, initial)
     sensor = NavSensor(seed)
     control_rate = 1.0 / controller.h
@@ -83,7 +84,7 @@ def run_closed_loop(
             pending.pop(0).apply(model, sensor)
         if step % k_sens == 0:
             fix = sensor.measure(model.state)
-        ref = trajectory.sample(t)
+        ref = reference(t, fix)
         out = controller.update(fix, ref)
         model.command_thrust(list(out.thrust))
         rows.append(_row(model.state, ref, out))
@@ -99,9 +100,23 @@ def run_closed_loop(
 
 def _row(s: VehicleState, ref, out: ControlOutput) -> tuple:
     return (
-        s.t, s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r,
-        *ref.pos, *ref.vel, *out.position, *out.velocity, *out.disturbance,
-        *out.force_body, out.saturated, *out.thrust,
+        s.t,
+        s.x,
+        s.y,
+        s.z,
+        s.psi,
+        s.u,
+        s.v,
+        s.w,
+        s.r,
+        *ref.pos,
+        *ref.vel,
+        *out.position,
+        *out.velocity,
+        *out.disturbance,
+        *out.force_body,
+        out.saturated,
+        *out.thrust,
     )
 
 

@@ -132,16 +132,37 @@ class VehicleModel:
         k1 = f(p, u, v, w, r, X, Y, Z, N)
         hh = 0.5 * h
         k2 = f(
-            p + hh * k1[3], u + hh * k1[4], v + hh * k1[5], w + hh * k1[6], r + hh * k1[7],
-            X, Y, Z, N,
+            p + hh * k1[3],
+            u + hh * k1[4],
+            v + hh * k1[5],
+            w + hh * k1[6],
+            r + hh * k1[7],
+            X,
+            Y,
+            Z,
+            N,
         )
         k3 = f(
-            p + hh * k2[3], u + hh * k2[4], v + hh * k2[5], w + hh * k2[6], r + hh * k2[7],
-            X, Y, Z, N,
+            p + hh * k2[3],
+            u + hh * k2[4],
+            v + hh * k2[5],
+            w + hh * k2[6],
+            r + hh * k2[7],
+            X,
+            Y,
+            Z,
+            N,
         )
         k4 = f(
-            p + h * k3[3], u + h * k3[4], v + h * k3[5], w + h * k3[6], r + h * k3[7],
-            X, Y, Z, N,
+            p + h * k3[3],
+            u + h * k3[4],
+            v + h * k3[5],
+            w + h * k3[6],
+            r + h * k3[7],
+            X,
+            Y,
+            Z,
+            N,
         )
         h6 = h / 6.0
         self._s = [

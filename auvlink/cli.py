@@ -1,0 +1,56 @@
+"""What every command shares: --version, one clear error line on stderr, clean exits on signals."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from collections.abc import Callable, Sequence
+
+from autopilot import __version__
+
+
+class UserError(Exception):
+    """An error the user can act on: printed as one line, exit status 2 unless given."""
+
+    def __init__(self, message: str, status: int = 2) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with --version and a one-line error format."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+
+    def error(self, message: str) -> None:  # noqa: D102 - argparse hook
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class Stop(Exception):  # noqa: N818 - a control-flow signal, not an error
+    """Raised in the main thread by SIGINT/SIGTERM so that finally-blocks close everything."""
+
+
+def raise_stop_on_signals() -> None:
+    """Turn SIGINT and SIGTERM into Stop, so sessions and files are closed on the way out."""
+
+    def handler(signum, frame):
+        raise Stop(signal.Signals(signum).name)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def run_main(prog: str, body: Callable[[], int | None], argv: Sequence[str] | None = None) -> int:
+    """Run a command body; UserError and Stop become an exit status, not a traceback."""
+    try:
+        return int(body() or 0)
+    except UserError as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return exc.status
+    except Stop:
+        return 0
+    except KeyboardInterrupt:
+        return 130
