@@ -25,7 +25,7 @@ class ThrusterGeometry:
     vertical: bool
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Allocation:
     """Result of one allocation: thrust per thruster (N) and the force it produces."""
 

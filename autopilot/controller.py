@@ -36,7 +36,7 @@ class AxisLaw(Protocol):
     def estimate(self) -> tuple[float, float, float]: ...
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ControlOutput:
     """What one control step decided: forces, thrusts, and the observers' view."""
 

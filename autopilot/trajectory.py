@@ -18,7 +18,7 @@ Axes = tuple[float, float, float, float]
 ZERO: Axes = (0.0, 0.0, 0.0, 0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ReferenceSample:
     """Reference of x, y, z (NED, m) and psi (rad) with first and second time derivatives."""
 

@@ -1,11 +1,15 @@
-"""Typed records that cross module and process boundaries."""
+"""Typed records that cross module and process boundaries.
+
+Records made on every control tick are slotted, not frozen, dataclasses: a frozen one costs
+four times as much to create. They are treated as immutable all the same.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class NavFix:
     """A navigation fix as a real vehicle's sensors give it: earth-frame pose, no velocity.
 

@@ -82,12 +82,13 @@ def run_closed_loop(
         t = model.t
         while pending and pending[0].t <= t + 1e-9:
             pending.pop(0).apply(model, sensor)
+        state = model.state
         if step % k_sens == 0:
-            fix = sensor.measure(model.state)
+            fix = sensor.measure(state)
         ref = reference(t, fix)
         out = controller.update(fix, ref)
-        model.command_thrust(list(out.thrust))
-        rows.append(_row(model.state, ref, out))
+        model.command_thrust(out.thrust)
+        rows.append(_row(state, ref, out))
         for _ in range(k_ctrl):
             model.step()
             step += 1

@@ -14,12 +14,13 @@ closed-loop run, and tiny numpy arrays cost about a microsecond per operation.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from auvlink.vehicle import VehicleParams
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class VehicleState:
     """Ground truth: earth-frame pose (NED, z down, yaw from north) and body-frame velocity."""
 
@@ -46,49 +47,48 @@ class VehicleModel:
     """Rigid-body model plus thrusters; holds its state and advances it in physics steps."""
 
     def __init__(self, params: VehicleParams, state: VehicleState | None = None) -> None:
-        self.params = params
         self.h = 1.0 / params.physics_rate
         s = state or VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        self.t = s.t
-        self._s = [s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r]
+        self._t0, self._steps = s.t, 0
+        self._s = (s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r)
         self.current = (0.0, 0.0, 0.0)
-        self._cols = [t.generalised_force() for t in params.thrusters]
         n = len(params.thrusters)
         self.thrust_command = [0.0] * n
-        self.thrust = [0.0] * n
         self.efficiency = [1.0] * n
         self.external_force = (0.0, 0.0, 0.0, 0.0)
-        self._set_lag()
-
-    def _set_lag(self) -> None:
-        tau = self.params.thruster_time_constant
-        self._lag = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
+        self._tau = (0.0, 0.0, 0.0, 0.0)
+        self._tau_cmd = (0.0, 0.0, 0.0, 0.0)
+        self.set_params(params)
 
     def set_params(self, params: VehicleParams) -> None:
         """Change mass or damping mid-run (the paper's +20 %); the state is kept."""
-        if len(params.thrusters) != len(self.params.thrusters):
+        if hasattr(self, "params") and len(params.thrusters) != len(self.params.thrusters):
             raise ValueError("a parameter change cannot add or remove thrusters")
         self.params = params
         self._cols = [t.generalised_force() for t in params.thrusters]
-        self._set_lag()
+        tau = params.thruster_time_constant
+        self._lag = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
+        self._derivative = _rigid_body_derivative(params)
+
+    @property
+    def t(self) -> float:
+        """Simulation time, counted in whole steps so that it never drifts."""
+        return self._t0 + self._steps * self.h
 
     @property
     def state(self) -> VehicleState:
         return VehicleState(self.t, *self._s)
 
     def set_state(self, state: VehicleState) -> None:
-        self.t = state.t
-        self._s = [state.x, state.y, state.z, state.psi, state.u, state.v, state.w, state.r]
+        self._t0, self._steps = state.t, 0
+        self._s = (state.x, state.y, state.z, state.psi, state.u, state.v, state.w, state.r)
 
     def displace(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0, dpsi: float = 0.0):
         """Move the vehicle instantly (the paper's 15 m heave step)."""
-        s = self._s
-        s[0] += dx
-        s[1] += dy
-        s[2] += dz
-        s[3] = wrap_angle(s[3] + dpsi)
+        x, y, z, p, *vel = self._s
+        self._s = (x + dx, y + dy, z + dz, wrap_angle(p + dpsi), *vel)
 
-    def command_thrust(self, newtons: list[float]) -> None:
+    def command_thrust(self, newtons: Sequence[float]) -> None:
         """Set each thruster's commanded thrust (N), clamped to its limit."""
         if len(newtons) != len(self.thrust_command):
             raise ValueError(f"expected {len(self.thrust_command)} thrust values")
@@ -96,11 +96,18 @@ class VehicleModel:
         for i, (t, f) in enumerate(zip(self.params.thrusters, newtons, strict=True)):
             m = t.max_thrust
             cmd[i] = m if f > m else (-m if f < -m else f)
+        self._tau_cmd = self._force_of(cmd)
 
-    def thruster_force(self) -> tuple[float, float, float, float]:
-        """Generalised force (X, Y, Z, N) the thrusters produce now."""
+    def set_efficiency(self, efficiency: list[float]) -> None:
+        """Scale each thruster's output: 0 is a failed thruster, 0.5 a weakened one."""
+        if len(efficiency) != len(self.efficiency):
+            raise ValueError(f"expected {len(self.efficiency)} efficiency values")
+        self.efficiency = list(efficiency)
+        self._tau_cmd = self._force_of(self.thrust_command)
+
+    def _force_of(self, thrust: list[float]) -> tuple[float, float, float, float]:
         X = Y = Z = N = 0.0
-        for (cx, cy, cz, cn), f, e in zip(self._cols, self.thrust, self.efficiency, strict=True):
+        for (cx, cy, cz, cn), f, e in zip(self._cols, thrust, self.efficiency, strict=True):
             f *= e
             X += cx * f
             Y += cy * f
@@ -108,92 +115,97 @@ class VehicleModel:
             N += cn * f
         return X, Y, Z, N
 
+    def thruster_force(self) -> tuple[float, float, float, float]:
+        """Generalised force (X, Y, Z, N) the thrusters produce now.
+
+        Thrust lags its command through a first-order filter; the force is linear in thrust,
+        so the force itself is the filtered state (four numbers instead of one per thruster).
+        """
+        return self._tau
+
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` seconds in whole physics steps (at least one)."""
-        n = max(1, round(duration / self.h))
-        for _ in range(n):
+        for _ in range(max(1, round(duration / self.h))):
             self.step()
 
     def step(self) -> None:
         """One RK4 step of length h with thrust held constant over it (zero-order hold)."""
         lag = self._lag
-        thrust = self.thrust
-        for i, c in enumerate(self.thrust_command):
-            thrust[i] += lag * (c - thrust[i])
-        X, Y, Z, N = self.thruster_force()
+        (X, Y, Z, N), (cX, cY, cZ, cN) = self._tau, self._tau_cmd
+        X += lag * (cX - X)
+        Y += lag * (cY - Y)
+        Z += lag * (cZ - Z)
+        N += lag * (cN - N)
+        self._tau = (X, Y, Z, N)
         ex, ey, ez, en = self.external_force
         X += ex
         Y += ey
         Z += ez - self.params.net_buoyancy
         N += en
         h = self.h
+        hh = 0.5 * h
         x, y, z, p, u, v, w, r = self._s
         f = self._derivative
-        k1 = f(p, u, v, w, r, X, Y, Z, N)
-        hh = 0.5 * h
-        k2 = f(
-            p + hh * k1[3],
-            u + hh * k1[4],
-            v + hh * k1[5],
-            w + hh * k1[6],
-            r + hh * k1[7],
-            X,
-            Y,
-            Z,
-            N,
+        cur = self.current
+        a1, b1, c1, d1, e1, f1, g1, k1 = f(p, u, v, w, r, X, Y, Z, N, cur)
+        a2, b2, c2, d2, e2, f2, g2, k2 = f(
+            p + hh * d1, u + hh * e1, v + hh * f1, w + hh * g1, r + hh * k1, X, Y, Z, N, cur
         )
-        k3 = f(
-            p + hh * k2[3],
-            u + hh * k2[4],
-            v + hh * k2[5],
-            w + hh * k2[6],
-            r + hh * k2[7],
-            X,
-            Y,
-            Z,
-            N,
+        a3, b3, c3, d3, e3, f3, g3, k3 = f(
+            p + hh * d2, u + hh * e2, v + hh * f2, w + hh * g2, r + hh * k2, X, Y, Z, N, cur
         )
-        k4 = f(
-            p + h * k3[3],
-            u + h * k3[4],
-            v + h * k3[5],
-            w + h * k3[6],
-            r + h * k3[7],
-            X,
-            Y,
-            Z,
-            N,
+        a4, b4, c4, d4, e4, f4, g4, k4 = f(
+            p + h * d3, u + h * e3, v + h * f3, w + h * g3, r + h * k3, X, Y, Z, N, cur
         )
         h6 = h / 6.0
-        self._s = [
-            s0 + h6 * (a + 2.0 * b + 2.0 * c + d)
-            for s0, a, b, c, d in zip(self._s, k1, k2, k3, k4, strict=True)
-        ]
-        self._s[3] = wrap_angle(self._s[3])
-        self.t += h
-
-    def _derivative(self, p, u, v, w, r, X, Y, Z, N):
-        P = self.params
-        c, s = math.cos(p), math.sin(p)
-        cx, cy, cz = self.current
-        ur = u - (c * cx + s * cy)
-        vr = v - (-s * cx + c * cy)
-        wr = w - cz
-        d11, d22, d33, d44 = P.d11, P.d22, P.d33, P.d44
-        m11, m22 = P.m11, P.m22
-        return (
-            u * c - v * s,
-            u * s + v * c,
-            w,
-            r,
-            (X + m22 * v * r - (d11.linear + d11.quadratic * abs(ur)) * ur) / m11,
-            (Y - m11 * u * r - (d22.linear + d22.quadratic * abs(vr)) * vr) / m22,
-            (Z - (d33.linear + d33.quadratic * abs(wr)) * wr) / P.m33,
-            (N - (m22 - m11) * u * v - (d44.linear + d44.quadratic * abs(r)) * r) / P.m44,
+        p += h6 * (d1 + 2.0 * (d2 + d3) + d4)
+        if p > math.pi or p <= -math.pi:
+            p = wrap_angle(p)
+        self._s = (
+            x + h6 * (a1 + 2.0 * (a2 + a3) + a4),
+            y + h6 * (b1 + 2.0 * (b2 + b3) + b4),
+            z + h6 * (c1 + 2.0 * (c2 + c3) + c4),
+            p,
+            u + h6 * (e1 + 2.0 * (e2 + e3) + e4),
+            v + h6 * (f1 + 2.0 * (f2 + f3) + f4),
+            w + h6 * (g1 + 2.0 * (g2 + g3) + g4),
+            r + h6 * (k1 + 2.0 * (k2 + k3) + k4),
         )
+        self._steps += 1
 
     def kinetic_energy(self) -> float:
         """Kinetic energy of body-frame motion (added mass included); Coriolis terms keep it."""
         P = self.params
         _, _, _, _, u, v, w, r = self._s
         return 0.5 * (P.m11 * u * u + P.m22 * v * v + P.m33 * w * w + P.m44 * r * r)
+
+
+def _rigid_body_derivative(P: VehicleParams):
+    """The state derivative with the parameters bound as locals (the hot path's inner call)."""
+    m11, m22, m33, m44 = P.m11, P.m22, P.m33, P.m44
+    l11, q11 = P.d11.linear, P.d11.quadratic
+    l22, q22 = P.d22.linear, P.d22.quadratic
+    l33, q33 = P.d33.linear, P.d33.quadratic
+    l44, q44 = P.d44.linear, P.d44.quadratic
+    m21 = m22 - m11
+    cos, sin, fabs = math.cos, math.sin, abs
+    i11, i22, i33, i44 = 1.0 / m11, 1.0 / m22, 1.0 / m33, 1.0 / m44
+
+    def derivative(p, u, v, w, r, X, Y, Z, N, current):
+        c, s = cos(p), sin(p)
+        cx, cy, cz = current
+        ur = u - (c * cx + s * cy)
+        vr = v + s * cx - c * cy
+        wr = w - cz
+        return (
+            u * c - v * s,
+            u * s + v * c,
+            w,
+            r,
+            (X + m22 * v * r - (l11 + q11 * fabs(ur)) * ur) * i11,
+            (Y - m11 * u * r - (l22 + q22 * fabs(vr)) * vr) * i22,
+            (Z - (l33 + q33 * fabs(wr)) * wr) * i33,
+            (N - m21 * u * v - (l44 + q44 * fabs(r)) * r) * i44,
+        )
+
+    return derivative

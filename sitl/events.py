@@ -67,11 +67,11 @@ class PositionNoise:
 Event = OceanCurrent | ParameterScale | Displacement | PositionNoise
 
 
-def paper_robustness() -> list[Event]:
+def paper_robustness(step_time: float = 300.0, noise_time: float = 500.0) -> list[Event]:
     """Table 3 with eqs. 37-38: +20 % on m11, m33, d11, d33 from the start, a 15 m heave
     displacement at 300 s, 0.02 m white noise on the surge position from 500 s."""
     return [
         ParameterScale(0.0, (("m11", 1.2), ("m33", 1.2), ("d11", 1.2), ("d33", 1.2))),
-        Displacement(300.0, dz=15.0),
-        PositionNoise(500.0, x=0.02),
+        Displacement(step_time, dz=15.0),
+        PositionNoise(noise_time, x=0.02),
     ]
