@@ -60,6 +60,7 @@ class ThrustAllocator:
         mask = np.array(self.healthy, dtype=float)
         b = self._b * mask
         pinv = np.linalg.pinv(b, rcond=1e-9)
+        pinv[~np.array(self.healthy)] = 0.0
         self._pinv_rows = [tuple(float(v) for v in row) for row in pinv]
         self._b_cols = [tuple(float(v) for v in col) for col in b.T]
         self.rank = int(np.linalg.matrix_rank(b))

@@ -2,10 +2,11 @@
 
 Tuned honestly to the same bandwidth: the law u = m (r'' + Kp e + Kd e' + Ki int e) with
 m = 1/b0 puts the three closed-loop poles of the nominal double integrator at -wc (Kd = 3 wc,
-Kp = 3 wc^2, Ki = wc^3). Velocity comes from the measured position through a second-order
-state filter (a Luenberger observer of the double integrator with poles at -w0): the same
-information the ESO has, minus the disturbance state. The integrator stops while the applied
-force differs from the requested one (conditional integration, the anti-windup).
+Kp = 3 wc^2, Ki = wc^3). P and I act on the measured error; the velocity for the D term comes
+from a second-order state filter (a Luenberger observer of the double integrator with poles at
+-w0): the same information the ESO has, minus the disturbance state. The integrator stops
+while the applied force differs from the requested one (conditional integration, the
+anti-windup).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ class PidAxis:
             e_meas = _wrap(e_meas)
         self._pos += self._l1 * e_meas
         self._vel += self._l2 * e_meas
-        e = r - self._pos
+        e = r - y
         if self.angular:
             e = _wrap(e)
         self._err = e

@@ -1,14 +1,18 @@
 """The 4-DOF vehicle model (surge, sway, heave, yaw) in Fossen's form, integrated by fixed-step RK4.
 
-    m11 u' - m22 v r + d11(u_r) u_r = X
-    m22 v' + m11 u r + d22(v_r) v_r = Y
-    m33 w'           + d33(w_r) w_r = Z - B_net
-    m44 r' + (m22 - m11) u v + d44(r) r = N
+In velocity relative to the water, nu_r = nu - R(psi)^T V_c for an earth-fixed current V_c:
 
-with u_r, v_r, w_r the velocity relative to the water (an earth-frame current rotated into the
-body frame) and the kinematics of eq. (7). REFERENCES.md explains the paper's sign slips that
-this form fixes. The code is written with scalar floats on purpose: it is the hot path of every
-closed-loop run, and tiny numpy arrays cost about a microsecond per operation.
+    m11 u_r' - m22 v_r r + d11(u_r) u_r = X
+    m22 v_r' + m11 u_r r + d22(v_r) v_r = Y
+    m33 w_r'             + d33(w_r) w_r = Z - B_net
+    m44 r'  + (m22 - m11) u_r v_r + d44(r) r = N
+
+(Fossen's constant-current form: added-mass and damping forces come from the motion through the
+water), with the kinematics of eq. (7) on the velocity over ground. The state keeps the velocity
+over ground, whose body-frame derivative adds the rotation of the current, (r v_c, -r u_c).
+REFERENCES.md explains the paper's sign slips that this form fixes. The code uses scalar floats
+on purpose: it is the hot path of every closed-loop run, and tiny numpy arrays cost about a
+microsecond per operation.
 """
 
 from __future__ import annotations
@@ -194,18 +198,18 @@ def _rigid_body_derivative(P: VehicleParams):
     def derivative(p, u, v, w, r, X, Y, Z, N, current):
         c, s = cos(p), sin(p)
         cx, cy, cz = current
-        ur = u - (c * cx + s * cy)
-        vr = v + s * cx - c * cy
-        wr = w - cz
+        uc = c * cx + s * cy
+        vc = c * cy - s * cx
+        ur, vr, wr = u - uc, v - vc, w - cz
         return (
             u * c - v * s,
             u * s + v * c,
             w,
             r,
-            (X + m22 * v * r - (l11 + q11 * fabs(ur)) * ur) * i11,
-            (Y - m11 * u * r - (l22 + q22 * fabs(vr)) * vr) * i22,
+            (X + m22 * vr * r - (l11 + q11 * fabs(ur)) * ur) * i11 + r * vc,
+            (Y - m11 * ur * r - (l22 + q22 * fabs(vr)) * vr) * i22 - r * uc,
             (Z - (l33 + q33 * fabs(wr)) * wr) * i33,
-            (N - m21 * u * v - (l44 + q44 * fabs(r)) * r) * i44,
+            (N - m21 * ur * vr - (l44 + q44 * fabs(r)) * r) * i44,
         )
 
     return derivative

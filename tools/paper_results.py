@@ -2,8 +2,9 @@
 
 Cases: the spiral of eq. (36) from rest at its start point; the same with the initial offset of
 Fig. 11 (x0 = y0 = -1 m from the path); the spiral with the +20 % parameter errors of eqs.
-37-38 alone; the spiral under the whole robustness set (Table 3 with eqs. 37-38). Each runs with the paper's idealised thrusters (no limits, no lag) and with the bundled
-vehicle's real ones. Per axis: time to enter and stay within 5 cm (0.01 rad for yaw), RMS and
+37-38 alone; the spiral under the whole robustness set (Table 3 with eqs. 37-38). Each runs
+with the paper's idealised thrusters (no limits, no lag) and with the bundled vehicle's real
+ones. Per axis: time to enter and stay within 5 cm (0.01 rad for yaw), RMS and
 max error after that, IAE over the run, peak force; for the robustness case the recovery time
 after the 15 m heave displacement and the RMS error during the noise segment.
 """

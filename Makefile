@@ -1,0 +1,32 @@
+# Quick start: `make demo` (sets up and runs the main job), `make test` (the test suite).
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PYTHON ?= python3
+
+.PHONY: setup demo test lint bench paper
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e '.[dev]'
+	touch $@
+
+demo: setup
+	$(PY) tools/demo.py
+
+# pytest exits 5 when it collects no test; that is not a failure of the suite.
+test: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
+
+lint: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+bench: setup
+	$(PY) tools/bench_closed_loop.py
+
+paper: setup
+	$(PY) tools/paper_results.py --markdown docs/paper-results.md

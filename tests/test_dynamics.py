@@ -1,0 +1,98 @@
+"""The 4-DOF model: energy, integration order, steady states, current and thruster lag."""
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from auvlink.vehicle import Damping, load_vehicle
+from sitl.dynamics import VehicleModel, VehicleState, wrap_angle
+
+AUV = load_vehicle("auv")
+MOVING = VehicleState(0.0, 0.0, 0.0, 0.0, 0.3, 0.8, -0.5, 0.4, 0.6)
+
+
+def test_free_decay_dissipates_energy_monotonically():
+    model = VehicleModel(AUV, MOVING)
+    energies = [model.kinetic_energy()]
+    for _ in range(2000):
+        model.step()
+        energies.append(model.kinetic_energy())
+    assert all(b < a for a, b in zip(energies, energies[1:], strict=False))
+    assert energies[-1] < 0.05 * energies[0]
+
+
+def test_coriolis_terms_neither_create_nor_destroy_energy():
+    zero = Damping(0.0, 0.0)
+    ideal = replace(AUV, d11=zero, d22=zero, d33=zero, d44=zero)
+    model = VehicleModel(ideal, MOVING)
+    e0 = model.kinetic_energy()
+    model.advance(20.0)
+    assert model.kinetic_energy() == pytest.approx(e0, rel=1e-9)
+
+
+def _final_state(rate, duration=4.0):
+    model = VehicleModel(replace(AUV, physics_rate=rate, thruster_time_constant=0.0), MOVING)
+    model.external_force = (120.0, -60.0, 30.0, 25.0)
+    model.advance(duration)
+    s = model.state
+    return [s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r]
+
+
+def test_rk4_error_shrinks_at_fourth_order():
+    exact = _final_state(3200.0)
+    errors = []
+    for rate in (25.0, 50.0):
+        approx = _final_state(rate)
+        errors.append(max(abs(a - b) for a, b in zip(approx, exact, strict=True)))
+    order = math.log2(errors[0] / errors[1])
+    assert 3.6 < order < 4.4
+
+
+def test_surge_reaches_the_speed_where_thrust_balances_drag():
+    model = VehicleModel(AUV)
+    X = 170.0
+    model.external_force = (X, 0.0, 0.0, 0.0)
+    model.advance(60.0)
+    u = model.state.u
+    assert (70.0 + 100.0 * u) * u == pytest.approx(X, rel=1e-6)
+
+
+def test_vehicle_without_thrust_drifts_with_the_current():
+    model = VehicleModel(AUV, VehicleState(0, 0, 0, 0, 1.0, 0, 0, 0, 0))
+    model.current = (0.2, -0.1, 0.05)
+    model.advance(120.0)
+    s = model.state
+    north = s.u * math.cos(s.psi) - s.v * math.sin(s.psi)
+    east = s.u * math.sin(s.psi) + s.v * math.cos(s.psi)
+    assert (north, east, s.w) == pytest.approx((0.2, -0.1, 0.05), abs=1e-6)
+
+
+def test_thrust_follows_its_command_with_the_vehicle_time_constant():
+    model = VehicleModel(AUV)
+    tau = AUV.thruster_time_constant
+    model.command_thrust([100.0, 100.0, 100.0, 100.0, 0, 0, 0, 0])
+    model.advance(tau)
+    X = model.thruster_force()[0]
+    full = 4 * 100.0 * math.cos(math.radians(45))
+    assert X / full == pytest.approx(1 - math.exp(-1), abs=1e-6)
+
+
+def test_thrust_command_is_clamped_to_the_limit():
+    model = VehicleModel(replace(AUV, thruster_time_constant=0.0))
+    model.command_thrust([0, 0, 0, 0, 1e4, 1e4, 1e4, 1e4])
+    model.step()
+    assert model.thruster_force()[2] == pytest.approx(4 * 150.0)
+
+
+def test_time_is_counted_in_steps_and_does_not_drift():
+    model = VehicleModel(AUV)
+    model.advance(300.0)
+    assert model.t == pytest.approx(300.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("a", [0.0, 1.0, math.pi, -math.pi, 3 * math.pi, -7.5, 100.0])
+def test_wrap_angle_lands_in_minus_pi_to_pi(a):
+    w = wrap_angle(a)
+    assert -math.pi < w <= math.pi
+    assert math.cos(w) == pytest.approx(math.cos(a)) and math.sin(w) == pytest.approx(math.sin(a))
