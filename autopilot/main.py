@@ -1,0 +1,627 @@
+"""`autopilot --udp`: the autopilot process, a MAVLink vehicle to any ground station.
+
+The shell around the pure core: it owns the two links (simulator and ground station), the
+clock and the signals, and drives the controller, the commander and the MAVLink services.
+
+Real time: the loops run at ``--rate`` on the wall clock with absolute deadlines (sleep until
+1 ms before, then spin: REFERENCES.md), on the latest fix. Lockstep (the simulator says so in
+its HEARTBEAT): every fix is answered at once; a control tick runs when simulation time
+reaches the next sample. A fix the simulator sends again (our answer was lost) gets the same
+answer again, so the observers never see a sample twice.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import select
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from autopilot.commander import Commander, Outcome
+from autopilot.controller import ControlOutput, make_controller
+from autopilot.defaults import AXES, CONTROL_RATE_HZ
+from autopilot.failsafe import Failsafes
+from autopilot.ladrc import AxisGains
+from autopilot.mission import MissionError, MissionLimits, interpret
+from autopilot.mission_service import MissionService, statustext
+from autopilot.mission_store import MissionFileError, load_mission, save_mission
+from autopilot.modes import Mode, ModeRequestError, base_mode_flags, decode_set_mode
+from autopilot.params import ParamService, standard_parameters
+from autopilot.telemetry import StreamScheduler
+from autopilot.timing import LoopTimer
+from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
+from auvlink.mavlink import (
+    LOCKSTEP_FLAG,
+    LinkAddress,
+    LinkError,
+    MavEndpoint,
+    mavlink,
+    parse_host_port,
+    parse_url,
+    quaternion_yaw,
+)
+from auvlink.records import NavFix, RawMissionItem
+from auvlink.signing import load_signing_key, setup_signing
+from auvlink.vehicle import VehicleFileError, load_vehicle
+
+SPIN_MARGIN = 0.001
+"""Sleep until this long before a deadline, then spin (time.sleep oversleeps ~0.1 ms)."""
+HOUSEKEEPING = 0.01
+"""Longest wait between two looks at the ground link and the failsafes."""
+CAPABILITIES = (
+    mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+    | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+)
+
+
+@dataclass
+class Counters:
+    """What the autopilot drops or refuses, reported on exit and in SYS_STATUS."""
+
+    fixes: int = 0
+    bad_fixes: int = 0
+    foreign: int = 0
+    resent_fixes: int = 0
+    commands: int = 0
+    refused_commands: int = 0
+
+
+class Autopilot:
+    """One vehicle: links, services, controller and commander, driven by ``run``."""
+
+    def __init__(self, args) -> None:
+        self.sysid = 1 + args.instance
+        try:
+            self.vehicle = load_vehicle(args.vehicle)
+        except VehicleFileError as exc:
+            raise UserError(str(exc)) from None
+        self.h = 1.0 / args.rate
+        self.controller = make_controller(self.vehicle, args.controller, args.rate)
+        self.allocator = self.controller.allocator
+        self.state_dir = Path(args.state_dir)
+        gains = {a: self.controller.axes[a].gains for a in AXES}
+        self.params = ParamService(
+            standard_parameters(gains), self.state_dir / "params.json", system_id=self.sysid
+        )
+        for warning in self.params.warnings:
+            print(f"autopilot: warning: {warning}", file=sys.stderr)
+        self._retune_from_params()
+        for axis in AXES:
+            for gain in ("WC", "W0", "B0"):
+                self.params.on_change(f"ADRC_{axis.upper()}_{gain}", self._on_gain_param)
+        self.failsafes = Failsafes(
+            self.params.get("FS_NAV_TIMEOUT"),
+            self.params.get("FS_GCS_TIMEOUT"),
+            int(self.params.get("FS_GCS_ENABLE")),
+        )
+        for name in ("FS_NAV_TIMEOUT", "FS_GCS_TIMEOUT", "FS_GCS_ENABLE"):
+            self.params.on_change(name, self._on_failsafe_param)
+        self.limits = MissionLimits.for_vehicle(self.vehicle)
+        self.origin = args.origin
+        self.commander = Commander(self.limits, self.failsafes)
+        self.missions = MissionService(
+            self._validate_mission,
+            system_id=self.sysid,
+            on_change=self._mission_changed,
+            on_set_current=self._mission_set_current,
+        )
+        self._load_stored_mission()
+        host, port = args.udp
+        self.sim = MavEndpoint(LinkAddress("udpout", host, port), self.sysid, 1)
+        self.gcs = MavEndpoint(args.gcs, self.sysid, 1)
+        if args.signing_key:
+            setup_signing(self.gcs.mav, args.signing_key)
+        self.timer = LoopTimer(self.h)
+        self.streams = StreamScheduler()
+        self.counters = Counters()
+        self.fix: NavFix | None = None
+        self.out: ControlOutput | None = None
+        self.lockstep = False
+        self.sim_t = 0.0
+        self._next_sim_tick = 0.0
+        self._answered_stamp = -1
+        self._answer: mavlink.MAVLink_message | None = None
+        self._stamp = 0
+        self._next_sim_heartbeat = 0.0
+        self._boot_wall = time.monotonic()
+
+    # -- parameters ---------------------------------------------------------------------------
+
+    def _gains_from_params(self) -> dict[str, AxisGains]:
+        p = self.params.get
+        return {
+            a: AxisGains(
+                p(f"ADRC_{a.upper()}_WC"), p(f"ADRC_{a.upper()}_W0"), p(f"ADRC_{a.upper()}_B0")
+            )
+            for a in AXES
+        }
+
+    def _retune_from_params(self) -> None:
+        try:
+            for axis, gains in self._gains_from_params().items():
+                self.controller.axes[axis].retune(gains)
+        except ValueError as exc:
+            raise UserError(f"stored parameters cannot fly: {exc}") from None
+
+    def _on_gain_param(self, name: str, value: float) -> None:
+        axis = name.split("_")[1].lower()
+        g = self._gains_from_params()[axis]
+        self.controller.axes[axis].retune(g)  # raises ValueError: refused, old value kept
+
+    def _on_failsafe_param(self, name: str, value: float) -> None:
+        fs = self.failsafes
+        if name == "FS_NAV_TIMEOUT":
+            fs.nav_timeout = value
+        elif name == "FS_GCS_TIMEOUT":
+            fs.gcs_timeout = value
+        else:
+            fs.gcs_action = type(fs.gcs_action)(int(value))
+
+    # -- missions -----------------------------------------------------------------------------
+
+    def _validate_mission(self, items: Sequence[RawMissionItem]) -> None:
+        interpret(list(items), self.origin, self.limits)
+
+    def _mission_changed(self, items: tuple[RawMissionItem, ...]) -> None:
+        self.commander.set_mission(interpret(list(items), self.origin, self.limits))
+        save_mission(self.state_dir / "mission.json", items)
+
+    def _mission_set_current(self, seq: int) -> None:
+        self.commander.mission_seq = seq
+        if self.commander.mode is Mode.AUTO:
+            self.commander.start_mission(seq)
+
+    def _load_stored_mission(self) -> None:
+        path = self.state_dir / "mission.json"
+        try:
+            items = load_mission(path)
+            mission = interpret(items, self.origin, self.limits)
+        except (MissionFileError, MissionError) as exc:
+            print(f"autopilot: warning: stored mission ignored: {exc}", file=sys.stderr)
+            return
+        if items:
+            self.missions.replace(items)
+            self.commander.set_mission(mission)
+
+    # -- the loop -----------------------------------------------------------------------------
+
+    def run(self) -> None:
+        next_tick = time.monotonic()
+        while True:
+            now = time.monotonic()
+            if self.lockstep:
+                self._wait(now + HOUSEKEEPING)
+            else:
+                if now >= next_tick:
+                    self._tick(self.sim_t, scheduled=next_tick)
+                    self._send_answer()
+                    next_tick += self.h
+                    if now - next_tick > self.h:
+                        next_tick += self.h * math.ceil((now - next_tick) / self.h)
+                self._wait(next_tick)
+            self._housekeeping(time.monotonic())
+
+    def _wait(self, deadline: float) -> None:
+        """Serve the links until ``deadline``; in real time spin the last millisecond."""
+        socks = [self.sim.sock, self.gcs.sock]
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return
+            timeout = remaining - SPIN_MARGIN if not self.lockstep else remaining
+            ready, _, _ = select.select(socks, [], [], max(0.0, timeout))
+            if self.sim.sock in ready:
+                self._serve_sim()
+            if self.gcs.sock in ready:
+                self._serve_gcs(time.monotonic())
+            if not ready and remaining <= SPIN_MARGIN:
+                while time.monotonic() < deadline:
+                    pass
+                return
+
+    def _serve_sim(self) -> None:
+        for msg in self.sim.recv():
+            kind = msg.get_type()
+            if kind == "ODOMETRY":
+                self._on_fix(msg)
+            elif kind == "HEARTBEAT":
+                self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
+            else:
+                self.counters.foreign += 1
+
+    def _on_fix(self, msg) -> None:
+        values = (msg.x, msg.y, msg.z, *msg.q)
+        if not all(math.isfinite(v) for v in values) or msg.time_usec < 0:
+            self.counters.bad_fixes += 1
+            return
+        stamp = msg.time_usec
+        if stamp == self._answered_stamp and self._answer is not None:
+            self.counters.resent_fixes += 1
+            self.sim.send(self._answer)
+            return
+        self.counters.fixes += 1
+        self.failsafes.fix_received(time.monotonic())
+        t = stamp * 1e-6
+        self.fix = NavFix(t, msg.x, msg.y, msg.z, quaternion_yaw(msg.q))
+        self.sim_t = t
+        self._stamp = stamp
+        if self.lockstep:
+            if t >= self._next_sim_tick - 1e-9 or t < self._next_sim_tick - 10 * self.h:
+                started = time.monotonic()
+                self._tick(t, scheduled=started)
+                self._next_sim_tick = t + self.h
+            self._send_answer()
+
+    def _tick(self, t: float, scheduled: float) -> None:
+        started = time.monotonic()
+        fix = self.fix
+        if fix is not None:
+            ref = self.commander.reference(t, fix)
+            if ref is None:
+                self.out = self.controller.observe(fix)
+            else:
+                self.out = self.controller.update(fix, ref)
+            self.commander.observe(self.out.position)
+            self._mission_events()
+        self.timer.record(scheduled, started, time.monotonic())
+
+    def _send_answer(self) -> None:
+        thrust = self.out.thrust if self.out is not None and self.commander.armed else ()
+        controls = self.allocator.normalised(thrust) if thrust else []
+        controls = list(controls) + [0.0] * (16 - len(controls))
+        mode = mavlink.MAV_MODE_FLAG_SAFETY_ARMED if self.commander.armed else 0
+        self._answer = mavlink.MAVLink_hil_actuator_controls_message(
+            self._stamp, controls, mode | mavlink.MAV_MODE_FLAG_HIL_ENABLED, 0
+        )
+        self._answered_stamp = self._stamp
+        self.sim.send(self._answer)
+
+    # -- housekeeping: ground link, failsafes, telemetry --------------------------------------
+
+    def _housekeeping(self, now: float) -> None:
+        for event in self.failsafes.check(now, self.commander.armed):
+            self.commander.failsafe(event)
+            self._statustext(
+                event.text,
+                mavlink.MAV_SEVERITY_CRITICAL if event.tripped else mavlink.MAV_SEVERITY_INFO,
+            )
+        for out in (*self.missions.tick(now), *self.params.tick(now)):
+            self.gcs.send(out)
+        if now >= self._next_sim_heartbeat:
+            self.sim.send(self._heartbeat())
+            self._next_sim_heartbeat = now + 1.0
+        for name in self.streams.due(self.sim_t, now):
+            msg = self._telemetry(name)
+            if msg is not None:
+                self.gcs.send(msg)
+
+    def _serve_gcs(self, now: float) -> None:
+        for msg in self.gcs.recv():
+            target = getattr(msg, "target_system", 0)
+            if target not in (0, self.sysid):
+                self.counters.foreign += 1
+                continue
+            kind = msg.get_type()
+            if kind == "HEARTBEAT":
+                if msg.type == mavlink.MAV_TYPE_GCS:
+                    self.failsafes.gcs_heard(now)
+            elif kind in ("COMMAND_LONG", "COMMAND_INT"):
+                self._on_command(msg)
+            elif kind == "SET_MODE":
+                outcome = self._set_mode(msg.base_mode, msg.custom_mode, 0)
+                self._ack(mavlink.MAVLINK_MSG_ID_SET_MODE, outcome, msg)
+            elif kind == "SET_POSITION_TARGET_LOCAL_NED":
+                self._on_position_target(msg)
+            elif kind.startswith("PARAM_"):
+                for out in self.params.handle(msg, now):
+                    self.gcs.send(out)
+            elif kind.startswith("MISSION_"):
+                for out in self.missions.handle(msg, now):
+                    self.gcs.send(out)
+                self._sync_mission_state()
+
+    def _on_command(self, msg) -> None:
+        self.counters.commands += 1
+        cmd = msg.command
+        c = self.commander
+        if cmd == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+            outcome = c.arm() if msg.param1 >= 0.5 else c.disarm()
+        elif cmd == mavlink.MAV_CMD_DO_SET_MODE:
+            outcome = self._set_mode(msg.param1, msg.param2, msg.param3)
+        elif cmd == mavlink.MAV_CMD_MISSION_START:
+            outcome = c.start_mission(max(0, int(msg.param1)) if msg.param1 < len(c.mission) else 0)
+        elif cmd == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT:
+            ok = self.missions.set_current(int(msg.param1))
+            outcome = Outcome(ok, "" if ok else "no such mission item")
+        elif cmd in (
+            mavlink.MAV_CMD_REQUEST_MESSAGE,
+            mavlink.MAV_CMD_GET_HOME_POSITION,
+            mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
+        ):
+            outcome = self._request_message(cmd, msg.param1)
+        else:
+            self._ack(cmd, None, msg)
+            return
+        self._ack(cmd, outcome, msg)
+
+    def _request_message(self, cmd: int, param1: float) -> Outcome:
+        if cmd == mavlink.MAV_CMD_GET_HOME_POSITION:
+            name = "HOME_POSITION"
+        elif cmd == mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
+            name = "AUTOPILOT_VERSION"
+        else:
+            entry = mavlink.mavlink_map.get(int(param1))
+            name = entry.msgname if entry is not None else ""
+        msg = self._telemetry(name) if name else None
+        if msg is None:
+            return Outcome(False, f"cannot send message {param1:g}")
+        self.gcs.send(msg)
+        return Outcome(True)
+
+    def _set_mode(self, base: float, custom: float, sub: float) -> Outcome:
+        try:
+            mode = decode_set_mode(base, custom, sub)
+        except ModeRequestError as exc:
+            return Outcome(False, str(exc))
+        return self.commander.set_mode(mode)
+
+    def _on_position_target(self, msg) -> None:
+        if msg.coordinate_frame != mavlink.MAV_FRAME_LOCAL_NED:
+            self._statustext("Position target refused: use MAV_FRAME_LOCAL_NED")
+            return
+        ignore_yaw = msg.type_mask & mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE
+        yaw = math.nan if ignore_yaw else msg.yaw
+        outcome = self.commander.guided_target(msg.x, msg.y, msg.z, yaw)
+        if not outcome.accepted:
+            self._statustext(outcome.text)
+
+    def _ack(self, command: int, outcome: Outcome | None, msg) -> None:
+        if outcome is None:
+            result = mavlink.MAV_RESULT_UNSUPPORTED
+        elif outcome.accepted:
+            result = mavlink.MAV_RESULT_ACCEPTED
+        else:
+            result = mavlink.MAV_RESULT_DENIED
+        if result != mavlink.MAV_RESULT_ACCEPTED:
+            self.counters.refused_commands += 1
+        self.gcs.send(
+            mavlink.MAVLink_command_ack_message(
+                command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
+            )
+        )
+        if outcome is not None and outcome.text:
+            self._statustext(
+                outcome.text,
+                mavlink.MAV_SEVERITY_INFO if outcome.accepted else mavlink.MAV_SEVERITY_WARNING,
+            )
+
+    def _statustext(self, text: str, severity: int = mavlink.MAV_SEVERITY_WARNING) -> None:
+        for msg in statustext(text, severity):
+            self.gcs.send(msg)
+
+    def _mission_events(self) -> None:
+        from autopilot.guidance import EventKind
+
+        for event in self.commander.pop_events():
+            if event.kind is EventKind.ITEM_STARTED:
+                self.missions.current = event.seq
+                self.missions.state = mavlink.MISSION_STATE_ACTIVE
+                self.gcs.send(self.missions.mission_current())
+            elif event.kind is EventKind.ITEM_REACHED:
+                self.gcs.send(mavlink.MAVLink_mission_item_reached_message(event.seq))
+            elif event.kind is EventKind.MISSION_FINISHED:
+                self.missions.state = mavlink.MISSION_STATE_COMPLETE
+                self.gcs.send(self.missions.mission_current())
+                self._statustext(event.text, mavlink.MAV_SEVERITY_INFO)
+            else:
+                self._statustext(event.text, mavlink.MAV_SEVERITY_INFO)
+
+    def _sync_mission_state(self) -> None:
+        if self.commander.mode is not Mode.AUTO and self.missions.items:
+            self.missions.state = mavlink.MISSION_STATE_NOT_STARTED
+
+    # -- telemetry messages -------------------------------------------------------------------
+
+    def _heartbeat(self) -> mavlink.MAVLink_heartbeat_message:
+        c = self.commander
+        state = mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY
+        if self.failsafes.nav_latched:
+            state = mavlink.MAV_STATE_CRITICAL
+        return mavlink.MAVLink_heartbeat_message(
+            mavlink.MAV_TYPE_SUBMARINE,
+            mavlink.MAV_AUTOPILOT_GENERIC,
+            base_mode_flags(c.mode, c.armed),
+            int(c.mode),
+            state,
+            3,
+        )
+
+    def _telemetry(self, name: str):
+        boot_ms = int(self.sim_t * 1000) & 0xFFFFFFFF
+        out, ref = self.out, self.commander.last_reference
+        if name == "HEARTBEAT":
+            return self._heartbeat()
+        if name == "SYS_STATUS":
+            sensors = mavlink.MAV_SYS_STATUS_SENSOR_GPS if self.failsafes.fix_fresh else 0
+            stats = self.timer.stats()
+            load = min(1000, int(1000 * stats.compute_p50 / (self.h * 1e3)))
+            return mavlink.MAVLink_sys_status_message(
+                sensors,
+                sensors,
+                sensors,
+                load,
+                16000,
+                -1,
+                -1,
+                0,
+                self.sim.bad_datagrams + self.gcs.bad_datagrams,
+                0,
+                0,
+                0,
+                0,
+            )
+        if name == "AUTOPILOT_VERSION":
+            return mavlink.MAVLink_autopilot_version_message(
+                CAPABILITIES, 0x00010000, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self.sysid
+            )
+        if name == "GPS_GLOBAL_ORIGIN":
+            return mavlink.MAVLink_gps_global_origin_message(
+                round(self.origin.lat * 1e7),
+                round(self.origin.lon * 1e7),
+                0,
+                int(time.time() * 1e6),
+            )
+        if name == "HOME_POSITION":
+            return mavlink.MAVLink_home_position_message(
+                round(self.origin.lat * 1e7),
+                round(self.origin.lon * 1e7),
+                0,
+                0.0,
+                0.0,
+                0.0,
+                [1.0, 0.0, 0.0, 0.0],
+                0.0,
+                0.0,
+                0.0,
+                int(self.sim_t * 1e6),
+            )
+        if name == "MISSION_CURRENT":
+            return self.missions.mission_current() if self.missions.items else None
+        if out is None:
+            return None
+        x, y, z, psi = out.position
+        vx, vy, vz, r = out.velocity
+        if name == "ATTITUDE":
+            return mavlink.MAVLink_attitude_message(boot_ms, 0.0, 0.0, psi, 0.0, 0.0, r)
+        if name == "LOCAL_POSITION_NED":
+            return mavlink.MAVLink_local_position_ned_message(boot_ms, x, y, z, vx, vy, vz)
+        if name == "GLOBAL_POSITION_INT":
+            geo = self.origin.to_geodetic(x, y, z)
+            heading = round(math.degrees(psi) % 360.0 * 100) % 36000
+            return mavlink.MAVLink_global_position_int_message(
+                boot_ms,
+                round(geo.lat * 1e7),
+                round(geo.lon * 1e7),
+                round(geo.alt * 1e3),
+                round(geo.alt * 1e3),
+                round(vx * 100),
+                round(vy * 100),
+                round(vz * 100),
+                heading,
+            )
+        if name == "POSITION_TARGET_LOCAL_NED":
+            if ref is None:
+                return None
+            return mavlink.MAVLink_position_target_local_ned_message(
+                boot_ms,
+                mavlink.MAV_FRAME_LOCAL_NED,
+                0b0000_0100_0000_0000,
+                *ref.pos[:3],
+                *ref.vel[:3],
+                *ref.acc[:3],
+                ref.pos[3],
+                ref.vel[3],
+            )
+        return None
+
+    def close(self) -> None:
+        print(
+            f"autopilot: {self.timer.stats().line()}; fixes {self.counters.fixes}, bad "
+            f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, foreign "
+            f"{self.counters.foreign}, bad datagrams sim {self.sim.bad_datagrams} gcs "
+            f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}",
+            file=sys.stderr,
+        )
+        self.sim.close()
+        self.gcs.close()
+
+
+def _default_state_dir(instance: int) -> str:
+    base = os.environ.get("XDG_STATE_HOME") or os.path.join(
+        os.path.expanduser("~"), ".local", "state"
+    )
+    return os.path.join(base, "auv-ladrc", f"instance-{instance}")
+
+
+def build_parser() -> Parser:
+    p = Parser(prog="autopilot", description="The AUV autopilot: LADRC loops, a MAVLink vehicle.")
+    p.add_argument(
+        "--udp",
+        nargs="?",
+        const="127.0.0.1:4560",
+        default="127.0.0.1:4560",
+        metavar="HOST:PORT",
+        help="the simulator link (default 127.0.0.1:4560)",
+    )
+    p.add_argument(
+        "--gcs",
+        default=None,
+        metavar="URL",
+        help="ground-station link (default udpout:127.0.0.1:14550)",
+    )
+    p.add_argument("--rate", type=float, default=CONTROL_RATE_HZ, help="control rate, Hz")
+    p.add_argument("--controller", choices=("ladrc", "pid"), default="ladrc")
+    p.add_argument("--vehicle", default="auv", help="vehicle file (thruster layout, b0)")
+    p.add_argument(
+        "--origin",
+        default=f"{DEFAULT_LAT},{DEFAULT_LON}",
+        metavar="LAT,LON",
+        help=f"geodetic origin of the local frame (default {DEFAULT_LAT},"
+        f"{DEFAULT_LON}, Monterey Bay)",
+    )
+    p.add_argument("--signing-key", metavar="KEYFILE", help="MAVLink 2 signing key file")
+    p.add_argument("--instance", type=int, default=0, help="offset ports by 10*N, sysid by N")
+    p.add_argument("--state-dir", help="where parameters and the mission are kept")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+
+    def body() -> int:
+        if args.instance < 0:
+            raise UserError("--instance must be 0 or more")
+        if not (math.isfinite(args.rate) and 1.0 <= args.rate <= 2000.0):
+            raise UserError(f"--rate must be between 1 and 2000 Hz, got {args.rate:g}")
+        try:
+            host, port = parse_host_port(args.udp)
+            if args.udp == "127.0.0.1:4560":
+                port += 10 * args.instance
+            args.udp = (host, port)
+            args.gcs = parse_url(args.gcs or f"udpout:127.0.0.1:{14550 + 10 * args.instance}")
+            args.origin = parse_origin(args.origin)
+        except (LinkError, ValueError) as exc:
+            raise UserError(str(exc)) from None
+        if args.signing_key:
+            args.signing_key = load_signing_key(args.signing_key)
+        args.state_dir = args.state_dir or _default_state_dir(args.instance)
+        try:
+            autopilot = Autopilot(args)
+        except LinkError as exc:
+            raise UserError(str(exc)) from None
+        raise_stop_on_signals()
+        print(
+            f"autopilot: system {autopilot.sysid}, simulator {host}:{port}, gcs {args.gcs}, "
+            f"{args.controller} at {args.rate:g} Hz",
+            file=sys.stderr,
+            flush=True,
+        )
+        try:
+            autopilot.run()
+        finally:
+            autopilot.close()
+        return 0
+
+    return run_main("autopilot", body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

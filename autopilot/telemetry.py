@@ -1,0 +1,55 @@
+"""Telemetry streams to the ground station: which message is due, at what rate.
+
+Rates are in simulation time and capped in wall-clock time: at 100x in lockstep a 10 Hz
+stream would otherwise be 1000 messages a second, and MAVProxy, flooded, silently stops
+answering mission requests (REFERENCES.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Stream:
+    """A periodic message: its rate in simulation time, its cap in wall-clock time (Hz)."""
+
+    name: str
+    rate: float
+    wall_cap: float = 20.0
+
+
+DEFAULT_STREAMS = (
+    Stream("HEARTBEAT", 1.0, 1.0),
+    Stream("SYS_STATUS", 1.0, 2.0),
+    Stream("ATTITUDE", 10.0),
+    Stream("LOCAL_POSITION_NED", 10.0),
+    Stream("POSITION_TARGET_LOCAL_NED", 10.0),
+    Stream("GLOBAL_POSITION_INT", 5.0),
+    Stream("MISSION_CURRENT", 1.0, 2.0),
+    Stream("GPS_GLOBAL_ORIGIN", 0.2, 0.5),
+    Stream("HOME_POSITION", 0.2, 0.5),
+)
+
+
+class StreamScheduler:
+    """Decides which streams are due at (simulation time, wall time)."""
+
+    def __init__(self, streams: tuple[Stream, ...] = DEFAULT_STREAMS) -> None:
+        self.streams = streams
+        self._next_sim = {s.name: -math.inf for s in streams}
+        self._next_wall = {s.name: -math.inf for s in streams}
+
+    def due(self, sim_t: float, wall: float) -> list[str]:
+        names = []
+        for s in self.streams:
+            if sim_t >= self._next_sim[s.name] and wall >= self._next_wall[s.name]:
+                names.append(s.name)
+                self._next_sim[s.name] = sim_t + 1.0 / s.rate
+                self._next_wall[s.name] = wall + 1.0 / s.wall_cap
+        return names
+
+    def next_wall_deadline(self) -> float:
+        """The earliest wall time at which something may become due."""
+        return min(self._next_wall.values())

@@ -1,0 +1,285 @@
+"""`sitl --vehicle auv`: the simulated vehicle, speaking MAVLink to the autopilot.
+
+The simulator listens on 127.0.0.1:4560 (+10 per instance) and answers whoever speaks to it.
+It sends what a real vehicle's sensors give: ODOMETRY with the position and heading (fields a
+navigation fix does not measure are NaN) stamped with simulation time, and a HEARTBEAT whose
+custom_mode carries the lockstep flag. It applies the HIL_ACTUATOR_CONTROLS it receives
+(normalised thrust per thruster, -1..1) through the thruster model.
+
+Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
+sensor message the simulator waits for the autopilot's answer before integrating on, sends the
+message again after 100 ms without one (a lost datagram never hangs the pair), and free-runs
+holding zero thrust while no autopilot answers.
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.mavlink import (
+    LOCKSTEP_FLAG,
+    NAN21,
+    SIM_COMPONENT,
+    LinkAddress,
+    LinkError,
+    MavEndpoint,
+    mavlink,
+    yaw_quaternion,
+)
+from auvlink.records import NavFix
+from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
+from sitl.dynamics import VehicleModel
+from sitl.sensors import NavSensor
+
+ANSWER_TIMEOUT = 0.1
+"""Seconds the lockstep simulator waits for an answer before sending the fix again."""
+AUTOPILOT_LOST = 1.0
+"""Seconds without any answer after which the simulator free-runs with zero thrust."""
+
+
+@dataclass
+class SimCounters:
+    """What the simulator counts, reported on exit."""
+
+    fixes_sent: int = 0
+    answers: int = 0
+    resends: int = 0
+    rejected_commands: int = 0
+
+
+class Simulator:
+    """The simulator process: model, sensor, link, clock."""
+
+    def __init__(
+        self,
+        vehicle: VehicleParams,
+        link: MavEndpoint,
+        sensor_rate: float,
+        lockstep: bool,
+        speedup: float,
+        seed: int,
+        current: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        noise: float = 0.0,
+    ) -> None:
+        steps = vehicle.physics_rate / sensor_rate
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise UserError(
+                f"--sensor-rate {sensor_rate:g} Hz must divide the physics rate "
+                f"{vehicle.physics_rate:g} Hz"
+            )
+        if any(math.isinf(t.max_thrust) for t in vehicle.thrusters):
+            raise UserError(f"vehicle '{vehicle.name}': every thruster needs a finite max_thrust")
+        self.vehicle = vehicle
+        self.model = VehicleModel(vehicle)
+        self.model.current = current
+        self.sensor = NavSensor(seed, (noise, noise, noise, 0.0))
+        self.link = link
+        self.steps_per_fix = round(steps)
+        self.period = 1.0 / sensor_rate
+        self.lockstep = lockstep
+        self.speedup = speedup
+        self.armed = False
+        self.counters = SimCounters()
+        self._last_answer_wall = -math.inf
+        self._next_heartbeat = 0.0
+
+    @property
+    def autopilot_present(self) -> bool:
+        return time.monotonic() - self._last_answer_wall < AUTOPILOT_LOST
+
+    def run(self) -> None:
+        next_wall = time.monotonic()
+        while True:
+            now = time.monotonic()
+            if now >= self._next_heartbeat:
+                self._send_heartbeat()
+                self._next_heartbeat = now + 1.0
+            if self.lockstep and self.autopilot_present:
+                self._lockstep_exchange()
+                next_wall = time.monotonic()
+            else:
+                self._wait_until(next_wall)
+                next_wall += self.period / self.speedup
+                if time.monotonic() - next_wall > 0.5:
+                    next_wall = time.monotonic()  # stalled: do not try to catch up in a burst
+                self._send_fix()
+            if not self.autopilot_present:
+                self.model.command_thrust([0.0] * len(self.vehicle.thrusters))
+            self.model.advance(self.period)
+
+    def _lockstep_exchange(self) -> None:
+        """Send the fix of this instant and wait for its answer, re-sending on timeout."""
+        stamp = self._send_fix()
+        deadline = time.monotonic() + ANSWER_TIMEOUT
+        while self.autopilot_present:
+            if self._poll(max(0.0, deadline - time.monotonic()), stamp):
+                return
+            if time.monotonic() >= deadline:
+                self.counters.resends += 1
+                self._send_fix(resend=True)
+                deadline = time.monotonic() + ANSWER_TIMEOUT
+
+    def _wait_until(self, wall: float) -> None:
+        while True:
+            remaining = wall - time.monotonic()
+            if remaining <= 0:
+                return
+            self._poll(remaining, None)
+
+    def _poll(self, timeout: float, stamp: int | None) -> bool:
+        """Handle what arrives within ``timeout``; True once the answer to ``stamp`` came."""
+        ready, _, _ = select.select([self.link.sock], [], [], timeout)
+        if not ready:
+            return False
+        answered = False
+        for msg in self.link.recv():
+            if msg.get_type() == "HIL_ACTUATOR_CONTROLS":
+                self._apply_controls(msg)
+                answered = answered or (stamp is not None and msg.time_usec == stamp)
+        return answered
+
+    def _apply_controls(self, msg) -> None:
+        n = len(self.vehicle.thrusters)
+        controls = list(msg.controls[:n])
+        if not all(math.isfinite(c) and -1.0 <= c <= 1.0 for c in controls):
+            self.counters.rejected_commands += 1
+            return
+        self._last_answer_wall = time.monotonic()
+        self.counters.answers += 1
+        self.armed = bool(msg.mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+        limits = [t.max_thrust for t in self.vehicle.thrusters]
+        self.model.command_thrust([c * m for c, m in zip(controls, limits, strict=True)])
+
+    def _send_fix(self, resend: bool = False) -> int:
+        fix: NavFix = self.sensor.measure(self.model.state) if not resend else self._last_fix
+        self._last_fix = fix
+        stamp = round(fix.t * 1e6)
+        self.link.send(
+            mavlink.MAVLink_odometry_message(
+                stamp,
+                mavlink.MAV_FRAME_LOCAL_NED,
+                mavlink.MAV_FRAME_BODY_FRD,
+                fix.x,
+                fix.y,
+                fix.z,
+                yaw_quaternion(fix.psi),
+                math.nan,
+                math.nan,
+                math.nan,
+                math.nan,
+                math.nan,
+                math.nan,
+                NAN21,
+                NAN21,
+                0,
+                mavlink.MAV_ESTIMATOR_TYPE_NAIVE,
+                100,
+            )
+        )
+        self.counters.fixes_sent += 1
+        return stamp
+
+    def _send_heartbeat(self) -> None:
+        self.link.send(
+            mavlink.MAVLink_heartbeat_message(
+                mavlink.MAV_TYPE_SUBMARINE,
+                mavlink.MAV_AUTOPILOT_INVALID,
+                mavlink.MAV_MODE_FLAG_HIL_ENABLED,
+                LOCKSTEP_FLAG if self.lockstep else 0,
+                mavlink.MAV_STATE_ACTIVE,
+                3,
+            )
+        )
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise UserError(f"'{text}' is not three numbers N,E,D") from None
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise UserError(f"'{text}' is not three finite numbers N,E,D")
+    return values  # type: ignore[return-value]
+
+
+def build_parser() -> Parser:
+    p = Parser(prog="sitl", description="Simulate the AUV and speak MAVLink to the autopilot.")
+    p.add_argument("--vehicle", default="auv", help="bundled vehicle name or a vehicle file")
+    p.add_argument("--lockstep", action="store_true", help="wait for each actuator answer")
+    p.add_argument("--speedup", type=float, default=1.0, help="real time times X (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--instance", type=int, default=0, help="offset ports by 10*N, sysid by N")
+    p.add_argument("--port", type=int, help="simulator link port (default 4560 + 10*instance)")
+    p.add_argument("--sensor-rate", type=float, default=100.0, help="navigation fix rate, Hz")
+    p.add_argument("--position-noise", type=float, default=0.0, help="fix noise std dev, m")
+    p.add_argument(
+        "--current", default="0,0,0", help="constant ocean current N,E,D in m/s (default 0,0,0)"
+    )
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+
+    def body() -> int:
+        if not (math.isfinite(args.speedup) and args.speedup > 0):
+            raise UserError(f"--speedup must be a positive number, got {args.speedup}")
+        if not (math.isfinite(args.sensor_rate) and args.sensor_rate > 0):
+            raise UserError("--sensor-rate must be a positive number of Hz")
+        if not (math.isfinite(args.position_noise) and args.position_noise >= 0):
+            raise UserError("--position-noise must be a non-negative number of metres")
+        if args.instance < 0:
+            raise UserError("--instance must be 0 or more")
+        try:
+            vehicle = load_vehicle(args.vehicle)
+        except VehicleFileError as exc:
+            raise UserError(str(exc)) from None
+        port = args.port or 4560 + 10 * args.instance
+        try:
+            link = MavEndpoint(
+                LinkAddress("udpin", "127.0.0.1", port), 1 + args.instance, SIM_COMPONENT
+            )
+        except LinkError as exc:
+            raise UserError(str(exc)) from None
+        raise_stop_on_signals()
+        sim = Simulator(
+            vehicle,
+            link,
+            args.sensor_rate,
+            args.lockstep,
+            args.speedup,
+            args.seed,
+            _triple(args.current),
+            args.position_noise,
+        )
+        print(
+            f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
+            f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}",
+            file=sys.stderr,
+            flush=True,
+        )
+        try:
+            sim.run()
+        finally:
+            c = sim.counters
+            print(
+                f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, answers "
+                f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
+                f"rejected commands {c.rejected_commands}",
+                file=sys.stderr,
+            )
+            link.close()
+        return 0
+
+    return run_main("sitl", body)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
