@@ -34,22 +34,28 @@ DEFAULT_STREAMS = (
 
 
 class StreamScheduler:
-    """Decides which streams are due at (simulation time, wall time)."""
+    """Decides which streams are due at (simulation time, wall time).
+
+    A stream is due once its period has passed in simulation time, or in wall-clock time
+    (simulation time stops when the simulator does, and that is when a ground station most
+    needs to hear the vehicle), and never faster than its wall-clock cap.
+    """
 
     def __init__(self, streams: tuple[Stream, ...] = DEFAULT_STREAMS) -> None:
         self.streams = streams
         self._next_sim = {s.name: -math.inf for s in streams}
-        self._next_wall = {s.name: -math.inf for s in streams}
+        self._next_nominal = {s.name: -math.inf for s in streams}
+        self._next_cap = {s.name: -math.inf for s in streams}
 
     def due(self, sim_t: float, wall: float) -> list[str]:
         names = []
         for s in self.streams:
-            if sim_t >= self._next_sim[s.name] and wall >= self._next_wall[s.name]:
-                names.append(s.name)
-                self._next_sim[s.name] = sim_t + 1.0 / s.rate
-                self._next_wall[s.name] = wall + 1.0 / s.wall_cap
+            n = s.name
+            if wall < self._next_cap[n]:
+                continue
+            if sim_t >= self._next_sim[n] or wall >= self._next_nominal[n]:
+                names.append(n)
+                self._next_sim[n] = sim_t + 1.0 / s.rate
+                self._next_nominal[n] = wall + 1.0 / s.rate
+                self._next_cap[n] = wall + 1.0 / s.wall_cap
         return names
-
-    def next_wall_deadline(self) -> float:
-        """The earliest wall time at which something may become due."""
-        return min(self._next_wall.values())

@@ -120,6 +120,12 @@ class MavEndpoint:
         return out
 
     def _parse(self, data: bytes) -> list | None:
+        if _single_v2_frame(data):
+            try:
+                msg = self.mav.decode(bytearray(data))  # checks length, CRC and signature
+            except Exception:
+                return None
+            return None if msg.get_type() in ("BAD_DATA", "UNKNOWN") else [msg]
         try:
             msgs = self.mav.parse_buffer(data) or []
         except Exception:  # pymavlink raises a variety of errors on garbage
@@ -133,6 +139,14 @@ class MavEndpoint:
 
     def close(self) -> None:
         self.sock.close()
+
+
+def _single_v2_frame(data: bytes) -> bool:
+    """True when the datagram is exactly one unsigned or signed MAVLink 2 frame."""
+    if len(data) < 12 or data[0] != 0xFD or data[2] & ~0x01:
+        return False
+    signature = 13 if data[2] & 0x01 else 0
+    return len(data) == 12 + data[1] + signature
 
 
 def yaw_quaternion(psi: float) -> tuple[float, float, float, float]:

@@ -1,0 +1,432 @@
+"""The vehicle side of the MAVLink mission protocol: upload, download, clear, set current.
+
+Pure: ``handle(msg, now)`` takes a decoded pymavlink message and the time, ``tick(now)`` runs
+the timers, and both return the messages to send. No sockets and no clock inside, so the
+autopilot drives it from its loop and the tests drive it over any link they like.
+
+Upload: MISSION_COUNT -> MISSION_REQUEST_INT(seq) ... MISSION_ITEM_INT (or the float
+MISSION_ITEM) ... -> MISSION_ACK. The vehicle always asks for the lowest missing item, re-asks
+after ``ITEM_TIMEOUT_S`` up to ``ITEM_RETRIES`` times (1.5 s of silence in all), ignores
+duplicates, and keeps early (out-of-order) items. The stored mission is replaced only when
+every item has arrived and the validator accepts the whole list; otherwise the old one stays.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from auvlink.records import RawMissionItem
+
+log = logging.getLogger(__name__)
+
+ITEM_TIMEOUT_S = 0.25
+"""Re-request an item not received within this time (MAVLink mission protocol default)."""
+ITEM_RETRIES = 5
+"""Re-requests of one item before the upload is abandoned: 0.25 s x (1 + 5) = 1.5 s."""
+MAX_ITEMS = 1000
+"""Larger uploads are refused with MAV_MISSION_NO_SPACE."""
+
+MISSION = mavlink.MAV_MISSION_TYPE_MISSION
+
+GLOBAL_FRAMES = frozenset(
+    {
+        mavlink.MAV_FRAME_GLOBAL,
+        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        mavlink.MAV_FRAME_GLOBAL_INT,
+        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+        mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
+    }
+)
+"""Frames whose x/y are latitude/longitude: degrees * 1e7 in MISSION_ITEM_INT."""
+LOCAL_FRAMES = frozenset(
+    {
+        mavlink.MAV_FRAME_LOCAL_NED,
+        mavlink.MAV_FRAME_LOCAL_ENU,
+        mavlink.MAV_FRAME_LOCAL_OFFSET_NED,
+        mavlink.MAV_FRAME_BODY_NED,
+        mavlink.MAV_FRAME_BODY_OFFSET_NED,
+        mavlink.MAV_FRAME_BODY_FRD,
+        mavlink.MAV_FRAME_LOCAL_FRD,
+        mavlink.MAV_FRAME_LOCAL_FLU,
+    }
+)
+"""Frames whose x/y are metres: metres * 1e4 in MISSION_ITEM_INT."""
+
+_INT32 = (-(2**31), 2**31 - 1)
+STATUSTEXT_CHUNK = 50
+
+
+class MissionItemRefused(Exception):  # noqa: N818 - reads as what happened to the item
+    """What a validator raises: ``code`` is the MAV_MISSION_* result, ``seq`` the item."""
+
+    def __init__(self, code: int, seq: int, reason: str) -> None:
+        super().__init__(reason)
+        self.code = code
+        self.seq = seq
+
+
+Validator = Callable[[list[RawMissionItem]], None]
+
+
+def xy_scale(frame: int) -> float:
+    """How MISSION_ITEM_INT scales x/y against the float MISSION_ITEM for this frame."""
+    if frame in GLOBAL_FRAMES:
+        return 1e7
+    if frame in LOCAL_FRAMES:
+        return 1e4
+    return 1.0
+
+
+def result_name(code: int) -> str:
+    """MAV_MISSION_* name of a mission result code (the number if unknown)."""
+    entry = mavlink.enums["MAV_MISSION_RESULT"].get(code)
+    return entry.name if entry is not None else f"MAV_MISSION_RESULT {code}"
+
+
+def item_from_message(msg: mavlink.MAVLink_message) -> RawMissionItem:
+    """A received MISSION_ITEM_INT or MISSION_ITEM as it came (no rescaling)."""
+    return RawMissionItem(
+        seq=msg.seq,
+        frame=msg.frame,
+        command=msg.command,
+        param1=msg.param1,
+        param2=msg.param2,
+        param3=msg.param3,
+        param4=msg.param4,
+        x=msg.x,
+        y=msg.y,
+        z=msg.z,
+        autocontinue=msg.autocontinue,
+        is_int=msg.get_type() == "MISSION_ITEM_INT",
+    )
+
+
+def _to_int(value: float) -> int:
+    if not math.isfinite(value):
+        return 0
+    return min(max(round(value), _INT32[0]), _INT32[1])
+
+
+def item_to_message(
+    item: RawMissionItem,
+    target_system: int,
+    target_component: int,
+    *,
+    as_int: bool = True,
+    current: bool = False,
+) -> mavlink.MAVLink_message:
+    """MISSION_ITEM_INT (``as_int``) or MISSION_ITEM for an item, rescaling x/y if needed."""
+    scale = xy_scale(item.frame)
+    if as_int:
+        x, y = (item.x, item.y) if item.is_int else (item.x * scale, item.y * scale)
+        cls = mavlink.MAVLink_mission_item_int_message
+        x, y = _to_int(x), _to_int(y)
+    else:
+        x, y = (item.x / scale, item.y / scale) if item.is_int else (item.x, item.y)
+        cls = mavlink.MAVLink_mission_item_message
+    return cls(
+        target_system,
+        target_component,
+        item.seq,
+        item.frame,
+        item.command,
+        int(current),
+        item.autocontinue,
+        item.param1,
+        item.param2,
+        item.param3,
+        item.param4,
+        x,
+        y,
+        item.z,
+        MISSION,
+    )
+
+
+_text_ids = itertools.count(1)
+
+
+def statustext(
+    text: str, severity: int = mavlink.MAV_SEVERITY_WARNING
+) -> list[mavlink.MAVLink_statustext_message]:
+    """STATUSTEXT messages for a text, split into MAVLink 2 chunks when over 50 characters."""
+    if len(text) <= STATUSTEXT_CHUNK:
+        return [mavlink.MAVLink_statustext_message(severity, text.encode(), 0, 0)]
+    text_id = next(_text_ids) % 65535 + 1
+    raw = text.encode()
+    parts = [raw[i : i + STATUSTEXT_CHUNK] for i in range(0, len(raw), STATUSTEXT_CHUNK)]
+    if len(parts[-1]) == STATUSTEXT_CHUNK:
+        parts.append(b"")  # the receiver ends a text at the first chunk shorter than 50
+    return [
+        mavlink.MAVLink_statustext_message(severity, part, text_id, n)
+        for n, part in enumerate(parts[:256])
+    ]
+
+
+@dataclass
+class _Upload:
+    partner: tuple[int, int]
+    count: int
+    requested: int = 0
+    sent_at: float = 0.0
+    retries: int = 0
+    use_int: bool = True
+    items: dict[int, RawMissionItem] = field(default_factory=dict)
+
+    def lowest_missing(self) -> int:
+        return next(seq for seq in range(self.count) if seq not in self.items)
+
+
+@dataclass(frozen=True)
+class _Finished:
+    """The last completed upload, so a repeated last item (its ACK was lost) is re-acked."""
+
+    partner: tuple[int, int]
+    count: int
+    result: int
+
+
+def _partner(msg: mavlink.MAVLink_message) -> tuple[int, int]:
+    return msg.get_srcSystem(), msg.get_srcComponent()
+
+
+class MissionService:
+    """The stored mission and the protocol around it.
+
+    The mission executor reads ``items`` and keeps ``current``, ``state`` (MISSION_STATE_*) and
+    ``mission_mode`` up to date so that ``mission_current()`` reports them; ``on_change`` is
+    called with the new items after an accepted upload or a clear, ``on_set_current`` with the
+    new seq after MISSION_SET_CURRENT.
+    """
+
+    def __init__(
+        self,
+        validate: Validator,
+        *,
+        system_id: int = 1,
+        component_id: int = 1,
+        on_change: Callable[[tuple[RawMissionItem, ...]], None] | None = None,
+        on_set_current: Callable[[int], None] | None = None,
+        item_timeout: float = ITEM_TIMEOUT_S,
+        retries: int = ITEM_RETRIES,
+        max_items: int = MAX_ITEMS,
+    ) -> None:
+        self.validate = validate
+        self.system_id = system_id
+        self.component_id = component_id
+        self.on_change = on_change
+        self.on_set_current = on_set_current
+        self.item_timeout = item_timeout
+        self.retries = retries
+        self.max_items = max_items
+        self._items: tuple[RawMissionItem, ...] = ()
+        self.current = 0
+        self.state = mavlink.MISSION_STATE_NO_MISSION
+        self.mission_mode = 0
+        self._upload: _Upload | None = None
+        self._finished: _Finished | None = None
+        self._handlers: dict[str, Callable[[mavlink.MAVLink_message, float], list]] = {
+            "MISSION_COUNT": self._on_count,
+            "MISSION_ITEM_INT": self._on_item,
+            "MISSION_ITEM": self._on_item,
+            "MISSION_REQUEST_LIST": self._on_request_list,
+            "MISSION_REQUEST_INT": self._on_request,
+            "MISSION_REQUEST": self._on_request,
+            "MISSION_CLEAR_ALL": self._on_clear,
+            "MISSION_SET_CURRENT": self._on_set_current,
+            "MISSION_ACK": self._on_ack,
+        }
+
+    @property
+    def items(self) -> tuple[RawMissionItem, ...]:
+        """The stored (accepted) mission."""
+        return self._items
+
+    @property
+    def uploading(self) -> bool:
+        """True while an upload is in progress."""
+        return self._upload is not None
+
+    def handle(self, msg: mavlink.MAVLink_message, now: float) -> list[mavlink.MAVLink_message]:
+        """Answer one received message; messages for another system/component are ignored."""
+        handler = self._handlers.get(msg.get_type())
+        if handler is None or not self._for_us(msg):
+            return []
+        return handler(msg, now)
+
+    def tick(self, now: float) -> list[mavlink.MAVLink_message]:
+        """Re-request an overdue item, or abandon the upload after the last retry."""
+        up = self._upload
+        if up is None or now - up.sent_at < self.item_timeout:
+            return []
+        if up.retries >= self.retries:
+            self._upload = None
+            log.warning("mission upload abandoned: no item %d from %s", up.requested, up.partner)
+            return [
+                *statustext(f"Mission upload timed out at item {up.requested}"),
+                self._ack(up.partner, mavlink.MAV_MISSION_OPERATION_CANCELLED),
+            ]
+        up.retries += 1
+        return [self._request(up, up.requested, now)]
+
+    def set_current(self, seq: int) -> bool:
+        """Make ``seq`` the current item (MISSION_SET_CURRENT, DO_SET_MISSION_CURRENT)."""
+        if not 0 <= seq < len(self._items):
+            return False
+        self.current = seq
+        if self.on_set_current is not None:
+            self.on_set_current(seq)
+        return True
+
+    def mission_current(self) -> mavlink.MAVLink_mission_current_message:
+        """MISSION_CURRENT for the stream: current item, total, state and mode."""
+        return mavlink.MAVLink_mission_current_message(
+            self.current, len(self._items), self.state, self.mission_mode
+        )
+
+    def replace(self, items: Sequence[RawMissionItem]) -> None:
+        """Store a mission that has passed validation (also for one loaded at start)."""
+        self._items = tuple(items)
+        self.current = 0
+        self.state = (
+            mavlink.MISSION_STATE_NOT_STARTED if self._items else mavlink.MISSION_STATE_NO_MISSION
+        )
+        if self.on_change is not None:
+            self.on_change(self._items)
+
+    # --- message handlers -------------------------------------------------------------------
+
+    def _for_us(self, msg: mavlink.MAVLink_message) -> bool:
+        ts = getattr(msg, "target_system", 0)
+        tc = getattr(msg, "target_component", 0)
+        return ts in (0, self.system_id) and tc in (0, self.component_id)
+
+    def _on_count(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        partner = _partner(msg)
+        if msg.mission_type != MISSION:
+            return [self._ack(partner, mavlink.MAV_MISSION_UNSUPPORTED, msg.mission_type)]
+        if self._upload is not None and self._upload.partner != partner:
+            return [self._ack(partner, mavlink.MAV_MISSION_DENIED)]
+        self._upload = None
+        if msg.count == 0:
+            self.replace(())
+            self._finished = _Finished(partner, 0, mavlink.MAV_MISSION_ACCEPTED)
+            return [self._ack(partner, mavlink.MAV_MISSION_ACCEPTED)]
+        if msg.count > self.max_items:
+            return [
+                *statustext(f"Mission of {msg.count} items: at most {self.max_items}"),
+                self._ack(partner, mavlink.MAV_MISSION_NO_SPACE),
+            ]
+        self._upload = _Upload(partner, msg.count)
+        return [self._request(self._upload, 0, now)]
+
+    def _on_item(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        if msg.mission_type != MISSION:
+            return []
+        partner = _partner(msg)
+        up = self._upload
+        if up is None or up.partner != partner:
+            done = self._finished
+            if done and done.partner == partner and done.count and msg.seq == done.count - 1:
+                return [self._ack(partner, done.result)]
+            return []
+        if msg.seq in up.items:
+            return []  # a duplicate: the pending request (and its timer) stays as it is
+        if msg.seq < up.count:
+            up.items[msg.seq] = item_from_message(msg)
+            up.use_int = msg.get_type() == "MISSION_ITEM_INT"
+            if len(up.items) == up.count:
+                return self._finish(up)
+        up.retries = 0
+        return [self._request(up, up.lowest_missing(), now)]
+
+    def _finish(self, up: _Upload) -> list:
+        self._upload = None
+        items = [up.items[seq] for seq in range(up.count)]
+        try:
+            self.validate(items)
+        except Exception as exc:  # any refusal, even a validator bug, keeps the old mission
+            code = getattr(exc, "code", mavlink.MAV_MISSION_ERROR)
+            if not isinstance(code, int) or code == mavlink.MAV_MISSION_ACCEPTED:
+                code = mavlink.MAV_MISSION_ERROR
+            seq = getattr(exc, "seq", None)
+            where = f"item {seq}" if seq is not None else "mission"
+            if not hasattr(exc, "code"):
+                log.exception("mission validator failed")
+            self._finished = _Finished(up.partner, up.count, code)
+            return [
+                *statustext(f"Mission {where} refused: {exc}"),
+                self._ack(up.partner, code),
+            ]
+        self.replace(items)
+        self._finished = _Finished(up.partner, up.count, mavlink.MAV_MISSION_ACCEPTED)
+        return [self._ack(up.partner, mavlink.MAV_MISSION_ACCEPTED)]
+
+    def _on_request_list(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        count = len(self._items) if msg.mission_type == MISSION else 0
+        sys_id, comp_id = _partner(msg)
+        return [mavlink.MAVLink_mission_count_message(sys_id, comp_id, count, msg.mission_type)]
+
+    def _on_request(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        partner = _partner(msg)
+        items = self._items if msg.mission_type == MISSION else ()
+        if not 0 <= msg.seq < len(items):
+            return [self._ack(partner, mavlink.MAV_MISSION_INVALID_SEQUENCE, msg.mission_type)]
+        return [
+            item_to_message(
+                items[msg.seq],
+                *partner,
+                as_int=msg.get_type() == "MISSION_REQUEST_INT",
+                current=msg.seq == self.current,
+            )
+        ]
+
+    def _on_clear(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        if msg.mission_type in (MISSION, mavlink.MAV_MISSION_TYPE_ALL):
+            self._upload = None
+            self.replace(())
+        return [self._ack(_partner(msg), mavlink.MAV_MISSION_ACCEPTED, msg.mission_type)]
+
+    def _on_set_current(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        if self.set_current(msg.seq):
+            return [self.mission_current()]
+        return [
+            *statustext(f"Mission item {msg.seq} does not exist ({len(self._items)} items)"),
+            self.mission_current(),
+        ]
+
+    def _on_ack(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        """A ground station cancels its upload with an error ACK; download ACKs need nothing."""
+        up = self._upload
+        if (
+            up is not None
+            and up.partner == _partner(msg)
+            and msg.mission_type == MISSION
+            and msg.type != mavlink.MAV_MISSION_ACCEPTED
+        ):
+            self._upload = None
+        return []
+
+    # --- message construction ---------------------------------------------------------------
+
+    def _request(self, up: _Upload, seq: int, now: float) -> mavlink.MAVLink_message:
+        up.requested = seq
+        up.sent_at = now
+        cls = (
+            mavlink.MAVLink_mission_request_int_message
+            if up.use_int
+            else mavlink.MAVLink_mission_request_message
+        )
+        return cls(up.partner[0], up.partner[1], seq, MISSION)
+
+    def _ack(
+        self, partner: tuple[int, int], result: int, mission_type: int = MISSION
+    ) -> mavlink.MAVLink_mission_ack_message:
+        return mavlink.MAVLink_mission_ack_message(partner[0], partner[1], result, mission_type)

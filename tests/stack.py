@@ -1,0 +1,155 @@
+"""Real `sitl` and `autopilot` processes for tests, and a pymavlink ground station to talk to them.
+
+Each test takes its own ``--instance`` so that ports (4560 + 10 N, 14550 + 10 N) never
+collide between tests. Processes are started by PID and stopped by signal.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil  # noqa: E402
+
+BIN = Path(sys.executable).parent
+_instances = itertools.count(20 + (os.getpid() % 40) * 3)
+
+
+def next_instance() -> int:
+    return next(_instances)
+
+
+class Process:
+    """A console script run as a child process, its stderr kept in a file."""
+
+    def __init__(self, name: str, args: list[str], log_dir: Path) -> None:
+        self.name = name
+        self.log_path = log_dir / f"{name}-{time.monotonic_ns()}.log"
+        self._log = open(self.log_path, "w")  # noqa: SIM115 - closed in stop()
+        self.proc = subprocess.Popen(
+            [str(BIN / name), *args],
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+        )
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, sig: int = signal.SIGTERM, timeout: float = 10.0) -> int:
+        if self.alive():
+            os.kill(self.pid, sig)
+        try:
+            code = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            code = self.proc.wait(5)
+        self._log.close()
+        return code
+
+    def output(self) -> str:
+        if not self._log.closed:
+            self._log.flush()
+        return self.log_path.read_text()
+
+
+class Stack:
+    """One simulated vehicle: simulator, autopilot and ground-station link on an instance."""
+
+    def __init__(self, tmp: Path, instance: int | None = None) -> None:
+        self.tmp = tmp
+        self.instance = next_instance() if instance is None else instance
+        self.sim_port = 4560 + 10 * self.instance
+        self.gcs_port = 14550 + 10 * self.instance
+        self.state_dir = tmp / f"state-{self.instance}"
+        self.processes: list[Process] = []
+        self._gcs = None
+
+    def sitl(self, *extra: str) -> Process:
+        p = Process(
+            "sitl", ["--vehicle", "auv", "--instance", str(self.instance), *extra], self.tmp
+        )
+        self.processes.append(p)
+        return p
+
+    def autopilot(self, *extra: str) -> Process:
+        p = Process(
+            "autopilot",
+            ["--udp", "--instance", str(self.instance), "--state-dir", str(self.state_dir), *extra],
+            self.tmp,
+        )
+        self.processes.append(p)
+        return p
+
+    def gcs(self):
+        """A pymavlink connection listening where the autopilot sends (udpin)."""
+        if self._gcs is None:
+            self._gcs = mavutil.mavlink_connection(
+                f"udpin:127.0.0.1:{self.gcs_port}", source_system=255
+            )
+        return self._gcs
+
+    def wait_heartbeat(self, timeout: float = 15.0):
+        m = self.gcs()
+        msg = m.wait_heartbeat(timeout=timeout)
+        assert msg is not None, "no HEARTBEAT from the autopilot"
+        return msg
+
+    def send_gcs_heartbeat(self) -> None:
+        self.gcs().mav.heartbeat_send(
+            mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0
+        )
+
+    def command(self, command: int, *params: float, timeout: float = 5.0):
+        """COMMAND_LONG, resent until its COMMAND_ACK arrives; returns the ACK."""
+        m = self.gcs()
+        p = list(params) + [0.0] * (7 - len(params))
+        deadline = time.time() + timeout
+        confirmation = 0
+        while time.time() < deadline:
+            m.mav.command_long_send(self.sysid, 1, command, confirmation, *p)
+            ack = m.recv_match(type="COMMAND_ACK", blocking=True, timeout=0.5)
+            if ack is not None and ack.command == command:
+                return ack
+            confirmation += 1
+        raise AssertionError(f"no COMMAND_ACK for command {command}")
+
+    @property
+    def sysid(self) -> int:
+        return 1 + self.instance
+
+    def set_mode(self, mode: int):
+        return self.command(
+            mavutil.mavlink.MAV_CMD_DO_SET_MODE,
+            mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+            mode,
+        )
+
+    def arm(self):
+        return self.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+
+    def recv(self, kind: str, timeout: float = 5.0, condition=None):
+        """The next message of a type (that meets ``condition``) within ``timeout``."""
+        m = self.gcs()
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            msg = m.recv_match(type=kind, blocking=True, timeout=0.2)
+            if msg is not None and (condition is None or condition(msg)):
+                return msg
+        return None
+
+    def close(self) -> None:
+        for p in self.processes:
+            p.stop()
+        if self._gcs is not None:
+            self._gcs.close()

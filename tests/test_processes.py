@@ -1,0 +1,136 @@
+"""`sitl` and `autopilot` as real processes over MAVLink: start order, station keeping,
+failsafes, restarts, and bad datagrams."""
+
+import signal
+import socket
+import time
+
+import pytest
+from pymavlink import mavutil
+
+from tests.stack import Stack
+
+POSHOLD, MANUAL = 16, 19
+CURRENT = "0.2,0,0"
+
+
+@pytest.fixture
+def stack(tmp_path):
+    s = Stack(tmp_path)
+    yield s
+    s.close()
+
+
+def _position(stack, after_ms: int = 0):
+    return stack.recv("LOCAL_POSITION_NED", 5.0, lambda m: m.time_boot_ms >= after_ms)
+
+
+def _hold_in_current(stack, seconds: float) -> float:
+    """Arm in POSHOLD in a 0.2 m/s current; the largest excursion from the held pose."""
+    stack.wait_heartbeat()
+    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.arm().result == 0
+    start = _position(stack)
+    held = (start.x, start.y, start.z)
+    settle_ms = start.time_boot_ms + 2000
+    worst = 0.0
+    end_ms = start.time_boot_ms + int(seconds * 1000)
+    while True:
+        stack.send_gcs_heartbeat()
+        p = _position(stack, settle_ms)
+        assert p is not None, "telemetry stopped"
+        worst = max(worst, max(abs(a - b) for a, b in zip((p.x, p.y, p.z), held, strict=True)))
+        if p.time_boot_ms >= end_ms:
+            return worst
+
+
+@pytest.mark.parametrize("order", ["sim-first", "autopilot-first"])
+def test_poshold_keeps_the_pose_in_a_current_whatever_the_start_order(stack, order):
+    if order == "sim-first":
+        stack.sitl("--lockstep", "--current", CURRENT)
+        time.sleep(0.5)
+        stack.autopilot()
+    else:
+        stack.autopilot()
+        time.sleep(0.5)
+        stack.sitl("--lockstep", "--current", CURRENT)
+    hb = stack.wait_heartbeat()
+    assert hb.type == mavutil.mavlink.MAV_TYPE_SUBMARINE
+    assert _hold_in_current(stack, 30.0) < 0.05
+
+
+def test_poshold_in_real_time(stack):
+    stack.sitl("--current", CURRENT)
+    stack.autopilot()
+    assert _hold_in_current(stack, 6.0) < 0.05
+
+
+def test_killing_the_simulator_trips_the_navigation_failsafe(stack):
+    sim = stack.sitl()
+    stack.autopilot()
+    stack.wait_heartbeat()
+    stack.set_mode(POSHOLD)
+    assert stack.arm().result == 0
+    time.sleep(0.5)
+    sim.stop(signal.SIGKILL)
+    killed = time.time()
+    text = stack.recv("STATUSTEXT", 5.0, lambda m: "navigation fix lost" in m.text)
+    assert text is not None
+    assert time.time() - killed < 1.0 + 0.5  # FS_NAV_TIMEOUT default 1 s, plus a margin
+    critical = mavutil.mavlink.MAV_STATE_CRITICAL
+    hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.system_status == critical)
+    assert hb is not None
+
+
+def test_killing_the_autopilot_leaves_the_simulator_running(stack):
+    sim = stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    assert stack.arm().result == 0
+    ap.stop(signal.SIGKILL)
+    time.sleep(1.5)
+    assert sim.alive()
+    stack.autopilot()
+    hb = stack.recv("HEARTBEAT", 10.0, lambda m: m.get_srcSystem() == stack.sysid)
+    assert hb is not None
+    assert not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+    assert _position(stack) is not None  # and it flies on the simulator that kept running
+
+
+def test_malformed_and_foreign_datagrams_are_dropped(stack):
+    sim = stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    stack.set_mode(POSHOLD)
+    assert stack.arm().result == 0
+    junk = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    foreign = mavutil.mavlink.MAVLink(None, srcSystem=77, srcComponent=1)
+    bad_fix = mavutil.mavlink.MAVLink_odometry_message(
+        1, 1, 12, float("nan"), 0, 0, [1, 0, 0, 0], *[0.0] * 6, [0.0] * 21, [0.0] * 21
+    ).pack(foreign)
+    payloads = [
+        b"",
+        b"\x00" * 3,
+        b"\xfd" + b"\xff" * 40,
+        b"garbage" * 20,
+        bad_fix,
+        foreign.command_long_encode(99, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0).pack(foreign),
+    ]
+    autopilot_gcs_socket = next(iter(stack.gcs().clients))  # where its telemetry comes from
+    for _ in range(50):
+        for p in payloads:
+            junk.sendto(p, ("127.0.0.1", stack.sim_port))
+            junk.sendto(p, autopilot_gcs_socket)
+    before = _position(stack)
+    time.sleep(0.5)
+    after = _position(stack, before.time_boot_ms + 1000)
+    assert after is not None and abs(after.z - before.z) < 0.05  # still holding
+    hb = stack.recv("HEARTBEAT", 3.0)
+    assert hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED  # foreign disarm ignored
+    ap_code, sim_code = ap.stop(), sim.stop()
+    assert (ap_code, sim_code) == (0, 0)
+    sim_bad = int(sim.output().split("bad datagrams ")[1].split(",")[0])
+    assert sim_bad >= 50 * 3
+    gcs_bad = int(ap.output().split("gcs ")[-1].split(",")[0])
+    assert gcs_bad >= 50 * 3
+    assert "foreign 0," not in ap.output()

@@ -1,0 +1,135 @@
+"""Benchmark: `sitl --lockstep` + `autopilot --udp` as real processes, against the raw-UDP floor.
+
+Runs the pair for a few wall-clock seconds with the vehicle station-keeping, reads how much
+simulation time passed from the simulator's exit line, and measures in the same run the floor
+of the same exchange: ODOMETRY-sized datagrams echoed with HIL_ACTUATOR_CONTROLS-sized answers
+between two processes over raw UDP, with no MAVLink and no physics. Target: 100x real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from pymavlink import mavutil
+
+BIN = Path(sys.executable).parent
+FIX_BYTES, ANSWER_BYTES = 244, 93  # ODOMETRY and HIL_ACTUATOR_CONTROLS frames, MAVLink 2
+
+
+def _echo(port: int, stop) -> None:
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(("127.0.0.1", port))
+    sock.settimeout(0.2)
+    answer = b"a" * ANSWER_BYTES
+    while not stop.is_set():
+        try:
+            _, peer = sock.recvfrom(2048)
+        except TimeoutError:
+            continue
+        sock.sendto(answer, peer)
+
+
+def raw_udp_floor(seconds: float, port: int = 47561) -> float:
+    """Round trips per second of the bare exchange between two processes."""
+    stop = mp.Event()
+    proc = mp.Process(target=_echo, args=(port, stop), daemon=True)
+    proc.start()
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    time.sleep(0.3)
+    payload = b"f" * FIX_BYTES
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        sock.sendto(payload, ("127.0.0.1", port))
+        sock.recv(2048)
+        n += 1
+    rate = n / (time.perf_counter() - t0)
+    stop.set()
+    proc.join(2)
+    return rate
+
+
+def lockstep_pair(seconds: float, rate: float, instance: int = 7) -> tuple[float, str]:
+    """Simulated seconds per wall second of the real pair, and the autopilot's timing line."""
+    state = tempfile.mkdtemp(prefix="bench-ap-")
+    sim = subprocess.Popen(
+        [BIN / "sitl", "--lockstep", "--instance", str(instance)],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    ap = subprocess.Popen(
+        [
+            BIN / "autopilot",
+            "--udp",
+            "--instance",
+            str(instance),
+            "--rate",
+            str(rate),
+            "--state-dir",
+            state,
+        ],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    gcs = mavutil.mavlink_connection(f"udpin:127.0.0.1:{14550 + 10 * instance}")
+    gcs.wait_heartbeat(timeout=15)
+    gcs.set_mode(16)
+    gcs.arducopter_arm()
+    time.sleep(0.5)
+    t_start = _sim_time(gcs)
+    w0 = time.perf_counter()
+    time.sleep(seconds)
+    t_end = _sim_time(gcs)
+    wall = time.perf_counter() - w0
+    for p in (ap, sim):
+        p.send_signal(signal.SIGTERM)
+    ap_err = ap.communicate(timeout=10)[1]
+    sim.communicate(timeout=10)
+    gcs.close()
+    timing = next((ln for ln in ap_err.splitlines() if "period" in ln), "")
+    return (t_end - t_start) / wall, timing
+
+
+def _sim_time(gcs) -> float:
+    deadline = time.time() + 5
+    while time.time() < deadline:
+        msg = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=1)
+        if msg is not None:
+            latest = msg
+            while (m := gcs.recv_match(type="LOCAL_POSITION_NED", blocking=False)) is not None:
+                latest = m
+            return latest.time_boot_ms / 1000.0
+    raise SystemExit("bench: no telemetry from the autopilot")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--rate", type=float, default=100.0, help="control rate, Hz")
+    args = ap.parse_args()
+    os.environ.setdefault("MAVLINK20", "1")
+    speed, timing = lockstep_pair(args.seconds, args.rate)
+    floor = raw_udp_floor(min(args.seconds, 5.0))
+    floor_speed = floor / args.rate
+    print(
+        f"lockstep pair: {speed:.0f}x real time at {args.rate:g} Hz control, physics 400 Hz "
+        f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s"
+    )
+    print(
+        f"raw UDP floor: {floor:.0f} exchanges/s ({floor_speed:.0f}x real time at "
+        f"{args.rate:g} Hz); pair / floor = {speed / floor_speed:.2f}"
+    )
+    print(f"autopilot: {re.sub(r'; fixes.*', '', timing.removeprefix('autopilot: '))}")
+
+
+if __name__ == "__main__":
+    main()
