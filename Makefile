@@ -14,7 +14,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 demo: setup
-	$(PY) tools/demo.py
+	$(PY) -m tools.demo
 
 # pytest exits 5 when it collects no test; that is not a failure of the suite.
 test: setup
@@ -26,7 +26,9 @@ lint: setup
 	$(VENV)/bin/ruff format --check .
 
 bench: setup
-	$(PY) tools/bench_closed_loop.py
+	$(PY) -m tools.bench_closed_loop
+	$(PY) -m tools.bench_lockstep
+	$(PY) -m tools.bench_realtime --seconds 60
 
 paper: setup
-	$(PY) tools/paper_results.py --markdown docs/paper-results.md
+	$(PY) -m tools.paper_results --markdown docs/paper-results.md

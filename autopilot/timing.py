@@ -1,7 +1,9 @@
 """Control-loop timing: period, lateness and compute time percentiles, overruns.
 
 Judged by p99 and overrun counts, not by the maximum: the VM stalls 7-40 ms now and then
-(REFERENCES.md). Samples go into fixed-size rings so the statistics cost nothing to keep.
+(REFERENCES.md). Each quantity goes into a histogram of 10 us bins up to 100 ms, so the
+percentiles cover the whole run (a 5-minute real-time test, not its last seconds) at the cost
+of one increment per tick.
 """
 
 from __future__ import annotations
@@ -10,12 +12,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-RING = 4096
+BIN = 10e-6
+BINS = 10_000
 
 
 @dataclass(frozen=True)
 class TimingStats:
-    """Milliseconds, over the last RING ticks; overruns and ticks over the whole run."""
+    """Milliseconds over the whole run; overruns are ticks started more than a period late."""
 
     period_p50: float
     period_p99: float
@@ -33,43 +36,52 @@ class TimingStats:
         )
 
 
+class _Histogram:
+    def __init__(self) -> None:
+        self.counts = np.zeros(BINS + 1, dtype=np.int64)
+
+    def add(self, seconds: float) -> None:
+        i = int(seconds / BIN) if seconds > 0.0 else 0
+        self.counts[i if i < BINS else BINS] += 1
+
+    def percentile_ms(self, q: float) -> float:
+        total = int(self.counts.sum())
+        if total == 0:
+            return 0.0
+        i = int(np.searchsorted(np.cumsum(self.counts), q / 100.0 * total))
+        return (i + 0.5) * BIN * 1e3
+
+
 class LoopTimer:
     """Record each tick's start (actual vs. scheduled) and its compute time."""
 
     def __init__(self, period: float) -> None:
         self.period = period
-        self._period = np.zeros(RING)
-        self._late = np.zeros(RING)
-        self._compute = np.zeros(RING)
+        self._period = _Histogram()
+        self._late = _Histogram()
+        self._compute = _Histogram()
         self._last_start: float | None = None
         self.ticks = 0
         self.overruns = 0
 
     def record(self, scheduled: float, started: float, finished: float) -> None:
-        i = self.ticks % RING
         if self._last_start is not None:
-            self._period[i] = started - self._last_start
-        else:
-            self._period[i] = self.period
+            self._period.add(started - self._last_start)
         self._last_start = started
-        self._late[i] = max(0.0, started - scheduled)
-        self._compute[i] = finished - started
-        if started - scheduled > self.period:
+        late = started - scheduled
+        self._late.add(late)
+        self._compute.add(finished - started)
+        if late > self.period:
             self.overruns += 1
         self.ticks += 1
 
     def stats(self) -> TimingStats:
-        n = min(self.ticks, RING)
-        if n == 0:
-            return TimingStats(0, 0, 0, 0, 0, 0, 0)
-        ms = 1e3
-        p, late, c = self._period[:n], self._late[:n], self._compute[:n]
         return TimingStats(
-            float(np.percentile(p, 50) * ms),
-            float(np.percentile(p, 99) * ms),
-            float(np.percentile(late, 99) * ms),
-            float(np.percentile(c, 50) * ms),
-            float(np.percentile(c, 99) * ms),
+            self._period.percentile_ms(50),
+            self._period.percentile_ms(99),
+            self._late.percentile_ms(99),
+            self._compute.percentile_ms(50),
+            self._compute.percentile_ms(99),
             self.overruns,
             self.ticks,
         )

@@ -8,7 +8,7 @@ import time
 import pytest
 from pymavlink import mavutil
 
-from tests.stack import Stack
+from tools.stack import Stack
 
 POSHOLD, MANUAL = 16, 19
 CURRENT = "0.2,0,0"

@@ -10,19 +10,14 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
-import os
 import re
-import signal
 import socket
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-from pymavlink import mavutil
+from tools.stack import Stack
 
-BIN = Path(sys.executable).parent
 FIX_BYTES, ANSWER_BYTES = 244, 93  # ODOMETRY and HIL_ACTUATOR_CONTROLS frames, MAVLink 2
 
 
@@ -58,57 +53,23 @@ def raw_udp_floor(seconds: float, port: int = 47561) -> float:
     return rate
 
 
-def lockstep_pair(seconds: float, rate: float, instance: int = 7) -> tuple[float, str]:
+def lockstep_pair(seconds: float, rate: float) -> tuple[float, str]:
     """Simulated seconds per wall second of the real pair, and the autopilot's timing line."""
-    state = tempfile.mkdtemp(prefix="bench-ap-")
-    sim = subprocess.Popen(
-        [BIN / "sitl", "--lockstep", "--instance", str(instance)],
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    ap = subprocess.Popen(
-        [
-            BIN / "autopilot",
-            "--udp",
-            "--instance",
-            str(instance),
-            "--rate",
-            str(rate),
-            "--state-dir",
-            state,
-        ],
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    gcs = mavutil.mavlink_connection(f"udpin:127.0.0.1:{14550 + 10 * instance}")
-    gcs.wait_heartbeat(timeout=15)
-    gcs.set_mode(16)
-    gcs.arducopter_arm()
-    time.sleep(0.5)
-    t_start = _sim_time(gcs)
-    w0 = time.perf_counter()
-    time.sleep(seconds)
-    t_end = _sim_time(gcs)
-    wall = time.perf_counter() - w0
-    for p in (ap, sim):
-        p.send_signal(signal.SIGTERM)
-    ap_err = ap.communicate(timeout=10)[1]
-    sim.communicate(timeout=10)
-    gcs.close()
-    timing = next((ln for ln in ap_err.splitlines() if "period" in ln), "")
+    stack = Stack(Path(tempfile.mkdtemp(prefix="bench-lockstep-")))
+    try:
+        stack.sitl("--lockstep")
+        ap = stack.autopilot("--rate", str(rate))
+        stack.wait_heartbeat()
+        stack.set_mode(16)
+        stack.arm()
+        time.sleep(0.5)
+        t_start, w0 = stack.sim_time(), time.perf_counter()
+        time.sleep(seconds)
+        t_end, wall = stack.sim_time(), time.perf_counter() - w0
+    finally:
+        stack.close()
+    timing = next((ln for ln in ap.output().splitlines() if "period" in ln), "")
     return (t_end - t_start) / wall, timing
-
-
-def _sim_time(gcs) -> float:
-    deadline = time.time() + 5
-    while time.time() < deadline:
-        msg = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=1)
-        if msg is not None:
-            latest = msg
-            while (m := gcs.recv_match(type="LOCAL_POSITION_NED", blocking=False)) is not None:
-                latest = m
-            return latest.time_boot_ms / 1000.0
-    raise SystemExit("bench: no telemetry from the autopilot")
 
 
 def main() -> None:
@@ -116,7 +77,6 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--rate", type=float, default=100.0, help="control rate, Hz")
     args = ap.parse_args()
-    os.environ.setdefault("MAVLINK20", "1")
     speed, timing = lockstep_pair(args.seconds, args.rate)
     floor = raw_udp_floor(min(args.seconds, 5.0))
     floor_speed = floor / args.rate

@@ -1,4 +1,6 @@
-"""Real `sitl` and `autopilot` processes for tests, and a pymavlink ground station to talk to them.
+"""Real `sitl` and `autopilot` processes, and a pymavlink ground station to talk to them.
+
+Used by the tests, the benchmarks and the demo job.
 
 Each test takes its own ``--instance`` so that ports (4560 + 10 N, 14550 + 10 N) never
 collide between tests. Processes are started by PID and stopped by signal.
@@ -137,6 +139,16 @@ class Stack:
 
     def arm(self):
         return self.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+
+    def sim_time(self, timeout: float = 5.0) -> float:
+        """The newest simulation time the autopilot reports (LOCAL_POSITION_NED), seconds."""
+        msg = self.recv("LOCAL_POSITION_NED", timeout)
+        if msg is None:
+            raise AssertionError("no telemetry from the autopilot")
+        m = self.gcs()
+        while (newer := m.recv_match(type="LOCAL_POSITION_NED", blocking=False)) is not None:
+            msg = newer
+        return msg.time_boot_ms / 1000.0
 
     def recv(self, kind: str, timeout: float = 5.0, condition=None):
         """The next message of a type (that meets ``condition``) within ``timeout``."""

@@ -1,0 +1,150 @@
+"""The commander: arming checks, modes and their references, failsafe reactions."""
+
+import math
+
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.commander import Commander
+from autopilot.failsafe import Failsafes, GcsAction
+from autopilot.mission import Mission, MissionLimits, Waypoint
+from autopilot.modes import Mode, ModeRequestError, decode_set_mode
+from auvlink.records import NavFix
+
+CUSTOM = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+FIX = NavFix(0.0, 1.0, 2.0, 3.0, 0.5)
+
+
+def commander(gcs_action=GcsAction.WARN):
+    fs = Failsafes(nav_timeout=1.0, gcs_timeout=5.0, gcs_action=gcs_action)
+    c = Commander(MissionLimits(), fs)
+    c.observe((1.0, 2.0, 3.0, 0.5))
+    return c, fs
+
+
+def test_arming_needs_a_fresh_fix():
+    c, fs = commander()
+    assert not c.arm().accepted
+    fs.fix_received(0.0)
+    assert c.arm().accepted and c.armed
+
+
+def test_poshold_holds_the_pose_it_was_entered_at():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.POSHOLD)
+    for t in (0.0, 10.0, 100.0):
+        assert c.reference(t, FIX).pos == (1.0, 2.0, 3.0, 0.5)
+
+
+def test_disarmed_or_manual_means_zero_thrust():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.set_mode(Mode.POSHOLD)
+    assert c.reference(0.0, FIX) is None  # disarmed
+    c.arm()
+    c.set_mode(Mode.MANUAL)
+    assert c.reference(0.0, FIX) is None
+
+
+def test_guided_target_is_flown_smoothly_from_the_held_pose():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.GUIDED)
+    assert c.guided_target(11.0, 2.0, 3.0, math.nan).accepted
+    first = c.reference(0.0, FIX)
+    assert first.pos[:3] == pytest.approx((1.0, 2.0, 3.0))  # no step into the observers
+    later = c.reference(15.0, FIX)
+    assert 1.0 < later.pos[0] < 11.0 and later.vel[0] > 0.0
+
+
+def test_guided_target_refused_outside_guided_or_out_of_range():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.POSHOLD)
+    assert not c.guided_target(5.0, 0.0, 1.0, 0.0).accepted
+    c.set_mode(Mode.GUIDED)
+    assert not c.guided_target(math.nan, 0.0, 1.0, 0.0).accepted
+    assert not c.guided_target(0.0, 0.0, 5000.0, 0.0).accepted
+
+
+def test_surface_heads_for_zero_depth():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.SURFACE)
+    c.reference(0.0, FIX)
+    late = c.reference(200.0, FIX)
+    assert late.pos[2] == pytest.approx(0.0, abs=1e-6)
+    assert late.pos[:2] == pytest.approx((1.0, 2.0))
+
+
+def test_auto_needs_a_mission_and_then_flies_it():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    assert not c.set_mode(Mode.AUTO).accepted
+    c.set_mission(Mission((Waypoint(0, (5.0, 2.0, 3.0), 0.0, 0.5),)))
+    assert c.set_mode(Mode.AUTO).accepted
+    c.reference(0.0, FIX)
+    assert c.pop_events()  # the item started
+
+
+def test_navigation_failsafe_zeroes_thrust_until_an_explicit_mode_change():
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.POSHOLD)
+    events = fs.check(2.0, armed=True)
+    assert [e.kind for e in events] == ["nav"] and events[0].tripped
+    assert c.reference(2.0, FIX) is None
+    fs.fix_received(2.5)
+    fs.check(2.6, armed=True)
+    assert c.reference(2.6, FIX) is None  # latched: the fix alone does not resume flight
+    c.set_mode(Mode.POSHOLD)
+    assert c.reference(2.7, FIX) is not None
+
+
+@pytest.mark.parametrize(
+    ("action", "mode", "armed"),
+    [
+        (GcsAction.HOLD, Mode.POSHOLD, True),
+        (GcsAction.SURFACE, Mode.SURFACE, True),
+        (GcsAction.DISARM, Mode.GUIDED, False),
+        (GcsAction.WARN, Mode.GUIDED, True),
+    ],
+)
+def test_gcs_loss_takes_the_configured_action(action, mode, armed):
+    c, fs = commander(action)
+    fs.fix_received(0.0)
+    fs.gcs_heard(0.0)
+    c.arm()
+    c.set_mode(Mode.GUIDED)
+    fs.fix_received(6.0)
+    for event in fs.check(6.0, armed=True):
+        c.failsafe(event)
+    assert (c.mode, c.armed) == (mode, armed)
+
+
+@pytest.mark.parametrize(
+    ("p1", "p2", "p3", "mode"),
+    [
+        (CUSTOM, 3, 0, Mode.AUTO),
+        (CUSTOM, 4, 4, Mode.AUTO),
+        (CUSTOM, 4, 0, Mode.GUIDED),
+        (CUSTOM, 16, 0, Mode.POSHOLD),
+        (CUSTOM, 19, 0, Mode.MANUAL),
+        (CUSTOM, 9, 0, Mode.SURFACE),
+    ],
+)
+def test_set_mode_decodes_ardusub_numbers_and_mavsdk_auto(p1, p2, p3, mode):
+    assert decode_set_mode(p1, p2, p3) is mode
+
+
+@pytest.mark.parametrize(("p1", "p2"), [(0, 16), (CUSTOM, 42)])
+def test_set_mode_refuses_what_is_no_mode(p1, p2):
+    with pytest.raises(ModeRequestError):
+        decode_set_mode(p1, p2)
