@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.observer import ExtendedStateObserver, ObserverConfigError, _wrap
+from autopilot.observer import ExtendedStateObserver, ObserverConfigError
+from auvlink.geo import wrap_angle
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ class LadrcAxis:
         z1, z2, z3 = self.eso.correct(y)
         e = r - z1
         if self.angular:
-            e = _wrap(e)
+            e = wrap_angle(e)
         u0 = rdd + self.kp * e + self.kd * (rd - z2)
         return (u0 - z3) / self.eso.b0
 

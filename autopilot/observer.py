@@ -14,9 +14,7 @@ import math
 
 import numpy as np
 
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+from auvlink.geo import wrap_angle
 
 
 class ObserverConfigError(ValueError):
@@ -88,7 +86,7 @@ class ExtendedStateObserver:
             self.reset(y)
         e = y - self._p1
         if self.angular:
-            e = _wrap(e)
+            e = wrap_angle(e)
         self.z1 = self._p1 + self.l1 * e
         self.z2 = self._p2 + self.l2 * e
         self.z3 = self._p3 + self.l3 * e

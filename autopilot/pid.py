@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from autopilot.ladrc import AxisGains, check_closed_loop
-from autopilot.observer import _wrap
+from auvlink.geo import wrap_angle
 
 
 class PidAxis:
@@ -54,12 +54,12 @@ class PidAxis:
             self.reset(y)
         e_meas = y - self._pos
         if self.angular:
-            e_meas = _wrap(e_meas)
+            e_meas = wrap_angle(e_meas)
         self._pos += self._l1 * e_meas
         self._vel += self._l2 * e_meas
         e = r - y
         if self.angular:
-            e = _wrap(e)
+            e = wrap_angle(e)
         self._err = e
         u0 = rdd + self.kp * e + self.kd * (rd - self._vel) + self.ki * self.integral
         self._u_req = u0 / self._gains.b0

@@ -21,6 +21,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from auvlink.geo import wrap_angle
 from auvlink.vehicle import VehicleParams
 
 
@@ -37,14 +38,6 @@ class VehicleState:
     v: float
     w: float
     r: float
-
-
-def wrap_angle(a: float) -> float:
-    """Wrap an angle to (-pi, pi]."""
-    a = math.fmod(a + math.pi, 2.0 * math.pi)
-    if a <= 0.0:
-        a += 2.0 * math.pi
-    return a - math.pi
 
 
 class VehicleModel:

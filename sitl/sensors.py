@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import random
 
+from auvlink.geo import wrap_angle
 from auvlink.records import NavFix
-from sitl.dynamics import VehicleState, wrap_angle
+from sitl.dynamics import VehicleState
 
 
 class NavSensor:

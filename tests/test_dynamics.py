@@ -5,8 +5,9 @@ from dataclasses import replace
 
 import pytest
 
+from auvlink.geo import wrap_angle
 from auvlink.vehicle import Damping, load_vehicle
-from sitl.dynamics import VehicleModel, VehicleState, wrap_angle
+from sitl.dynamics import VehicleModel, VehicleState
 
 AUV = load_vehicle("auv")
 MOVING = VehicleState(0.0, 0.0, 0.0, 0.0, 0.3, 0.8, -0.5, 0.4, 0.6)
