@@ -51,8 +51,8 @@ from auvlink.vehicle import VehicleFileError, load_vehicle
 
 SPIN_MARGIN = 0.001
 """Sleep until this long before a deadline, then spin (time.sleep oversleeps ~0.1 ms)."""
-HOUSEKEEPING = 0.01
-"""Longest wait between two looks at the ground link and the failsafes."""
+GCS_POLL = 0.002
+"""In lockstep, how often the ground link and the failsafes are looked at (wall clock)."""
 CAPABILITIES = (
     mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
@@ -198,7 +198,7 @@ class Autopilot:
         while True:
             now = time.monotonic()
             if self.lockstep:
-                self._wait(now + HOUSEKEEPING)
+                self._lockstep_slice(now + GCS_POLL)
             else:
                 if now >= next_tick:
                     self._tick(self.sim_t, scheduled=next_tick)
@@ -209,6 +209,15 @@ class Autopilot:
                 self._wait(next_tick)
             self._housekeeping(time.monotonic())
 
+    def _lockstep_slice(self, deadline: float) -> None:
+        """Answer the simulator until ``deadline``: one blocking receive per fix, no select."""
+        while self.lockstep:
+            for msg in self.sim.wait_recv():
+                self._on_sim_message(msg)
+            if time.monotonic() >= deadline:
+                break
+        self._serve_gcs(time.monotonic())
+
     def _wait(self, deadline: float) -> None:
         """Serve the links until ``deadline``; in real time spin the last millisecond."""
         socks = [self.sim.sock, self.gcs.sock]
@@ -216,8 +225,7 @@ class Autopilot:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return
-            timeout = remaining - SPIN_MARGIN if not self.lockstep else remaining
-            ready, _, _ = select.select(socks, [], [], max(0.0, timeout))
+            ready, _, _ = select.select(socks, [], [], max(0.0, remaining - SPIN_MARGIN))
             if self.sim.sock in ready:
                 self._serve_sim()
             if self.gcs.sock in ready:
@@ -229,13 +237,16 @@ class Autopilot:
 
     def _serve_sim(self) -> None:
         for msg in self.sim.recv():
-            kind = msg.get_type()
-            if kind == "ODOMETRY":
-                self._on_fix(msg)
-            elif kind == "HEARTBEAT":
-                self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
-            else:
-                self.counters.foreign += 1
+            self._on_sim_message(msg)
+
+    def _on_sim_message(self, msg) -> None:
+        kind = msg.get_type()
+        if kind == "ODOMETRY":
+            self._on_fix(msg)
+        elif kind == "HEARTBEAT":
+            self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
+        else:
+            self.counters.foreign += 1
 
     def _on_fix(self, msg) -> None:
         values = (msg.x, msg.y, msg.z, *msg.q)

@@ -118,7 +118,7 @@ class Simulator:
         stamp = self._send_fix()
         deadline = time.monotonic() + ANSWER_TIMEOUT
         while self.autopilot_present:
-            if self._poll(max(0.0, deadline - time.monotonic()), stamp):
+            if self._handle(self.link.wait_recv(max(0.0, deadline - time.monotonic())), stamp):
                 return
             if time.monotonic() >= deadline:
                 self.counters.resends += 1
@@ -135,10 +135,12 @@ class Simulator:
     def _poll(self, timeout: float, stamp: int | None) -> bool:
         """Handle what arrives within ``timeout``; True once the answer to ``stamp`` came."""
         ready, _, _ = select.select([self.link.sock], [], [], timeout)
-        if not ready:
-            return False
+        return bool(ready) and self._handle(self.link.recv(), stamp)
+
+    def _handle(self, msgs: list, stamp: int | None) -> bool:
+        """Apply actuator commands; True if one answers the fix stamped ``stamp``."""
         answered = False
-        for msg in self.link.recv():
+        for msg in msgs:
             if msg.get_type() == "HIL_ACTUATOR_CONTROLS":
                 self._apply_controls(msg)
                 answered = answered or (stamp is not None and msg.time_usec == stamp)
