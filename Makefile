@@ -11,6 +11,9 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -e '.[dev]'
+	# Real ground stations the tests fly against. MAVProxy without its GUI dependencies
+	# (about 1.4 GB of them): its own runtime needs are these three.
+	$(VENV)/bin/pip install -q --no-deps mavproxy==1.8.75 pyserial==3.5 pynmeagps==1.1.8 defusedxml==0.7.1
 	touch $@
 
 demo: setup
