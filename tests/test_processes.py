@@ -134,3 +134,47 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
     gcs_bad = int(ap.output().split("gcs ")[-1].split(",")[0])
     assert gcs_bad >= 50 * 3
     assert "foreign 0," not in ap.output()
+
+
+def _param_set(stack, name: str, value: float):
+    m = stack.gcs()
+    m.mav.param_set_send(
+        stack.sysid, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32
+    )
+    return stack.recv("PARAM_VALUE", 5.0, lambda p: p.param_id == name)
+
+
+def test_bad_parameter_values_are_refused_and_good_ones_persist(stack):
+    stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    for bad in (float("nan"), float("inf"), -3.0, 1e9):
+        reply = _param_set(stack, "ADRC_Z_WC", bad)
+        assert reply is not None and reply.param_value == pytest.approx(2.0)
+    reply = _param_set(stack, "ADRC_Z_W0", 1e4)  # beyond the sample rate: the loop refuses it
+    assert reply.param_value == pytest.approx(10.0)
+    reply = _param_set(stack, "ADRC_Z_WC", 3.0)
+    assert reply.param_value == pytest.approx(3.0)
+    assert ap.stop() == 0
+    stack.autopilot()
+    stack.wait_heartbeat()
+    m = stack.gcs()
+    m.mav.param_request_read_send(stack.sysid, 1, b"ADRC_Z_WC", -1)
+    kept = stack.recv("PARAM_VALUE", 5.0, lambda p: p.param_id == "ADRC_Z_WC")
+    assert kept.param_value == pytest.approx(3.0)
+
+
+def test_losing_the_ground_station_takes_the_configured_action(stack):
+    stack.sitl("--lockstep")
+    stack.autopilot()
+    stack.wait_heartbeat()
+    _param_set(stack, "FS_GCS_TIMEOUT", 1.0)
+    assert _param_set(stack, "FS_GCS_ENABLE", 4).param_value == 4  # surface
+    stack.send_gcs_heartbeat()
+    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.arm().result == 0
+    stack.send_gcs_heartbeat()
+    text = stack.recv("STATUSTEXT", 6.0, lambda m: "GCS lost" in m.text)
+    assert text is not None
+    hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.custom_mode == 9)
+    assert hb is not None  # SURFACE
