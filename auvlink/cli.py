@@ -29,8 +29,12 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-class Stop(Exception):  # noqa: N818 - a control-flow signal, not an error
-    """Raised in the main thread by SIGINT/SIGTERM so that finally-blocks close everything."""
+class Stop(BaseException):  # noqa: N818 - a control-flow signal, not an error
+    """Raised in the main thread by SIGINT/SIGTERM so that finally-blocks close everything.
+
+    A BaseException, like KeyboardInterrupt: the ``except Exception`` guards around parsing
+    untrusted datagrams must not swallow a stop request that lands inside them.
+    """
 
 
 def raise_stop_on_signals() -> None:
