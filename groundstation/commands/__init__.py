@@ -3,4 +3,4 @@
 A registered parser sets ``func`` (called with the parsed namespace, returns the exit status).
 """
 
-COMMAND_MODULES = ("mission", "vehicle", "params", "record", "log")
+COMMAND_MODULES = ("mission", "flight", "vehicle", "params", "record", "log")

@@ -1,0 +1,314 @@
+"""The Zenoh bus: loopback by default, no multicast scouting, explicit endpoints.
+
+Processes meet on one loopback endpoint (``tcp/127.0.0.1:7447``) whatever order they start in:
+the first to bind it listens there as a Zenoh router; the others see the port taken and
+connect to it as clients, which the router brokers between. Zenoh clients keep retrying their
+endpoint, so when the listening process dies, a client takes over: it binds the endpoint itself
+in a standby router session, and every client (its own session included) reconnects there. A
+process started later finds the port taken and connects. Any outside session that connects to
+the endpoint (a default peer, Foxglove's bridge, ...) therefore sees every topic.
+
+``--zenoh-connect`` (routers elsewhere) or ``--zenoh-config`` (a full Zenoh config file)
+replace the rendezvous, for spanning machines through routers.
+
+Close sessions explicitly (``Bus.close`` or ``with open_bus(...)``): a process with an open
+session that has a Python-callback subscriber hangs at exit. Puts made before a remote
+subscription has arrived are lost: ``BusPublisher.wait_matched`` waits for subscribers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import json
+import re
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import zenoh
+
+from auvlink.topics import RECORD_TYPES, Record
+
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+OPEN_TIMEOUT_S = 10.0
+TAKEOVER_AFTER_S = 0.5
+_ENDPOINT_RE = re.compile(r"^(tcp|udp|tls|quic|ws)/(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9.\-]+):(\d{1,5})$")
+
+Role = Literal["listener", "client", "configured"]
+
+
+class BusError(RuntimeError):
+    """The bus cannot be opened as asked (bad endpoint or config file, nothing reachable)."""
+
+
+def check_endpoint(endpoint: str) -> str:
+    """``endpoint`` if it reads like ``tcp/HOST:PORT``, else ValueError with the reason."""
+    m = _ENDPOINT_RE.match(endpoint)
+    if not m or not 0 < int(m.group(3)) < 65536:
+        raise ValueError(
+            f"not a Zenoh endpoint (PROTO/HOST:PORT, e.g. {DEFAULT_ENDPOINT}): {endpoint!r}"
+        )
+    return endpoint
+
+
+def is_loopback(endpoint: str) -> bool:
+    """True when the endpoint's host is a loopback address or ``localhost``."""
+    host = check_endpoint(endpoint).split("/", 1)[1].rsplit(":", 1)[0].strip("[]")
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+@dataclass(frozen=True)
+class BusConfig:
+    """How a process joins the bus.
+
+    ``endpoint`` is the local rendezvous (first process listens, the others connect). A
+    non-empty ``connect`` list or a ``config_file`` replaces it: the session connects as a
+    client to those routers, or takes the file's whole Zenoh configuration (``connect`` then
+    overrides the file's connect endpoints).
+    """
+
+    endpoint: str = DEFAULT_ENDPOINT
+    connect: tuple[str, ...] = ()
+    config_file: str | None = None
+
+    def __post_init__(self) -> None:
+        check_endpoint(self.endpoint)
+        for e in self.connect:
+            check_endpoint(e)
+        if self.config_file is not None and not Path(self.config_file).is_file():
+            raise ValueError(f"Zenoh config file not found: {self.config_file}")
+
+    @property
+    def rendezvous(self) -> bool:
+        """True when processes meet on ``endpoint`` (no explicit connect list or file)."""
+        return not self.connect and self.config_file is None
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> BusConfig:
+        """The config given by ``add_bus_arguments`` options; ValueError on bad values."""
+        return cls(
+            endpoint=args.zenoh_endpoint,
+            connect=tuple(args.zenoh_connect or ()),
+            config_file=args.zenoh_config,
+        )
+
+
+def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--zenoh-connect``, ``--zenoh-config`` and ``--zenoh-endpoint`` for any command."""
+    group = parser.add_argument_group("Zenoh bus")
+    group.add_argument(
+        "--zenoh-connect",
+        metavar="ENDPOINT",
+        action="append",
+        help="connect as a client to this Zenoh router instead of the local rendezvous "
+        "(repeatable), e.g. tcp/192.0.2.10:7447",
+    )
+    group.add_argument(
+        "--zenoh-config",
+        metavar="FILE",
+        help="Zenoh configuration file (JSON5) to use instead of the local rendezvous",
+    )
+    group.add_argument(
+        "--zenoh-endpoint",
+        metavar="ENDPOINT",
+        default=DEFAULT_ENDPOINT,
+        help=f"local rendezvous: the first process listens here, the others connect "
+        f"(default {DEFAULT_ENDPOINT})",
+    )
+
+
+def _config(mode: str, listen: Iterable[str] = (), connect: Iterable[str] = ()) -> zenoh.Config:
+    cfg = zenoh.Config()
+    cfg.insert_json5("mode", json.dumps(mode))
+    cfg.insert_json5("scouting/multicast/enabled", "false")
+    cfg.insert_json5("scouting/gossip/enabled", "false")
+    if mode != "client":
+        cfg.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    cfg.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    return cfg
+
+
+def _open_listener(endpoint: str) -> zenoh.Session | None:
+    """A router session bound to ``endpoint``, or None if something else holds the port."""
+    try:
+        return zenoh.open(_config("router", listen=[endpoint]))
+    except zenoh.ZError as exc:
+        if "in use" in str(exc):
+            return None
+        raise BusError(f"cannot listen on {endpoint}: {exc}") from None
+
+
+class Bus:
+    """An open Zenoh session on the AUV bus. Close it explicitly, or use it as a context."""
+
+    def __init__(self, config: BusConfig | None = None, open_timeout: float = OPEN_TIMEOUT_S):
+        self.config = config or BusConfig()
+        self._standby: zenoh.Session | None = None
+        self._stop = threading.Event()
+        self._watchdog: threading.Thread | None = None
+        self._lock = threading.Lock()
+        self.session, self.role = self._open(open_timeout)
+        if self.role == "client" and self.config.rendezvous:
+            self._watchdog = threading.Thread(target=self._watch, name="bus-takeover", daemon=True)
+            self._watchdog.start()
+
+    def _open(self, timeout: float) -> tuple[zenoh.Session, Role]:
+        cfg = self.config
+        if cfg.config_file is not None:
+            try:
+                zc = zenoh.Config.from_file(cfg.config_file)
+                if cfg.connect:
+                    zc.insert_json5("connect/endpoints", json.dumps(list(cfg.connect)))
+                return zenoh.open(zc), "configured"
+            except zenoh.ZError as exc:
+                raise BusError(f"Zenoh config {cfg.config_file}: {exc}") from None
+        if cfg.connect:
+            return self._open_client(cfg.connect, timeout), "client"
+        deadline = time.monotonic() + timeout
+        while True:
+            session = _open_listener(cfg.endpoint)
+            if session is not None:
+                return session, "listener"
+            try:
+                return zenoh.open(_config("client", connect=[cfg.endpoint])), "client"
+            except zenoh.ZError:
+                if time.monotonic() > deadline:
+                    raise BusError(
+                        f"{cfg.endpoint} is taken but nothing answers there as a Zenoh router"
+                    ) from None
+            time.sleep(0.05)
+
+    @staticmethod
+    def _open_client(endpoints: tuple[str, ...], timeout: float) -> zenoh.Session:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                return zenoh.open(_config("client", connect=endpoints))
+            except zenoh.ZError as exc:
+                if time.monotonic() > deadline:
+                    where = ", ".join(endpoints)
+                    raise BusError(f"no Zenoh router reachable at {where}: {exc}") from None
+            time.sleep(0.1)
+
+    def _watch(self) -> None:
+        """Client role: when the router is gone for a while, listen on the endpoint ourselves."""
+        lost_since: float | None = None
+        while not self._stop.wait(0.1):
+            try:
+                connected = bool(self.session.info.routers_zid())
+            except zenoh.ZError:
+                return
+            if connected:
+                lost_since = None
+                continue
+            now = time.monotonic()
+            lost_since = lost_since or now
+            if now - lost_since < TAKEOVER_AFTER_S:
+                continue
+            try:
+                standby = _open_listener(self.config.endpoint)
+            except BusError:
+                standby = None
+            with self._lock:
+                if standby is not None and not self._stop.is_set():
+                    self._standby = standby
+                    return
+            if standby is not None:
+                standby.close()
+            lost_since = None
+
+    @property
+    def listening(self) -> bool:
+        """True when this process holds the rendezvous endpoint (first up, or took it over)."""
+        return self.role == "listener" or self._standby is not None
+
+    def subscribe(self, key_expr: str, callback: Callable[[zenoh.Sample], Any]) -> zenoh.Subscriber:
+        """Declare a subscriber whose callback gets each ``zenoh.Sample`` (keep it short)."""
+        return self.session.declare_subscriber(key_expr, callback)
+
+    def declare_publisher(self, key: str, block: bool = False) -> zenoh.Publisher:
+        """A JSON publisher on ``key``; ``block`` waits instead of dropping when congested."""
+        return self.session.declare_publisher(
+            key,
+            encoding=zenoh.Encoding.APPLICATION_JSON,
+            congestion_control=(
+                zenoh.CongestionControl.BLOCK if block else zenoh.CongestionControl.DROP
+            ),
+        )
+
+    def close(self) -> None:
+        """Undeclare everything and close the session(s); safe to call twice."""
+        self._stop.set()
+        if self._watchdog is not None and self._watchdog is not threading.current_thread():
+            self._watchdog.join(timeout=2.0)
+        with self._lock:
+            sessions = [s for s in (self.session, self._standby) if s is not None]
+            self._standby = None
+        for s in sessions:
+            if not s.is_closed():
+                s.close()
+
+    def __enter__(self) -> Bus:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def open_bus(config: BusConfig | None = None, open_timeout: float = OPEN_TIMEOUT_S) -> Bus:
+    """Join the bus (see the module doc); raises BusError with one clear line."""
+    return Bus(config, open_timeout)
+
+
+class BusPublisher:
+    """One declared publisher per topic of vehicle ``sysid``; ``publish`` sends a record."""
+
+    def __init__(
+        self,
+        bus: Bus,
+        sysid: int = 1,
+        record_types: Iterable[type[Record]] = RECORD_TYPES,
+        block: bool = False,
+    ) -> None:
+        self.sysid = sysid
+        self._publishers = {rt: bus.declare_publisher(rt.key(sysid), block) for rt in record_types}
+
+    def publish(self, record: Record) -> None:
+        """Put one record on its topic (JSON, non-finite floats as null)."""
+        try:
+            publisher = self._publishers[record.__class__]
+        except KeyError:
+            raise TypeError(f"no publisher declared for {type(record).__name__}") from None
+        publisher.put(record.to_json())
+
+    def matched(self, record_types: Iterable[type[Record]] | None = None) -> bool:
+        """True when every publisher (or those of ``record_types``) has a subscriber."""
+        types = self._publishers if record_types is None else record_types
+        return all(self._publishers[rt].matching_status.matching for rt in types)
+
+    def wait_matched(
+        self, timeout: float, record_types: Iterable[type[Record]] | None = None
+    ) -> bool:
+        """Wait until ``matched``: puts made before a subscription arrives are lost."""
+        types = list(self._publishers if record_types is None else record_types)
+        deadline = time.monotonic() + timeout
+        while not self.matched(types):
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+        return True
+
+    def close(self) -> None:
+        """Undeclare the publishers (the session stays open)."""
+        for p in self._publishers.values():
+            p.undeclare()
+        self._publishers.clear()

@@ -1,0 +1,127 @@
+"""`groundstation spiral` and `groundstation run FILE`: fly a mission from start to end.
+
+``run`` uploads, arms, starts and follows the mission with a progress bar, and exits 0 only
+when the vehicle reports it complete; a failsafe, a mode change or a disarm on the way is a
+non-zero exit naming what happened. ``spiral`` uploads the paper's spiral (eq. 36) and, with
+``--run``, flies it the same way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+
+from tqdm import tqdm
+
+from autopilot.mission import paper_spiral_mission
+from auvlink.cli import UserError
+from auvlink.records import RawMissionItem
+from groundstation.link import VehicleLink, add_link_arguments, open_link
+from groundstation.missionfile import read_mission
+
+AUTO = 3
+
+
+def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float) -> None:
+    """Upload, arm, start and follow to the end; UserError if the mission does not complete."""
+    link.upload_mission(items)
+    link.set_mode("POSHOLD")
+    link.arm()
+    link.start_mission()
+    total = len(items)
+    bar = tqdm(total=total, unit="item", desc="mission", dynamic_ncols=True)
+    started = False
+    try:
+        for event in link.follow_mission(total, idle_timeout):
+            if event.kind == "reached":
+                bar.update(event.seq + 1 - bar.n)
+            elif event.kind == "current":
+                bar.set_postfix_str(f"item {event.seq}")
+            elif event.kind == "text":
+                tqdm.write(f"vehicle: {event.text}")
+            elif event.kind == "mode":
+                if event.text == "AUTO, armed":
+                    started = True
+                elif started:
+                    raise UserError(f"mission interrupted: vehicle now {event.text}")
+        bar.update(total - bar.n)
+    finally:
+        bar.close()
+
+
+def _run(args: argparse.Namespace) -> int:
+    items = read_mission(args.file)
+    if not items:
+        raise UserError(f"{args.file}: the mission is empty")
+    with open_link(args) as link:
+        fly(link, items, args.idle_timeout)
+    print(f"mission {args.file} complete")
+    return 0
+
+
+def _spiral(args: argparse.Namespace) -> int:
+    if not (args.radius > 0 and args.speed > 0 and args.depth_rate > 0):
+        raise UserError("--radius, --speed and --depth-rate must be positive")
+    omega = args.speed / args.radius
+    depth = args.depth
+    if args.turns is not None:
+        if not args.turns > 0:
+            raise UserError("--turns must be positive")
+        depth = args.turns * 2.0 * math.pi / omega * args.depth_rate
+    if not (math.isfinite(depth) and depth > 0):
+        raise UserError("--depth must be a positive number of metres")
+    items = paper_spiral_mission(
+        depth=depth,
+        radius=args.radius,
+        omega=omega,
+        descent_rate=args.depth_rate,
+        heading_deg=args.heading,
+    )
+    with open_link(args) as link:
+        if args.run:
+            fly(link, items, args.idle_timeout)
+            print(f"spiral to {depth:g} m complete")
+        else:
+            link.upload_mission(items)
+            print(
+                f"uploaded the spiral: radius {args.radius:g} m, {args.speed:g} m/s around, "
+                f"{args.depth_rate:g} m/s down to {depth:g} m, heading {args.heading:g} deg"
+            )
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    run = subparsers.add_parser(
+        "run",
+        help="upload, arm, start and follow a mission to its end",
+        description="Upload FILE, arm, start, and follow the mission; exit 0 when complete.",
+    )
+    run.add_argument("file", metavar="FILE", help="mission file (QGC WPL 110 or .plan)")
+    spiral = subparsers.add_parser(
+        "spiral",
+        help="upload the paper's spiral (eq. 36)",
+        description="Upload the spiral of eq. (36): x = R sin(wt), y = R cos(wt), z = c t.",
+    )
+    spiral.add_argument("--radius", type=float, default=10.0, help="m (default 10)")
+    spiral.add_argument(
+        "--speed",
+        type=float,
+        default=0.1,
+        help="horizontal speed around the circle, m/s (default 0.1)",
+    )
+    spiral.add_argument("--depth-rate", type=float, default=1.0, help="m/s down (default 1)")
+    spiral.add_argument("--depth", type=float, default=1000.0, help="final depth, m")
+    spiral.add_argument("--turns", type=float, help="turns instead of --depth")
+    spiral.add_argument("--heading", type=float, default=60.0, help="deg (default 60, pi/3)")
+    spiral.add_argument("--run", action="store_true", help="also arm, start and follow it")
+    for parser, func in ((run, _run), (spiral, _spiral)):
+        parser.add_argument(
+            "--idle-timeout",
+            type=float,
+            default=30.0,
+            metavar="S",
+            help="give up when the vehicle is silent this long",
+        )
+        add_link_arguments(parser)
+        parser.set_defaults(func=func)

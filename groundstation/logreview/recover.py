@@ -1,0 +1,151 @@
+"""Rebuild a whole, finished MCAP file from a killed or damaged recording.
+
+``make_reader`` cannot read a file without its summary, so the records are taken in order
+with mcap's ``StreamReader`` (chunks handed over whole, broken up here one at a time so that
+one bad chunk costs only itself) and written again by mcap's Writer, which adds the indexes,
+statistics and summary. Everything up to the first cut record is kept.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mcap.exceptions import McapError
+from mcap.records import Attachment, Channel, Chunk, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.writer import CompressionType, Writer
+
+from groundstation.logreview.reader import LogError
+
+
+@dataclass
+class RecoverResult:
+    """What went into the rebuilt file and what could not be saved."""
+
+    output: Path
+    messages: int = 0
+    channels: int = 0
+    metadata: int = 0
+    skipped_chunks: int = 0
+    orphan_messages: int = 0
+    was_finished: bool = False
+    stopped: str = ""
+    problems: list[str] = field(default_factory=list)
+
+
+class _Rebuilder:
+    """Re-registers schemas and channels (new ids) and copies messages and metadata."""
+
+    def __init__(self, writer: Writer, result: RecoverResult) -> None:
+        self.writer = writer
+        self.result = result
+        self.schemas: dict[int, int] = {0: 0}
+        self.pending_schemas: dict[int, Schema] = {}
+        self.channels: dict[int, int] = {}
+
+    def record(self, record: object) -> None:
+        if isinstance(record, Message):
+            channel_id = self.channels.get(record.channel_id)
+            if channel_id is None:
+                self.result.orphan_messages += 1
+                return
+            self.writer.add_message(
+                channel_id, record.log_time, record.data, record.publish_time, record.sequence
+            )
+            self.result.messages += 1
+        elif isinstance(record, Schema):
+            self.pending_schemas.setdefault(record.id, record)
+        elif isinstance(record, Channel):
+            if record.id not in self.channels:
+                self.channels[record.id] = self.writer.register_channel(
+                    record.topic,
+                    record.message_encoding,
+                    self._schema(record.schema_id),
+                    dict(record.metadata),
+                )
+                self.result.channels += 1
+        elif isinstance(record, Metadata):
+            self.writer.add_metadata(record.name, dict(record.metadata))
+            self.result.metadata += 1
+        elif isinstance(record, Attachment):
+            self.writer.add_attachment(
+                record.create_time, record.log_time, record.name, record.media_type, record.data
+            )
+
+    def _schema(self, old_id: int) -> int:
+        if old_id not in self.schemas:
+            schema = self.pending_schemas.get(old_id)
+            if schema is None:
+                self.result.problems.append(f"schema {old_id} is missing; channel kept without")
+                self.schemas[old_id] = 0
+            else:
+                self.schemas[old_id] = self.writer.register_schema(
+                    schema.name, schema.encoding, schema.data
+                )
+        return self.schemas[old_id]
+
+
+def default_output(path: Path) -> Path:
+    """``run.mcap`` -> ``run.recovered.mcap``."""
+    return path.with_name(path.stem + ".recovered" + (path.suffix or ".mcap"))
+
+
+def recover(path: str | Path, output: str | Path | None = None) -> RecoverResult:
+    """Write ``output`` (default ``<name>.recovered.mcap``) from what ``path`` holds.
+
+    Raises LogError if the input cannot be read at all or the output would overwrite it.
+    """
+    src = Path(path)
+    dst = Path(output) if output is not None else default_output(src)
+    if not src.is_file():
+        raise LogError(f"{src}: no such file")
+    if src.stat().st_size == 0:
+        raise LogError(f"{src}: empty file")
+    if dst.exists() and os.path.samefile(src, dst):
+        raise LogError("the output must be another file than the input")
+    result = RecoverResult(dst)
+    tmp = dst.with_name(dst.name + ".part")
+    with open(src, "rb") as f, open(tmp, "wb") as out:
+        reader = StreamReader(f, emit_chunks=True, record_size_limit=1 << 31)
+        records = reader.records
+        try:
+            first = next(records)
+        except (McapError, ValueError, EOFError) as exc:
+            out.close()
+            tmp.unlink()
+            raise LogError(f"{src}: not an MCAP file ({exc})") from None
+        writer = Writer(out, compression=CompressionType.ZSTD)
+        header = first if isinstance(first, Header) else Header("", "")
+        writer.start(header.profile, header.library or "recovered")
+        rebuild = _Rebuilder(writer, result)
+        if not isinstance(first, Header):
+            rebuild.record(first)
+        _copy(records, rebuild, result)
+        writer.finish()
+    tmp.replace(dst)
+    return result
+
+
+def _copy(records, rebuild: _Rebuilder, result: RecoverResult) -> None:
+    while True:
+        try:
+            record = next(records)
+        except StopIteration:
+            result.was_finished = True
+            return
+        except (McapError, ValueError, EOFError, OSError) as exc:
+            result.stopped = f"input ends in a cut or damaged record ({type(exc).__name__})"
+            return
+        if isinstance(record, Chunk):
+            try:
+                inner = breakup_chunk(record, validate_crc=True)
+            except Exception as exc:  # zstd/lz4 errors have no common base class
+                result.skipped_chunks += 1
+                result.problems.append(f"a damaged chunk was skipped ({exc})")
+                continue
+            for r in inner:
+                rebuild.record(r)
+        else:
+            rebuild.record(record)

@@ -1,0 +1,240 @@
+"""MCAP recorder of the bus: every ``auv/**`` message, JSON with its JSON Schema.
+
+The Zenoh callback only enqueues (key, payload, receive time); a writer thread does all the
+work, so bursts of ~60k msg/s (a lockstep run at 100x) are absorbed without loss. mcap's
+Writer keeps the open chunk in memory, so the writer closes the chunk at least every
+``flush_period`` seconds: a SIGKILL loses at most about that much. ``close`` (on SIGINT or
+SIGTERM) finishes the file with its summary and indexes.
+
+Channels: topic = bus key, message encoding ``json``, schema encoding ``jsonschema`` with the
+schema from ``auvlink.topics`` where the key is known, a permissive one otherwise. Log time is
+the receive time (Unix ns), publish time the record's simulation time t (ns).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import zenoh
+from mcap.writer import CompressionType, Writer
+
+from auvlink.bus import Bus
+from auvlink.topics import record_type_for_key
+
+KEY_EXPR = "auv/**"
+FLUSH_PERIOD_S = 0.5
+PERMISSIVE_SCHEMA = json.dumps(
+    {"description": "a topic this recorder version does not know; any JSON value"}
+).encode()
+_T_PREFIX = b'{"t":'
+
+
+@dataclass(frozen=True)
+class RecorderStats:
+    """What the recorder has seen and written so far."""
+
+    received: int
+    written: int
+    topics: dict[str, int]
+    bytes_written: int
+
+    @property
+    def backlog(self) -> int:
+        """Messages received but not yet handed to the MCAP writer."""
+        return self.received - self.written
+
+
+def publish_time_ns(payload: bytes, default: int) -> int:
+    """Simulation time of a record in ns: ``t`` (or foxglove ``timestamp``); else ``default``.
+
+    Records from ``auvlink.topics`` start with ``{"t":``, which is read without a JSON parse.
+    """
+    t: Any = None
+    if payload.startswith(_T_PREFIX):
+        end = payload.find(b",", 5)
+        try:
+            t = float(payload[5:end] if end > 0 else payload[5:-1])
+        except ValueError:
+            t = None
+    else:
+        try:
+            obj = json.loads(payload)
+        except (ValueError, UnicodeDecodeError):
+            obj = None
+        if isinstance(obj, dict):
+            t = obj.get("t")
+            stamp = obj.get("timestamp")
+            if t is None and isinstance(stamp, dict):
+                sec, nsec = stamp.get("sec"), stamp.get("nsec")
+                if isinstance(sec, int) and isinstance(nsec, int):
+                    return max(0, sec * 1_000_000_000 + nsec)
+    if isinstance(t, int | float) and not isinstance(t, bool) and math.isfinite(t) and t >= 0:
+        return int(round(t * 1e9))
+    return default
+
+
+def _metadata_strings(data: Mapping[str, Any]) -> dict[str, str]:
+    """MCAP metadata values are strings: non-strings are stored as JSON."""
+    return {
+        str(k): v if isinstance(v, str) else json.dumps(v, default=str) for k, v in data.items()
+    }
+
+
+class _CountingFile:
+    """A binary file that counts bytes written (for the status line)."""
+
+    def __init__(self, f: BinaryIO) -> None:
+        self._f = f
+        self.count = 0
+
+    def write(self, data: bytes) -> int:
+        self.count += len(data)
+        return self._f.write(data)
+
+    def tell(self) -> int:
+        return self._f.tell()
+
+    def flush(self) -> None:
+        self._f.flush()
+
+    def close(self) -> None:
+        self._f.close()
+
+
+class TopicChannels:
+    """MCAP channels of bus keys: a known topic gets its schema, any other a permissive one."""
+
+    def __init__(self, writer: Writer) -> None:
+        self._writer = writer
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+
+    def channel_id(self, key: str) -> int:
+        """The channel of ``key``, registered (with its schema) on first use."""
+        channel_id = self._channels.get(key)
+        if channel_id is not None:
+            return channel_id
+        record_type = record_type_for_key(key)
+        if record_type is not None:
+            name, data = record_type.SCHEMA_NAME, record_type.schema_bytes()
+        else:
+            name, data = key, PERMISSIVE_SCHEMA
+        schema_id = self._schemas.get(name)
+        if schema_id is None:
+            schema_id = self._schemas[name] = self._writer.register_schema(name, "jsonschema", data)
+        channel_id = self._channels[key] = self._writer.register_channel(key, "json", schema_id)
+        return channel_id
+
+
+class Recorder:
+    """Record the bus to an MCAP file until ``close``.
+
+    ``metadata`` maps a record name (e.g. "vehicle", "parameters", "scenario") to key-value
+    data; each becomes one MCAP Metadata record.
+    """
+
+    def __init__(
+        self,
+        bus: Bus,
+        path: str | Path,
+        metadata: Mapping[str, Mapping[str, Any]] | None = None,
+        key_expr: str = KEY_EXPR,
+        flush_period: float = FLUSH_PERIOD_S,
+    ) -> None:
+        self.path = Path(path)
+        self._flush_period = flush_period
+        self._queue: deque[tuple[str, bytes, int]] = deque()
+        self._written = 0
+        self._closed = False
+        self._topics: dict[str, int] = {}
+        self._error: BaseException | None = None
+        self._stop = threading.Event()
+        self._file = _CountingFile(open(self.path, "wb"))  # noqa: SIM115 - closed in close()
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer.start(profile="", library="auv-ladrc-sitl groundstation")
+        self._channels = TopicChannels(self._writer)
+        for name, data in (metadata or {}).items():
+            self._writer.add_metadata(str(name), _metadata_strings(data))
+        self._writer.flush()
+        self._thread = threading.Thread(target=self._run, name="mcap-writer", daemon=True)
+        self._thread.start()
+        self._subscriber: zenoh.Subscriber | None = bus.subscribe(key_expr, self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        """Zenoh callback: enqueue only (a deque append is atomic)."""
+        self._queue.append((str(sample.key_expr), sample.payload.to_bytes(), time.time_ns()))
+
+    def _run(self) -> None:
+        try:
+            self._write_loop()
+        except BaseException as exc:  # reported by .error and close()
+            self._error = exc
+
+    def _write_loop(self) -> None:
+        queue, writer, topics = self._queue, self._writer, self._topics
+        channel_of = self._channels.channel_id
+        last_flush = time.monotonic()
+        dirty = False
+        while True:
+            stopping = self._stop.is_set()
+            while queue:
+                key, payload, log_time = queue.popleft()
+                channel_id = channel_of(key)
+                seq = topics.get(key, 0) + 1
+                topics[key] = seq
+                writer.add_message(
+                    channel_id, log_time, payload, publish_time_ns(payload, log_time), seq
+                )
+                self._written += 1
+                dirty = True
+                if time.monotonic() - last_flush >= self._flush_period:
+                    break
+            now = time.monotonic()
+            if dirty and now - last_flush >= self._flush_period:
+                writer.flush()
+                dirty, last_flush = False, now
+            if stopping and not queue:
+                return
+            if not queue:
+                time.sleep(0.005)
+
+    @property
+    def error(self) -> BaseException | None:
+        """The writer thread's failure (e.g. disk full), if any: the recording has stopped."""
+        return self._error
+
+    def stats(self) -> RecorderStats:
+        """A snapshot of the counts (approximate while recording)."""
+        written = self._written
+        received = written + len(self._queue)
+        return RecorderStats(received, written, dict(self._topics), self._file.count)
+
+    def close(self) -> RecorderStats:
+        """Stop receiving, write what is queued, finish the file (summary, indexes).
+
+        A writer failure does not raise here: it is left in ``error`` for the caller.
+        """
+        if self._closed:
+            return self.stats()
+        self._closed = True
+        if self._subscriber is not None:
+            self._subscriber.undeclare()
+            self._subscriber = None
+        self._stop.set()
+        self._thread.join()
+        try:
+            if self._error is None:
+                self._writer.finish()
+        except OSError as exc:
+            self._error = exc
+        finally:
+            self._file.close()
+        return self.stats()

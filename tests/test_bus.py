@@ -1,0 +1,280 @@
+"""The Zenoh bus on loopback: rendezvous in any start order, takeover, outside sessions."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import threading
+
+import pytest
+
+from auvlink.bus import (
+    DEFAULT_ENDPOINT,
+    BusConfig,
+    BusError,
+    BusPublisher,
+    add_bus_arguments,
+    is_loopback,
+    open_bus,
+)
+from auvlink.topics import RECORD_TYPES, SimTruth, VehicleStatus
+from tests.bus_harness import free_endpoint, outside_session, wait_for
+from tests.test_topics import sample
+
+BUS_PROCESS = """
+import sys
+from auvlink.bus import BusConfig, open_bus
+bus = open_bus(BusConfig(endpoint=sys.argv[1]))
+bus.subscribe("auv/**", lambda sample: None)
+print(bus.role, flush=True)
+sys.stdin.read()
+bus.close()
+"""
+
+
+class Inbox:
+    """Collects (key, payload) from a subscriber callback."""
+
+    def __init__(self) -> None:
+        self.items: list[tuple[str, bytes]] = []
+        self.lock = threading.Lock()
+
+    def __call__(self, s) -> None:
+        with self.lock:
+            self.items.append((str(s.key_expr), s.payload.to_bytes()))
+
+    def keys(self) -> set[str]:
+        with self.lock:
+            return {k for k, _ in self.items}
+
+    def count(self, key: str) -> int:
+        with self.lock:
+            return sum(k == key for k, _ in self.items)
+
+
+def bus_process(endpoint: str) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen(
+        [sys.executable, "-c", BUS_PROCESS, endpoint],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    return proc, proc.stdout.readline().strip()
+
+
+def listening_sockets_of_this_process() -> list[tuple[str, int]]:
+    """(address hex, port) of every TCP socket in LISTEN state that this process owns."""
+    inodes = set()
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with open(table) as f:
+            for line in f.readlines()[1:]:
+                cols = line.split()
+                if cols[3] == "0A" and cols[9] in inodes:
+                    address, port = cols[1].split(":")
+                    found.append((address, int(port, 16)))
+    return found
+
+
+def test_bus_config_refuses_bad_values(tmp_path):
+    with pytest.raises(ValueError, match="not a Zenoh endpoint"):
+        BusConfig(endpoint="127.0.0.1:7447")
+    with pytest.raises(ValueError, match="not a Zenoh endpoint"):
+        BusConfig(connect=("tcp/127.0.0.1:99999",))
+    with pytest.raises(ValueError, match="not found"):
+        BusConfig(config_file=str(tmp_path / "missing.json5"))
+    assert is_loopback(DEFAULT_ENDPOINT) and not is_loopback("tcp/192.0.2.1:7447")
+
+
+def test_argparse_options_build_the_config(tmp_path):
+    parser = argparse.ArgumentParser()
+    add_bus_arguments(parser)
+    default = BusConfig.from_args(parser.parse_args([]))
+    assert default == BusConfig() and default.endpoint == "tcp/127.0.0.1:7447"
+    assert default.rendezvous
+    cfg_file = tmp_path / "z.json5"
+    cfg_file.write_text("{}")
+    args = parser.parse_args(
+        [
+            "--zenoh-connect",
+            "tcp/10.0.0.2:7447",
+            "--zenoh-connect",
+            "tcp/10.0.0.3:7447",
+            "--zenoh-config",
+            str(cfg_file),
+        ]
+    )
+    cfg = BusConfig.from_args(args)
+    assert cfg.connect == ("tcp/10.0.0.2:7447", "tcp/10.0.0.3:7447")
+    assert cfg.config_file == str(cfg_file) and not cfg.rendezvous
+
+
+def test_first_listens_others_connect_and_nothing_listens_beyond_loopback():
+    endpoint = free_endpoint()
+    port = int(endpoint.rsplit(":", 1)[1])
+    with (
+        open_bus(BusConfig(endpoint=endpoint)) as first,
+        open_bus(BusConfig(endpoint=endpoint)) as second,
+    ):
+        assert (first.role, second.role) == ("listener", "client")
+        assert first.listening and not second.listening
+        listening = listening_sockets_of_this_process()
+        assert ("0100007F", port) in listening
+        assert all(address == "0100007F" for address, _ in listening), listening
+
+
+@pytest.mark.parametrize("mode", ["peer", "client"])
+def test_an_outside_session_sees_every_topic_both_ways(mode):
+    endpoint = free_endpoint()
+    inbox, back = Inbox(), Inbox()
+    with (
+        open_bus(BusConfig(endpoint=endpoint)) as listener,
+        open_bus(BusConfig(endpoint=endpoint)) as client,
+    ):
+        outside = outside_session(endpoint, mode)
+        try:
+            sub = outside.declare_subscriber("auv/**", inbox)
+            pub = BusPublisher(client, sysid=3)
+            listener.subscribe("auv/**", back)
+            assert pub.wait_matched(10.0)
+            for record_type in RECORD_TYPES:
+                pub.publish(sample(record_type))
+            keys = {r.key(3) for r in RECORD_TYPES}
+            assert wait_for(lambda: inbox.keys() >= keys, 10.0), inbox.keys()
+            for key, payload in inbox.items:
+                rt = next(r for r in RECORD_TYPES if r.key(3) == key)
+                rt.from_json(payload)
+            assert wait_for(lambda: back.keys() >= keys, 10.0)
+            outside_pub = outside.declare_publisher("auv/3/from/outside")
+            assert wait_for(lambda: outside_pub.matching_status.matching, 10.0)
+            outside_pub.put(b'{"t":1.0}')
+            assert wait_for(lambda: back.count("auv/3/from/outside") == 1, 10.0)
+            sub.undeclare()
+        finally:
+            outside.close()
+
+
+def test_any_start_order_and_takeover_when_the_listener_dies():
+    endpoint = free_endpoint()
+    first, role = bus_process(endpoint)
+    try:
+        assert role == "listener"
+        inbox = Inbox()
+        with (
+            open_bus(BusConfig(endpoint=endpoint)) as pub_bus,
+            open_bus(BusConfig(endpoint=endpoint)) as sub_bus,
+        ):
+            assert (pub_bus.role, sub_bus.role) == ("client", "client")
+            sub_bus.subscribe("auv/**", inbox)
+            pub = BusPublisher(pub_bus, 1, [SimTruth])
+            assert pub.wait_matched(10.0)
+            pub.publish(sample(SimTruth))
+            assert wait_for(lambda: inbox.count(SimTruth.key(1)) == 1, 10.0)
+
+            first.kill()  # SIGKILL: the listener is gone without a word
+            first.wait()
+            assert wait_for(lambda: pub_bus.listening or sub_bus.listening, 10.0)
+            assert wait_for(lambda: pub.matched(), 10.0)
+            pub.publish(sample(SimTruth))
+            assert wait_for(lambda: inbox.count(SimTruth.key(1)) == 2, 10.0)
+
+            outside, seen = outside_session(endpoint, "client"), Inbox()
+            try:
+                outside.declare_subscriber("auv/**", seen)
+                assert wait_for(lambda: _publish_until_seen(pub, seen), 10.0, period=0.1)
+            finally:
+                outside.close()
+
+            later, later_role = bus_process(endpoint)
+            try:
+                assert later_role == "client"
+            finally:
+                later.stdin.close()
+                assert later.wait(timeout=20) == 0
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+
+
+def _publish_until_seen(pub: BusPublisher, inbox: Inbox) -> bool:
+    pub.publish(sample(SimTruth))
+    return inbox.count(SimTruth.key(1)) > 0
+
+
+def test_default_endpoint_is_7447_on_loopback():
+    """The documented default: an outside session on tcp/127.0.0.1:7447 sees the topics."""
+    inbox = Inbox()
+    with open_bus() as bus:
+        outside = outside_session("tcp/127.0.0.1:7447", "peer")
+        try:
+            outside.declare_subscriber("auv/251/**", inbox)
+            pub = BusPublisher(bus, sysid=251, record_types=[VehicleStatus])
+            assert pub.wait_matched(10.0)
+            pub.publish(sample(VehicleStatus))
+            assert wait_for(lambda: inbox.count("auv/251/status") == 1, 10.0)
+        finally:
+            outside.close()
+
+
+def test_puts_before_a_subscriber_arrives_are_not_waited_for():
+    with open_bus(BusConfig(endpoint=free_endpoint())) as bus:
+        pub = BusPublisher(bus, 1, [SimTruth])
+        assert not pub.matched()
+        assert pub.wait_matched(0.3) is False
+        bus.subscribe("auv/1/sim/**", lambda s: None)
+        assert pub.wait_matched(5.0)
+        with pytest.raises(TypeError, match="no publisher declared for VehicleStatus"):
+            pub.publish(sample(VehicleStatus))
+
+
+def test_explicit_connect_to_nothing_fails_with_one_line():
+    with pytest.raises(BusError, match="no Zenoh router reachable at tcp/127.0.0.1:"):
+        open_bus(BusConfig(connect=(free_endpoint(),)), open_timeout=0.3)
+
+
+def test_config_file_is_used_as_given(tmp_path):
+    endpoint = free_endpoint()
+    cfg = tmp_path / "zenoh.json5"
+    cfg.write_text(
+        json.dumps(
+            {
+                "mode": "client",
+                "connect": {"endpoints": [endpoint]},
+                "scouting": {"multicast": {"enabled": False}},
+            }
+        )
+    )
+    inbox = Inbox()
+    with (
+        open_bus(BusConfig(endpoint=endpoint)) as listener,
+        open_bus(BusConfig(config_file=str(cfg))) as configured,
+    ):
+        assert configured.role == "configured"
+        listener.subscribe("auv/**", inbox)
+        pub = BusPublisher(configured, 1, [SimTruth])
+        assert pub.wait_matched(10.0)
+        pub.publish(sample(SimTruth))
+        assert wait_for(lambda: inbox.count(SimTruth.key(1)) == 1, 10.0)
+    bad = tmp_path / "bad.json5"
+    bad.write_text("{ mode: ")
+    with pytest.raises(BusError, match="Zenoh config"):
+        open_bus(BusConfig(config_file=str(bad)))
+
+
+def test_a_process_with_a_callback_subscriber_exits_after_close():
+    endpoint = free_endpoint()
+    proc, role = bus_process(endpoint)
+    assert role == "listener"
+    proc.stdin.close()  # the script closes its bus and returns
+    assert proc.wait(timeout=20) == 0

@@ -1,0 +1,320 @@
+"""Log review on real MCAP files: known synthetic runs, damaged files, the CLI a user runs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap.writer import Writer
+
+import groundstation.logreview.reader as reader_module
+from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
+from groundstation.logreview.export import csv_name
+from groundstation.logreview.reader import LogError, read_log
+from groundstation.logreview.recover import recover
+from groundstation.logreview.summary import summarize
+from groundstation.logreview.synthetic import ERROR_TAU_S, INITIAL_ERROR, write_synthetic_log
+from groundstation.recorder import TopicChannels, publish_time_ns
+from tests.bus_harness import GROUNDSTATION
+
+DURATION, RATE = 60.0, 100.0
+N = int(DURATION * RATE)
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    path = tmp_path_factory.mktemp("logs") / "synthetic.mcap"
+    write_synthetic_log(path, DURATION, RATE, extra_topic=True)
+    return path
+
+
+def groundstation(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(GROUNDSTATION), *map(str, args)], capture_output=True, text=True, timeout=120
+    )
+
+
+def chunk_spans(path) -> list[tuple[int, int]]:
+    with open(path, "rb") as f:
+        f.read(8)
+        return reader_module._scan(f, path.stat().st_size).spans
+
+
+def test_summary_of_a_known_run(synthetic):
+    s = summarize(synthetic)
+    assert s.finished and s.problems == [] and s.messages == 7 * N
+    assert s.duration_s == pytest.approx(DURATION - 1 / RATE)
+    counts = {ts.key: ts.count for ts in s.topics}
+    assert counts["auv/1/sim/truth"] == N and counts["auv/1/extra/unknown"] == N
+    for ts in s.topics:
+        assert ts.rate_hz == pytest.approx(RATE) and ts.gaps == 0
+        assert ts.max_gap_s == pytest.approx(1 / RATE)
+
+    tables = {t.name: {a.axis: a for a in t.axes} for t in s.errors}
+    tracking = tables["tracking (setpoint - truth)"]
+    armed_at = 0.05 * DURATION  # the synthetic run arms after MANUAL
+    for axis, e0 in zip(("x", "y", "z", "psi"), INITIAL_ERROR, strict=True):
+        tolerance = 0.1 if axis != "psi" else math.radians(2)
+        expected = max(0.0, ERROR_TAU_S * math.log(abs(e0) / tolerance) - armed_at)
+        assert tracking[axis].settling_s == pytest.approx(expected, abs=0.02)
+        assert tracking[axis].max == pytest.approx(
+            abs(e0) * math.exp(-armed_at / ERROR_TAU_S), rel=1e-3
+        )
+        assert tracking[axis].samples == N - int(armed_at * RATE)
+    estimation = tables["estimation (estimate - truth)"]
+    for axis in ("x", "y", "z", "psi"):
+        assert estimation[axis].rms == pytest.approx(0.005, rel=0.1)
+    assert estimation["x"].samples == estimation["y"].samples - int(RATE)  # 1 s dropout
+
+    assert s.effort is not None
+    assert s.effort.force_max["X"] == pytest.approx(200.0, rel=1e-3)
+    assert 0.0 < s.effort.saturated_fraction < 1.0
+    log = read_log(synthetic, {"control/command"})
+    sat = np.abs(log.topic("control/command").columns["thrust"]).max(axis=1) > 0.95
+    assert s.effort.saturated_fraction == pytest.approx(sat.mean(), abs=2 / N)
+
+    events = [(round(e.t, 2), e.text) for e in s.events]
+    assert events[:5] == [
+        (0.0, "mode MANUAL"),
+        (3.0, "mode MANUAL -> POSHOLD"),
+        (3.0, "armed"),
+        (6.0, "mode POSHOLD -> AUTO"),
+        (6.0, "mission item 0"),
+    ]
+    assert [text for _, text in events[5:]] == [
+        "mission item 1",
+        "mission item 2",
+        "mission item 3",
+        "mode AUTO -> SURFACE",
+    ]
+    assert s.timing.p99_max_ms == pytest.approx(10.4) and s.timing.overruns == 0
+
+
+def test_summary_cli_text_and_json(synthetic):
+    done = groundstation("log", "summary", synthetic)
+    assert done.returncode == 0 and done.stderr == ""
+    assert "auv/1/extra/unknown" in done.stdout and "mode AUTO -> SURFACE" in done.stdout
+    done = groundstation("log", "summary", synthetic, "--json")
+    data = json.loads(done.stdout)
+    assert data["messages"] == 7 * N and data["finished"] is True
+    assert {t["key"] for t in data["topics"]} >= {"auv/1/status", "auv/1/extra/unknown"}
+
+
+def test_samples_are_matched_by_time_not_by_position(tmp_path):
+    """Truth at 200 Hz, setpoint at 100 Hz written out of order: error is still exact."""
+    path = tmp_path / "mixed.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        channels = TopicChannels(w)
+        rows = [(SimTruth(k / 200, k / 200 - 0.25, 0, 0, 0, 0, 0, 0, 0), k) for k in range(400)]
+        rows += [(ControlSetpoint(k / 100, k / 100, *[0.0] * 11), 2 * k) for k in range(200)]
+        rows += [(VehicleStatus(0.0, "AUTO", 3, True, 0, "", 10, 10, 0), 0)]
+        for record, order in sorted(rows, key=lambda r: (-r[1], r[0].TOPIC)):
+            data = record.to_json().encode()
+            w.add_message(channels.channel_id(record.key(1)), order, data, publish_time_ns(data, 0))
+        w.finish()
+    s = summarize(path)
+    tracking = {a.axis: a for a in s.errors[0].axes}
+    assert tracking["x"].samples == 200
+    assert tracking["x"].rms == pytest.approx(0.25) and tracking["x"].max == pytest.approx(0.25)
+    assert tracking["y"].rms == 0.0
+
+
+def test_a_killed_file_is_read_as_far_as_it_goes_and_recovered(synthetic, tmp_path):
+    cut = tmp_path / "cut.mcap"
+    data = synthetic.read_bytes()
+    cut.write_bytes(data[: int(len(data) * 0.6)])
+    log = read_log(cut)
+    assert not log.finished and len(log.problems) == 1 and "cut short" in log.problems[0]
+    counts = {k: len(s) for k, s in log.series.items()}
+    assert all(0.4 * N < c < 0.7 * N for c in counts.values()), counts
+
+    done = groundstation("log", "summary", cut)
+    assert done.returncode == 0
+    warnings = done.stderr.strip().splitlines()
+    assert len(warnings) == 1 and "warning" in warnings[0] and "log recover" in warnings[0]
+    assert "tracking (setpoint - truth)" in done.stdout
+
+    done = groundstation("log", "recover", cut, "-o", tmp_path / "whole.mcap")
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "whole.mcap", "rb") as f:
+        reader = make_reader(f)
+        stats = reader.get_summary().statistics
+        assert stats.message_count == sum(counts.values())
+        assert {m.name for m in reader.iter_metadata()} == {"vehicle", "scenario"}
+    again = groundstation("log", "recover", cut, "-o", tmp_path / "whole.mcap")
+    assert again.returncode == 2 and "exists" in again.stderr
+
+
+def test_a_corrupt_chunk_costs_only_itself(synthetic, tmp_path):
+    bad = tmp_path / "corrupt.mcap"
+    data = bytearray(synthetic.read_bytes())
+    offset, length = chunk_spans(synthetic)[2]
+    middle = offset + 9 + length // 2
+    data[middle : middle + 64] = bytes(64)
+    bad.write_bytes(bytes(data))
+    log = read_log(bad)
+    assert log.finished
+    assert len(log.problems) == 1 and "corrupt" in log.problems[0]
+    total = sum(len(s) for s in log.series.values())
+    assert 0.8 * 7 * N < total < 7 * N
+    result = recover(bad, tmp_path / "fixed.mcap")
+    assert result.skipped_chunks == 1 and result.messages == total
+    with open(tmp_path / "fixed.mcap", "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count == total
+
+
+def test_recovering_a_finished_file_keeps_everything(synthetic, tmp_path):
+    result = recover(synthetic, tmp_path / "copy.mcap")
+    assert result.was_finished and result.messages == 7 * N and result.channels == 7
+    assert summarize(tmp_path / "copy.mcap").messages == 7 * N
+    with pytest.raises(LogError, match="another file"):
+        recover(synthetic, synthetic)
+
+
+@pytest.mark.parametrize(
+    ("command", "content", "needle"),
+    [
+        ("summary", b"", "empty file"),
+        ("summary", b"hello, not mcap", "not an MCAP file"),
+        ("summary", None, "No such file"),
+        ("plot", b"hello, not mcap", "not an MCAP file"),
+        ("export", b"", "empty file"),
+        ("recover", b"hello, not mcap", "not an MCAP file"),
+    ],
+)
+def test_unreadable_files_give_one_line_and_status_2(tmp_path, content, needle, command):
+    path = tmp_path / "input.mcap"
+    if content is not None:
+        path.write_bytes(content)
+    extra = ["-o", tmp_path / "out"] if command == "plot" else []
+    done = groundstation("log", command, path, *extra)
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle.lower() in lines[0].lower(), lines
+    assert not (tmp_path / "out").exists()
+
+
+def test_bad_payloads_are_skipped_and_reported(tmp_path):
+    path = tmp_path / "bad_payloads.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        cid = TopicChannels(w).channel_id(SimTruth.key(1))
+        for k in range(10):
+            data = (
+                b"{broken"
+                if k in (3, 7)
+                else SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0).to_json().encode()
+            )
+            w.add_message(cid, k, data, k)
+        w.finish()
+    log = read_log(path)
+    truth = log.topic("sim/truth")
+    assert list(truth.t) == [0, 1, 2, 4, 5, 6, 8, 9]
+    assert log.problems == ["2 messages on auv/1/sim/truth are not JSON objects; skipped"]
+
+
+def test_parallel_decoding_gives_the_same_columns(synthetic, monkeypatch):
+    serial = read_log(synthetic)
+    monkeypatch.setattr(reader_module, "PARALLEL_MIN_BYTES", 0)
+    parallel = read_log(synthetic)
+    assert serial.series.keys() == parallel.series.keys()
+    for key, a in serial.series.items():
+        b = parallel.series[key]
+        np.testing.assert_array_equal(a.t, b.t)
+        assert a.columns.keys() == b.columns.keys()
+        for name, col in a.columns.items():
+            if col.dtype == object:
+                assert list(col) == list(b.columns[name])
+            else:
+                np.testing.assert_array_equal(col, b.columns[name])
+
+
+def test_export_writes_one_csv_per_topic(synthetic, tmp_path):
+    out = tmp_path / "csv"
+    done = groundstation("log", "export", synthetic, "-o", out)
+    assert done.returncode == 0, done.stderr
+    files = sorted(p.name for p in out.iterdir())
+    assert len(files) == 7 and csv_name("auv/1/control/command") in files
+    with open(out / csv_name("auv/1/nav/estimate")) as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == N
+    assert list(rows[0])[:3] == ["t", "log_time", "x"]
+    assert sum(r["x"] == "" for r in rows) == int(RATE)  # the dropout: null -> empty cell
+    with open(out / csv_name("auv/1/control/command")) as f:
+        header = next(csv.reader(f))
+    assert [h for h in header if h.startswith("thrust_")] == [f"thrust_{j}" for j in range(8)]
+    default = synthetic.with_name("copy.mcap")
+    shutil.copy(synthetic, default)
+    assert groundstation("log", "export", default).returncode == 0
+    assert (default.with_name("copy_csv") / csv_name("auv/1/status")).is_file()
+
+
+def test_plot_writes_the_figures(synthetic, tmp_path):
+    out = tmp_path / "figures"
+    done = groundstation("log", "plot", synthetic, "-o", out)
+    assert done.returncode == 0, done.stderr
+    names = {p.name for p in out.iterdir()}
+    assert names == {
+        "path.png",
+        "positions.png",
+        "velocities.png",
+        "errors.png",
+        "disturbance.png",
+        "forces.png",
+        "thrusters.png",
+    }
+    for p in out.iterdir():
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
+
+
+def test_compare_side_by_side_and_overlaid(synthetic, tmp_path):
+    other = tmp_path / "other.mcap"
+    write_synthetic_log(other, 30.0, RATE, seed=1)
+    done = groundstation("log", "compare", synthetic, other, "-o", tmp_path / "cmp")
+    assert done.returncode == 0, done.stderr
+    text = done.stdout
+    assert f"A: {synthetic}" in text and f"B: {other}" in text
+    line = next(ln for ln in text.splitlines() if ln.startswith("messages"))
+    assert line.split()[1:] == [
+        str(7 * N),
+        str(6 * int(30 * RATE)),
+        str(6 * int(30 * RATE) - 7 * N),
+    ]
+    line = next(ln for ln in text.splitlines() if ln.startswith("duration"))
+    assert [float(x) for x in line.split()[2:4]] == pytest.approx([DURATION - 0.01, 29.99])
+    assert "tracking (setpoint - truth) x RMS" in text
+    figures = {p.name for p in (tmp_path / "cmp").iterdir()}
+    assert figures >= {"path.png", "positions.png", "velocities.png", "errors.png", "forces.png"}
+
+
+def test_topics_without_t_do_not_stretch_the_duration(tmp_path):
+    """An unknown topic without t is stamped with its receive time by the recorder."""
+    path = tmp_path / "no_t.mcap"
+    wall = 1_900_000_000_000_000_000
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        channels = TopicChannels(w)
+        for k in range(101):
+            truth = SimTruth(k / 10, 0, 0, 0, 0, 0, 0, 0, 0).to_json().encode()
+            log_time = wall + k * 10_000_000
+            w.add_message(channels.channel_id(SimTruth.key(1)), log_time, truth, k * 100_000_000)
+            note = b'{"note": "%d"}' % k
+            w.add_message(
+                channels.channel_id("auv/1/notes"), log_time, note, publish_time_ns(note, log_time)
+            )
+        w.finish()
+    s = summarize(path)
+    assert s.duration_s == pytest.approx(10.0)
+    notes = next(ts for ts in s.topics if ts.key == "auv/1/notes")
+    assert not notes.sim_time and notes.count == 101 and notes.rate_hz == pytest.approx(100.0)
+    assert next(ts for ts in s.topics if ts.key == "auv/1/sim/truth").sim_time
