@@ -33,6 +33,7 @@ from autopilot.modes import Mode, ModeRequestError, base_mode_flags, decode_set_
 from autopilot.params import ParamService, standard_parameters
 from autopilot.telemetry import StreamScheduler
 from autopilot.timing import LoopTimer
+from auvlink.bus import BusConfig, BusError, BusPublisher, add_bus_arguments, open_bus
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
@@ -47,6 +48,14 @@ from auvlink.mavlink import (
 )
 from auvlink.records import NavFix, RawMissionItem
 from auvlink.signing import load_signing_key, setup_signing
+from auvlink.topics import (
+    ControlCommand,
+    ControlDisturbance,
+    ControlSetpoint,
+    NavEstimate,
+    PoseInFrame,
+    VehicleStatus,
+)
 from auvlink.vehicle import VehicleFileError, load_vehicle
 
 SPIN_MARGIN = 0.001
@@ -59,6 +68,7 @@ CAPABILITIES = (
     | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
     | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
     | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
 )
 
 
@@ -132,6 +142,15 @@ class Autopilot:
         self._stamp = 0
         self._next_sim_heartbeat = 0.0
         self._boot_wall = time.monotonic()
+        self._stats = self.timer.stats()
+        self._next_pose_t = 0.0
+        try:
+            self.bus = open_bus(BusConfig.from_args(args))
+        except BusError as exc:
+            self.sim.close()
+            self.gcs.close()
+            raise UserError(str(exc)) from None
+        self.publisher = BusPublisher(self.bus, self.sysid)
 
     # -- parameters ---------------------------------------------------------------------------
 
@@ -282,7 +301,39 @@ class Autopilot:
                 self.out = self.controller.update(fix, ref)
             self.commander.observe(self.out.position)
             self._mission_events()
+            self._publish(t, ref, self.out)
         self.timer.record(scheduled, started, time.monotonic())
+
+    def _publish(self, t: float, ref, out: ControlOutput) -> None:
+        """The bus topics of one control tick, all stamped with the tick's simulation time."""
+        pub = self.publisher.publish
+        x, y, z, psi = out.position
+        vx, vy, vz, r = out.velocity
+        pub(NavEstimate(t, x, y, z, psi, vx, vy, vz, r))
+        pub(ControlDisturbance(t, *out.disturbance))
+        X, Y, Z, N = out.force_body
+        thrust = self.allocator.normalised(out.thrust) if self.commander.armed else ()
+        pub(ControlCommand(t, X, Y, Z, N, tuple(thrust), out.saturated))
+        if ref is not None:
+            pub(ControlSetpoint(t, *ref.pos, *ref.vel, *ref.acc))
+        c, stats = self.commander, self._stats
+        seq = c.mission_seq if len(c.mission) else -1
+        pub(
+            VehicleStatus(
+                t,
+                c.mode.name,
+                int(c.mode),
+                c.armed,
+                seq,
+                self.failsafes.state,
+                stats.period_p50,
+                stats.period_p99,
+                stats.overruns,
+            )
+        )
+        if t >= self._next_pose_t:
+            pub(PoseInFrame.from_ned(t, x, y, z, psi))
+            self._next_pose_t = t + 0.1
 
     def _send_answer(self) -> None:
         thrust = self.out.thrust if self.out is not None and self.commander.armed else ()
@@ -309,6 +360,7 @@ class Autopilot:
         if now >= self._next_sim_heartbeat:
             self.sim.send(self._heartbeat())
             self._next_sim_heartbeat = now + 1.0
+            self._stats = self.timer.stats()
         for name in self.streams.due(self.sim_t, now):
             msg = self._telemetry(name)
             if msg is not None:
@@ -548,11 +600,13 @@ class Autopilot:
             f"autopilot: {self.timer.stats().line()}; fixes {self.counters.fixes}, bad "
             f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, foreign "
             f"{self.counters.foreign}, bad datagrams sim {self.sim.bad_datagrams} gcs "
-            f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}",
+            f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}; "
+            f"published {self.publisher.counts_line()}",
             file=sys.stderr,
         )
         self.sim.close()
         self.gcs.close()
+        self.bus.close()
 
 
 def _default_state_dir(instance: int) -> str:
@@ -591,6 +645,7 @@ def build_parser() -> Parser:
     p.add_argument("--signing-key", metavar="KEYFILE", help="MAVLink 2 signing key file")
     p.add_argument("--instance", type=int, default=0, help="offset ports by 10*N, sysid by N")
     p.add_argument("--state-dir", help="where parameters and the mission are kept")
+    add_bus_arguments(p)
     return p
 
 

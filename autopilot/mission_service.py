@@ -357,14 +357,13 @@ class MissionService:
             if not isinstance(code, int) or code == mavlink.MAV_MISSION_ACCEPTED:
                 code = mavlink.MAV_MISSION_ERROR
             seq = getattr(exc, "seq", None)
-            where = f"item {seq}" if seq is not None else "mission"
+            where = f"item {seq}" if seq is not None else ""
             if not hasattr(exc, "code"):
                 log.exception("mission validator failed")
             self._finished = _Finished(up.partner, up.count, code)
-            return [
-                *statustext(f"Mission {where} refused: {exc}"),
-                self._ack(up.partner, code),
-            ]
+            reason = str(exc)
+            head = "Mission refused" if reason.startswith(where) else f"Mission {where} refused"
+            return [*statustext(f"{head}: {reason}"), self._ack(up.partner, code)]
         self.replace(items)
         self._finished = _Finished(up.partner, up.count, mavlink.MAV_MISSION_ACCEPTED)
         return [self._ack(up.partner, mavlink.MAV_MISSION_ACCEPTED)]

@@ -23,7 +23,10 @@ from pathlib import Path
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.defaults import nominal_gains
+from autopilot.ladrc import AxisGains
 from autopilot.mission_service import statustext
+from auvlink.vehicle import load_vehicle
 
 log = logging.getLogger(__name__)
 
@@ -97,16 +100,12 @@ def declare(
     return spec
 
 
-def standard_parameters(gains: Mapping[str, object] | None = None) -> list[ParamSpec]:
+def standard_parameters(gains: Mapping[str, AxisGains] | None = None) -> list[ParamSpec]:
     """The autopilot's parameters: LADRC bandwidths and b0 per axis, failsafes.
 
-    ``gains`` maps axis -> AxisGains (wc, w0, b0) for the defaults; the bundled vehicle's
-    nominal gains when omitted.
+    ``gains`` gives the defaults per axis; the bundled vehicle's nominal gains when omitted.
     """
     if gains is None:
-        from autopilot.defaults import nominal_gains
-        from auvlink.vehicle import load_vehicle
-
         gains = nominal_gains(load_vehicle("auv"))
     specs = []
     for axis, g in gains.items():
@@ -219,7 +218,11 @@ class ParamService:
     # --- persistence ------------------------------------------------------------------------
 
     def save(self) -> None:
-        """Write the non-default values: temp file in the same folder, fsync, rename."""
+        """Write the non-default values: temp file in the same folder, then rename.
+
+        Atomic against a crash of the process. Not fsynced: that took up to 150 ms here, a
+        stall of the control loop, and the file only has to survive the process, not the OS.
+        """
         assert self.path is not None
         changed = {
             spec.name: v
@@ -233,8 +236,6 @@ class ParamService:
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 json.dump(doc, f, indent=1, sort_keys=True)
                 f.write("\n")
-                f.flush()
-                os.fsync(f.fileno())
             os.replace(tmp, self.path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -249,7 +250,10 @@ class ParamService:
             doc = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             return
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        except OSError as exc:
+            self._warn(f"cannot read parameter file {path} ({exc.strerror}); using defaults")
+            return
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             self._warn(f"parameter file {path} is corrupt ({exc}); using defaults")
             return
         params = doc.get("params") if isinstance(doc, dict) else None

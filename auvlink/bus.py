@@ -24,6 +24,7 @@ import json
 import re
 import threading
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -281,6 +282,8 @@ class BusPublisher:
     ) -> None:
         self.sysid = sysid
         self._publishers = {rt: bus.declare_publisher(rt.key(sysid), block) for rt in record_types}
+        self.counts: Counter[str] = Counter()
+        """Records published per topic: what a complete recording must hold."""
 
     def publish(self, record: Record) -> None:
         """Put one record on its topic (JSON, non-finite floats as null)."""
@@ -289,6 +292,10 @@ class BusPublisher:
         except KeyError:
             raise TypeError(f"no publisher declared for {type(record).__name__}") from None
         publisher.put(record.to_json())
+        self.counts[record.TOPIC] += 1
+
+    def counts_line(self) -> str:
+        return ", ".join(f"{topic} {n}" for topic, n in sorted(self.counts.items()))
 
     def matched(self, record_types: Iterable[type[Record]] | None = None) -> bool:
         """True when every publisher (or those of ``record_types``) has a subscriber."""

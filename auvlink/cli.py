@@ -58,3 +58,6 @@ def run_main(prog: str, body: Callable[[], int | None], argv: Sequence[str] | No
         return 0
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # `groundstation param list | head`: the reader left, not an error
+        sys.stderr.close()
+        return 0

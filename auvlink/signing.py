@@ -10,8 +10,12 @@ import os
 import stat
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from auvlink.cli import UserError
+
+if TYPE_CHECKING:
+    from pymavlink.dialects.v20.common import MAVLink
 
 KEY_BYTES = 32
 _SIGNING_EPOCH = 1420070400  # 2015-01-01T00:00:00Z, the MAVLink signing timestamp origin
@@ -66,7 +70,7 @@ def signing_timestamp(now: float | None = None) -> int:
     return int(max(t - _SIGNING_EPOCH, 0.0) * 100_000)
 
 
-def setup_signing(mav, key: bytes, link_id: int = 0) -> None:
+def setup_signing(mav: MAVLink, key: bytes, link_id: int = 0) -> None:
     """Sign outgoing and require signed incoming messages on a bare pymavlink MAVLink object.
 
     Unsigned or wrongly signed messages are then rejected by the parser (a BAD_DATA message

@@ -21,6 +21,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from auvlink.bus import Bus, BusConfig, BusError, BusPublisher, add_bus_arguments, open_bus
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -32,7 +33,7 @@ from auvlink.mavlink import (
     mavlink,
     yaw_quaternion,
 )
-from auvlink.records import NavFix
+from auvlink.topics import SimTruth
 from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
 from sitl.dynamics import VehicleModel
 from sitl.sensors import NavSensor
@@ -66,6 +67,8 @@ class Simulator:
         seed: int,
         current: tuple[float, float, float] = (0.0, 0.0, 0.0),
         noise: float = 0.0,
+        bus: Bus | None = None,
+        sysid: int = 1,
     ) -> None:
         steps = vehicle.physics_rate / sensor_rate
         if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
@@ -88,6 +91,7 @@ class Simulator:
         self.counters = SimCounters()
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
+        self.publisher = BusPublisher(bus, sysid) if bus is not None else None
 
     @property
     def autopilot_present(self) -> bool:
@@ -159,7 +163,25 @@ class Simulator:
         self.model.command_thrust([c * m for c, m in zip(controls, limits, strict=True)])
 
     def _send_fix(self, resend: bool = False) -> int:
-        fix: NavFix = self.sensor.measure(self.model.state) if not resend else self._last_fix
+        if resend:
+            fix = self._last_fix
+        else:
+            state = self.model.state
+            fix = self.sensor.measure(state)
+            if self.publisher is not None:
+                self.publisher.publish(
+                    SimTruth(
+                        state.t,
+                        state.x,
+                        state.y,
+                        state.z,
+                        state.psi,
+                        state.u,
+                        state.v,
+                        state.w,
+                        state.r,
+                    )
+                )
         self._last_fix = fix
         stamp = round(fix.t * 1e6)
         self.link.send(
@@ -224,6 +246,7 @@ def build_parser() -> Parser:
     p.add_argument(
         "--current", default="0,0,0", help="constant ocean current N,E,D in m/s (default 0,0,0)"
     )
+    add_bus_arguments(p)
     return p
 
 
@@ -251,6 +274,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except LinkError as exc:
             raise UserError(str(exc)) from None
         raise_stop_on_signals()
+        try:
+            bus = open_bus(BusConfig.from_args(args))
+        except BusError as exc:
+            link.close()
+            raise UserError(str(exc)) from None
         sim = Simulator(
             vehicle,
             link,
@@ -260,6 +288,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.seed,
             _triple(args.current),
             args.position_noise,
+            bus,
+            1 + args.instance,
         )
         print(
             f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
@@ -274,10 +304,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(
                 f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
-                f"rejected commands {c.rejected_commands}",
+                f"rejected commands {c.rejected_commands}; published "
+                f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
                 file=sys.stderr,
             )
             link.close()
+            bus.close()
         return 0
 
     return run_main("sitl", body)

@@ -74,12 +74,24 @@ class Stack:
         self.sim_port = 4560 + 10 * self.instance
         self.gcs_port = 14550 + 10 * self.instance
         self.state_dir = tmp / f"state-{self.instance}"
+        self.zenoh = f"tcp/127.0.0.1:{17000 + self.instance}"
+        """Each stack its own Zenoh rendezvous, so stacks of parallel tests never mix."""
         self.processes: list[Process] = []
         self._gcs = None
 
     def sitl(self, *extra: str) -> Process:
         p = Process(
-            "sitl", ["--vehicle", "auv", "--instance", str(self.instance), *extra], self.tmp
+            "sitl",
+            [
+                "--vehicle",
+                "auv",
+                "--instance",
+                str(self.instance),
+                "--zenoh-endpoint",
+                self.zenoh,
+                *extra,
+            ],
+            self.tmp,
         )
         self.processes.append(p)
         return p
@@ -87,7 +99,26 @@ class Stack:
     def autopilot(self, *extra: str) -> Process:
         p = Process(
             "autopilot",
-            ["--udp", "--instance", str(self.instance), "--state-dir", str(self.state_dir), *extra],
+            [
+                "--udp",
+                "--instance",
+                str(self.instance),
+                "--state-dir",
+                str(self.state_dir),
+                "--zenoh-endpoint",
+                self.zenoh,
+                *extra,
+            ],
+            self.tmp,
+        )
+        self.processes.append(p)
+        return p
+
+    def recorder(self, path: Path, *extra: str) -> Process:
+        """`groundstation record` on this stack's bus."""
+        p = Process(
+            "groundstation",
+            ["record", "-o", str(path), "--zenoh-endpoint", self.zenoh, *extra],
             self.tmp,
         )
         self.processes.append(p)
@@ -137,8 +168,14 @@ class Stack:
             mode,
         )
 
-    def arm(self):
-        return self.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    def arm(self, timeout: float = 10.0):
+        """Arm, retrying while the autopilot refuses for want of a first fix."""
+        deadline = time.time() + timeout
+        while True:
+            ack = self.command(mavutil.mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+            if ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED or time.time() > deadline:
+                return ack
+            time.sleep(0.2)
 
     def sim_time(self, timeout: float = 5.0) -> float:
         """The newest simulation time the autopilot reports (LOCAL_POSITION_NED), seconds."""

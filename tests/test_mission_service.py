@@ -1,0 +1,272 @@
+"""The vehicle side of the mission protocol, driven step by step with real MAVLink 2 bytes and
+an explicit clock: every request is packed by a ground station's MAVLink object and parsed by
+the vehicle's, every answer goes back the same way."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.mission_service import (
+    ITEM_RETRIES,
+    ITEM_TIMEOUT_S,
+    MISSION,
+    MissionItemRefused,
+    MissionService,
+    item_to_message,
+    statustext,
+    xy_scale,
+)
+from auvlink.records import RawMissionItem
+
+FENCE = mavlink.MAV_MISSION_TYPE_FENCE
+
+
+class Wire:
+    """Ground station (system ``gcs_id``, component 190) <-> vehicle 1/1, as bytes."""
+
+    def __init__(self, gcs_id: int = 255) -> None:
+        self.gcs = mavlink.MAVLink(None, gcs_id, 190)
+        self.vehicle = mavlink.MAVLink(None, 1, 1)
+
+    def send(self, service: MissionService, msg, now: float = 0.0):
+        parsed = self.vehicle.parse_buffer(msg.pack(self.gcs))[0]
+        return self.back(service.handle(parsed, now))
+
+    def back(self, messages):
+        return [self.gcs.parse_buffer(m.pack(self.vehicle))[0] for m in messages]
+
+
+def waypoint(seq: int, north_m: float = 0.0, depth: float = 5.0) -> RawMissionItem:
+    return RawMissionItem(
+        seq=seq,
+        frame=mavlink.MAV_FRAME_LOCAL_NED,
+        command=mavlink.MAV_CMD_NAV_WAYPOINT,
+        param1=0.0,
+        param2=1.0,
+        param3=0.0,
+        param4=math.nan,
+        x=round(north_m * 1e4),
+        y=0,
+        z=depth,
+    )
+
+
+def same(a: RawMissionItem, b: RawMissionItem) -> bool:
+    """Equality that lets NaN equal NaN (param4 'keep heading')."""
+    return all(
+        x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+        for x, y in zip(vars(a).values(), vars(b).values(), strict=True)
+    )
+
+
+def count(n: int, mission_type: int = MISSION, target: int = 1):
+    return mavlink.MAVLink_mission_count_message(target, 1, n, mission_type)
+
+
+def item(it: RawMissionItem, as_int: bool = True):
+    return item_to_message(it, 1, 1, as_int=as_int)
+
+
+def kinds(answers):
+    return [m.get_type() for m in answers]
+
+
+def ack_of(answers):
+    acks = [m for m in answers if m.get_type() == "MISSION_ACK"]
+    assert len(acks) == 1, kinds(answers)
+    return acks[0].type
+
+
+def service(**kwargs) -> MissionService:
+    return MissionService(kwargs.pop("validate", lambda items: None), **kwargs)
+
+
+def upload(svc: MissionService, wire: Wire, items, now: float = 0.0):
+    answers = wire.send(svc, count(len(items)), now)
+    for it in items:
+        assert kinds(answers) == ["MISSION_REQUEST_INT"] and answers[0].seq == it.seq
+        answers = wire.send(svc, item(it), now)
+    return answers
+
+
+def test_upload_stores_the_items_and_acks():
+    changes = []
+    svc = service(on_change=changes.append)
+    items = [waypoint(i, north_m=10.0 * i) for i in range(4)]
+    answers = upload(svc, Wire(), items)
+    assert ack_of(answers) == mavlink.MAV_MISSION_ACCEPTED
+    assert answers[0].target_system == 255 and answers[0].target_component == 190
+    assert all(same(a, b) for a, b in zip(svc.items, items, strict=True))
+    assert changes == [svc.items]
+    assert svc.state == mavlink.MISSION_STATE_NOT_STARTED and not svc.uploading
+
+
+def test_float_mission_item_is_accepted_and_the_vehicle_switches_to_mission_request():
+    svc, wire = service(), Wire()
+    wire.send(svc, count(2))
+    answers = wire.send(svc, item(waypoint(0, 12.5), as_int=False))
+    assert kinds(answers) == ["MISSION_REQUEST"] and answers[0].seq == 1
+    wire.send(svc, item(waypoint(1, 20.0), as_int=False))
+    stored = svc.items[0]
+    assert not stored.is_int and stored.x == pytest.approx(12.5)
+
+
+def test_missing_item_is_re_requested_then_the_upload_is_abandoned():
+    old = [waypoint(0)]
+    svc, wire = service(), Wire()
+    upload(svc, wire, old)
+    wire.send(svc, count(3), now=10.0)
+    wire.send(svc, item(waypoint(0)), now=10.0)
+    assert wire.back(svc.tick(10.0 + ITEM_TIMEOUT_S * 0.9)) == []
+    t = 10.0
+    for _ in range(ITEM_RETRIES):
+        t += ITEM_TIMEOUT_S
+        again = wire.back(svc.tick(t))
+        assert kinds(again) == ["MISSION_REQUEST_INT"] and again[0].seq == 1
+    answers = wire.back(svc.tick(t + ITEM_TIMEOUT_S))
+    assert ack_of(answers) == mavlink.MAV_MISSION_OPERATION_CANCELLED
+    assert "item 1" in answers[0].text
+    assert not svc.uploading and len(svc.items) == 1
+
+
+def test_out_of_order_items_are_kept_and_the_gap_re_requested_duplicates_ignored():
+    svc, wire = service(), Wire()
+    items = [waypoint(i, float(i)) for i in range(3)]
+    wire.send(svc, count(3))
+    early = wire.send(svc, item(items[2]))
+    assert kinds(early) == ["MISSION_REQUEST_INT"] and early[0].seq == 0
+    assert wire.send(svc, item(items[2])) == []  # duplicate: no reply, no request storm
+    after0 = wire.send(svc, item(items[0]))
+    assert after0[0].seq == 1  # 2 is already here
+    assert ack_of(wire.send(svc, item(items[1]))) == mavlink.MAV_MISSION_ACCEPTED
+    assert [it.x for it in svc.items] == [0, 10000, 20000]
+
+
+def test_a_refused_item_keeps_the_old_mission_and_says_which():
+    def validate(items):
+        for it in items:
+            if it.frame == mavlink.MAV_FRAME_BODY_FRD:
+                raise MissionItemRefused(
+                    mavlink.MAV_MISSION_UNSUPPORTED_FRAME, it.seq, f"frame {it.frame}"
+                )
+
+    svc, wire = service(validate=validate), Wire()
+    old = [waypoint(0, 1.0)]
+    upload(svc, wire, old)
+    bad = [waypoint(0), RawMissionItem(1, mavlink.MAV_FRAME_BODY_FRD, 16, 0, 0, 0, 0, 0, 0, 1)]
+    answers = upload(svc, wire, bad)
+    assert ack_of(answers) == mavlink.MAV_MISSION_UNSUPPORTED_FRAME
+    assert kinds(answers) == ["STATUSTEXT", "MISSION_ACK"]
+    assert "item 1" in answers[0].text and "frame 12" in answers[0].text
+    assert len(svc.items) == 1 and svc.items[0].x == 10000
+
+
+def test_a_crashing_validator_is_a_mission_error_not_a_crash():
+    def validate(items):
+        raise ZeroDivisionError("bug")
+
+    svc = service(validate=validate)
+    answers = upload(svc, Wire(), [waypoint(0)])
+    assert ack_of(answers) == mavlink.MAV_MISSION_ERROR
+    assert svc.items == ()
+
+
+def test_a_lost_final_ack_is_repeated_for_the_repeated_last_item():
+    svc, wire = service(), Wire()
+    items = [waypoint(0), waypoint(1)]
+    upload(svc, wire, items)
+    assert ack_of(wire.send(svc, item(items[1]))) == mavlink.MAV_MISSION_ACCEPTED
+    assert wire.send(svc, item(items[0])) == []
+
+
+def test_download_answers_int_and_float_requests_with_rescaled_xy():
+    svc, wire = service(), Wire()
+    upload(svc, wire, [waypoint(0, 12.5), waypoint(1, -3.0)])
+    listed = wire.send(svc, mavlink.MAVLink_mission_request_list_message(1, 1, MISSION))
+    assert kinds(listed) == ["MISSION_COUNT"] and listed[0].count == 2
+    as_int = wire.send(svc, mavlink.MAVLink_mission_request_int_message(1, 1, 0, MISSION))
+    assert kinds(as_int) == ["MISSION_ITEM_INT"] and as_int[0].x == 125000
+    assert as_int[0].current == 1
+    as_float = wire.send(svc, mavlink.MAVLink_mission_request_message(1, 1, 1, MISSION))
+    assert kinds(as_float) == ["MISSION_ITEM"] and as_float[0].x == pytest.approx(-3.0)
+    assert math.isnan(as_float[0].param4)
+    beyond = wire.send(svc, mavlink.MAVLink_mission_request_int_message(1, 1, 2, MISSION))
+    assert ack_of(beyond) == mavlink.MAV_MISSION_INVALID_SEQUENCE
+
+
+def test_float_uploads_download_as_int_in_the_integer_form():
+    svc, wire = service(), Wire()
+    wire.send(svc, count(1))
+    lat_lon = RawMissionItem(0, mavlink.MAV_FRAME_GLOBAL, 16, 0, 0, 0, 0, 47.5, 8.25, -10, 1, False)
+    wire.send(svc, item(lat_lon, as_int=False))
+    got = wire.send(svc, mavlink.MAVLink_mission_request_int_message(1, 1, 0, MISSION))
+    assert (got[0].x, got[0].y) == (475000000, 82500000)
+
+
+def test_clear_and_count_zero_empty_the_mission():
+    svc, wire = service(), Wire()
+    upload(svc, wire, [waypoint(0)])
+    assert ack_of(wire.send(svc, count(0))) == mavlink.MAV_MISSION_ACCEPTED
+    assert svc.items == () and svc.state == mavlink.MISSION_STATE_NO_MISSION
+    upload(svc, wire, [waypoint(0)])
+    clear = mavlink.MAVLink_mission_clear_all_message(1, 1, MISSION)
+    assert ack_of(wire.send(svc, clear)) == mavlink.MAV_MISSION_ACCEPTED
+    assert svc.items == ()
+
+
+def test_other_mission_types_are_unsupported_or_empty():
+    svc, wire = service(), Wire()
+    upload(svc, wire, [waypoint(0)])
+    assert ack_of(wire.send(svc, count(3, FENCE))) == mavlink.MAV_MISSION_UNSUPPORTED
+    listed = wire.send(svc, mavlink.MAVLink_mission_request_list_message(1, 1, FENCE))
+    assert listed[0].count == 0 and listed[0].mission_type == FENCE
+    assert len(svc.items) == 1
+
+
+def test_messages_for_another_vehicle_are_ignored():
+    svc, wire = service(), Wire()
+    assert wire.send(svc, count(2, target=7)) == []
+    other_component = mavlink.MAVLink_mission_count_message(1, 42, 2, MISSION)
+    assert wire.send(svc, other_component) == []
+    assert not svc.uploading
+
+
+def test_a_second_ground_station_is_denied_during_an_upload():
+    svc, first, second = service(), Wire(255), Wire(254)
+    first.send(svc, count(2))
+    assert ack_of(second.send(svc, count(1))) == mavlink.MAV_MISSION_DENIED
+    assert svc.uploading
+
+
+def test_too_many_items_is_no_space():
+    svc = service(max_items=5)
+    assert ack_of(Wire().send(svc, count(6))) == mavlink.MAV_MISSION_NO_SPACE
+
+
+def test_set_current_and_mission_current():
+    jumps = []
+    svc, wire = service(on_set_current=jumps.append), Wire()
+    upload(svc, wire, [waypoint(i) for i in range(3)])
+    answers = wire.send(svc, mavlink.MAVLink_mission_set_current_message(1, 1, 2))
+    assert kinds(answers) == ["MISSION_CURRENT"] and answers[0].seq == 2 and answers[0].total == 3
+    assert jumps == [2] and svc.current == 2
+    refused = wire.send(svc, mavlink.MAVLink_mission_set_current_message(1, 1, 9))
+    assert kinds(refused) == ["STATUSTEXT", "MISSION_CURRENT"] and refused[1].seq == 2
+    assert jumps == [2]
+
+
+def test_long_statustext_is_chunked_and_reassembles():
+    text = "x" * 60 + "y" * 60
+    chunks = Wire().back(statustext(text))
+    assert len(chunks) == 3 and len({c.id for c in chunks}) == 1 and chunks[0].id != 0
+    assert "".join(c.text for c in sorted(chunks, key=lambda c: c.chunk_seq)) == text
+    assert [c.id for c in Wire().back(statustext("short"))] == [0]
+
+
+def test_xy_scale_per_frame():
+    assert xy_scale(mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) == 1e7
+    assert xy_scale(mavlink.MAV_FRAME_LOCAL_NED) == 1e4
+    assert xy_scale(mavlink.MAV_FRAME_MISSION) == 1.0

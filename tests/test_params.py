@@ -1,0 +1,191 @@
+"""The parameter service, driven with real MAVLink 2 bytes: a ground station's MAVLink object
+packs each request, the vehicle's parses it, and the answers travel back the same way."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.params import INT32, ParamService, declare, standard_parameters
+
+
+class Wire:
+    """Both ends of a link as bytes: GCS 255/190 <-> vehicle 1/1."""
+
+    def __init__(self) -> None:
+        self.gcs = mavlink.MAVLink(None, 255, 190)
+        self.vehicle = mavlink.MAVLink(None, 1, 1)
+
+    def to_vehicle(self, msg):
+        return self.vehicle.parse_buffer(msg.pack(self.gcs))[0]
+
+    def to_gcs(self, messages):
+        return [self.gcs.parse_buffer(m.pack(self.vehicle))[0] for m in messages]
+
+    def ask(self, service: ParamService, msg, now: float = 0.0):
+        return self.to_gcs(service.handle(self.to_vehicle(msg), now))
+
+
+def param_set(name: str, value: float, target: int = 1, kind: int = mavlink.MAV_PARAM_TYPE_REAL32):
+    return mavlink.MAVLink_param_set_message(target, 1, name.encode(), value, kind)
+
+
+def values(answers, name):
+    return [m.param_value for m in answers if m.get_type() == "PARAM_VALUE" and m.param_id == name]
+
+
+def texts(answers):
+    return [m.text for m in answers if m.get_type() == "STATUSTEXT"]
+
+
+@pytest.fixture
+def service():
+    return ParamService(standard_parameters())
+
+
+def test_standard_parameters_are_valid_mavlink_names():
+    names = [s.name for s in standard_parameters()]
+    for axis in ("X", "Y", "Z", "PSI"):
+        for gain in ("WC", "W0", "B0"):
+            assert f"ADRC_{axis}_{gain}" in names
+    assert {"FS_NAV_TIMEOUT", "FS_GCS_TIMEOUT", "FS_GCS_ENABLE"} <= set(names)
+    assert all(len(n) <= 16 for n in names)
+    assert len(set(names)) == len(names)
+
+
+def test_declare_refuses_bad_declarations():
+    with pytest.raises(ValueError, match="1..16"):
+        declare("A_NAME_LONGER_THAN_16", 1.0, 0.0, 2.0, "")
+    with pytest.raises(ValueError, match="out of range"):
+        declare("P", 3.0, 0.0, 2.0, "")
+    with pytest.raises(ValueError, match="not an integer"):
+        declare("P", 0.5, 0, 2, "", type=INT32)
+
+
+def test_accepted_set_answers_new_value_and_retunes(service):
+    wire = Wire()
+    seen = []
+    service.on_change("ADRC_Z_WC", lambda name, value: seen.append((name, value)))
+    answers = wire.ask(service, param_set("ADRC_Z_WC", 0.1))
+    assert values(answers, "ADRC_Z_WC") == [pytest.approx(0.1, rel=1e-7)]
+    assert service.get("ADRC_Z_WC") == 0.1  # float32 on the wire, shortest decimal inside
+    assert seen == [("ADRC_Z_WC", 0.1)]
+    assert answers[0].param_index == [s.name for s in service.specs].index("ADRC_Z_WC")
+    assert answers[0].param_count == len(service.specs)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 1e6, -1.0, 0.0])
+def test_bad_values_are_answered_with_the_old_value(service, bad):
+    wire = Wire()
+    old = service.get("ADRC_X_WC")
+    answers = wire.ask(service, param_set("ADRC_X_WC", bad))
+    assert values(answers, "ADRC_X_WC") == [pytest.approx(old)]
+    assert service.get("ADRC_X_WC") == old
+    assert any("ADRC_X_WC" in t for t in texts(answers))
+
+
+def test_integer_parameter_takes_integers_only(service):
+    wire = Wire()
+    answers = wire.ask(service, param_set("FS_GCS_ENABLE", 2.0, kind=INT32))
+    assert values(answers, "FS_GCS_ENABLE") == [2.0]
+    assert service.get("FS_GCS_ENABLE") == 2 and isinstance(service.get("FS_GCS_ENABLE"), int)
+    answers = wire.ask(service, param_set("FS_GCS_ENABLE", 2.5, kind=INT32))
+    assert values(answers, "FS_GCS_ENABLE") == [2.0]
+    assert answers[-1].param_type == INT32
+
+
+def test_unknown_name_and_foreign_target(service):
+    wire = Wire()
+    before = service.values()
+    answers = wire.ask(service, param_set("NO_SUCH_PARAM", 1.0))
+    assert values(answers, "NO_SUCH_PARAM") == []
+    assert texts(answers) == ["Unknown parameter NO_SUCH_PARAM"]
+    assert wire.ask(service, param_set("ADRC_X_WC", 3.0, target=2)) == []
+    assert service.values() == before
+
+
+def test_a_callback_can_refuse_a_value(service):
+    wire = Wire()
+    calls = []
+
+    def retune(name, value):
+        calls.append(value)
+        if value > 10:
+            raise ValueError("unstable at this control rate")
+
+    service.on_change("ADRC_Y_WC", retune)
+    old = service.get("ADRC_Y_WC")
+    answers = wire.ask(service, param_set("ADRC_Y_WC", 20.0))
+    assert values(answers, "ADRC_Y_WC") == [pytest.approx(old)]
+    assert "unstable" in texts(answers)[0]
+    assert service.get("ADRC_Y_WC") == old
+
+
+def test_read_by_name_and_index(service):
+    wire = Wire()
+    by_name = wire.ask(
+        service, mavlink.MAVLink_param_request_read_message(1, 1, b"FS_GCS_TIMEOUT", -1)
+    )
+    assert values(by_name, "FS_GCS_TIMEOUT") == [service.get("FS_GCS_TIMEOUT")]
+    by_index = wire.ask(service, mavlink.MAVLink_param_request_read_message(1, 1, b"", 3))
+    assert by_index[0].param_id == service.specs[3].name and by_index[0].param_index == 3
+    missing = wire.ask(service, mavlink.MAVLink_param_request_read_message(1, 1, b"", 999))
+    assert [m.get_type() for m in missing] == ["STATUSTEXT"]
+
+
+def test_list_is_streamed_a_few_per_tick(service):
+    wire = Wire()
+    assert wire.ask(service, mavlink.MAVLink_param_request_list_message(1, 1)) == []
+    got, now, batches = [], 0.0, 0
+    while service.streaming:
+        batch = wire.to_gcs(service.tick(now))
+        assert len(batch) <= service.per_tick
+        assert service.tick(now) == []  # never two batches within one interval
+        got += batch
+        batches += 1
+        now += service.interval
+    assert [m.param_index for m in got] == list(range(len(service.specs)))
+    assert batches == math.ceil(len(service.specs) / service.per_tick)
+    assert {m.param_count for m in got} == {len(service.specs)}
+
+
+def test_values_persist_across_restart(tmp_path):
+    path = tmp_path / "params.json"
+    first = ParamService(standard_parameters(), path)
+    first.set("ADRC_PSI_W0", 25.0)
+    first.set("FS_GCS_ENABLE", 3)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["params.json"]  # no temp file left
+    saved = json.loads(path.read_text())
+    assert saved["params"] == {"ADRC_PSI_W0": 25.0, "FS_GCS_ENABLE": 3}
+    again = ParamService(standard_parameters(), path)
+    assert again.get("ADRC_PSI_W0") == 25.0 and again.get("FS_GCS_ENABLE") == 3
+    assert again.warnings == []
+    Wire().ask(again, param_set("ADRC_PSI_W0", math.nan))
+    assert ParamService(standard_parameters(), path).get("ADRC_PSI_W0") == 25.0
+
+
+@pytest.mark.parametrize("content", ['{"version": 1, "params": {"ADRC_X', "[1, 2]", "\x00\xff"])
+def test_a_corrupt_file_gives_defaults_and_a_warning(tmp_path, caplog, content):
+    path = tmp_path / "params.json"
+    path.write_bytes(content.encode("latin-1"))
+    defaults = ParamService(standard_parameters()).values()
+    with caplog.at_level(logging.WARNING):
+        service = ParamService(standard_parameters(), path)
+    assert service.values() == defaults
+    assert len(service.warnings) == 1 and "corrupt" in service.warnings[0]
+    assert str(path) in caplog.text and "using defaults" in caplog.text
+
+
+def test_bad_entries_in_a_good_file_are_skipped_one_by_one(tmp_path):
+    path = tmp_path / "params.json"
+    doc = {"version": 1, "params": {"ADRC_X_WC": 4.0, "ADRC_Y_WC": 1e9, "GONE": 1.0}}
+    path.write_text(json.dumps(doc))
+    service = ParamService(standard_parameters(), path)
+    assert service.get("ADRC_X_WC") == 4.0
+    assert service.get("ADRC_Y_WC") == ParamService(standard_parameters()).get("ADRC_Y_WC")
+    assert len(service.warnings) == 2
+    assert any("GONE" in w for w in service.warnings)

@@ -1,0 +1,105 @@
+"""The processes on the Zenoh bus: every topic reaches an outside session in any start order,
+and a recording of a lockstep run holds every message that was published."""
+
+import json
+import re
+import time
+
+import pytest
+import zenoh
+from mcap.reader import make_reader
+
+from tools.stack import Stack
+
+TOPICS = {
+    "sim/truth",
+    "nav/estimate",
+    "control/setpoint",
+    "control/disturbance",
+    "control/command",
+    "status",
+    "viz/pose",
+}
+
+
+@pytest.fixture
+def stack(tmp_path):
+    s = Stack(tmp_path)
+    yield s
+    s.close()
+
+
+def outside_session(endpoint: str) -> zenoh.Session:
+    """A user's own Zenoh peer, multicast scouting off, connecting to the rendezvous (it retries
+    until something listens there, so it may start first)."""
+    cfg = zenoh.Config()
+    cfg.insert_json5("mode", json.dumps("peer"))
+    cfg.insert_json5("scouting/multicast/enabled", "false")
+    cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    cfg.insert_json5("listen/endpoints", json.dumps(["tcp/127.0.0.1:0"]))
+    return zenoh.open(cfg)
+
+
+@pytest.mark.parametrize("order", ["sim-autopilot-session", "session-autopilot-sim"])
+def test_an_outside_session_sees_every_topic(stack, order):
+    seen: dict[str, int] = {}
+
+    def on_sample(sample):
+        key = str(sample.key_expr)
+        seen[key] = seen.get(key, 0) + 1
+
+    def start_session():
+        session = outside_session(stack.zenoh)
+        sub = session.declare_subscriber("auv/**", on_sample)
+        return session, sub
+
+    if order.startswith("session"):
+        time.sleep(0.1)
+        session, sub = start_session()
+        stack.autopilot()
+        stack.sitl("--lockstep")
+    else:
+        stack.sitl("--lockstep")
+        stack.autopilot()
+        time.sleep(1.0)
+        session, sub = start_session()
+    try:
+        stack.wait_heartbeat()
+        stack.set_mode(16)
+        assert stack.arm().result == 0
+        deadline = time.time() + 10
+        expected = {f"auv/{stack.sysid}/{t}" for t in TOPICS}
+        while time.time() < deadline and not expected <= set(seen):
+            time.sleep(0.1)
+    finally:
+        sub.undeclare()
+        session.close()
+    assert expected <= set(seen), f"missing {expected - set(seen)}"
+
+
+def _published(output: str) -> dict[str, int]:
+    line = output.split("published ")[-1]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"([a-z/]+) (\d+)", line)}
+
+
+def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
+    path = tmp_path / "run.mcap"
+    recorder = stack.recorder(path)
+    time.sleep(1.5)
+    sim = stack.sitl("--lockstep", "--current", "0.2,0,0")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    stack.set_mode(16)
+    assert stack.arm().result == 0
+    time.sleep(4.0)
+    assert ap.stop() == 0 and sim.stop() == 0
+    time.sleep(1.0)
+    assert recorder.stop() == 0
+    published = _published(sim.output()) | _published(ap.output())
+    assert published["nav/estimate"] > 1000  # a real lockstep run, not a trickle
+    with open(path, "rb") as f:
+        counts: dict[str, int] = {}
+        for _, channel, _ in make_reader(f).iter_messages():
+            topic = channel.topic.split("/", 2)[2]
+            counts[topic] = counts.get(topic, 0) + 1
+    assert counts == published
