@@ -137,11 +137,16 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
 
 
 def _param_set(stack, name: str, value: float):
+    """PARAM_SET, resent until its PARAM_VALUE comes back (as ground stations do)."""
     m = stack.gcs()
-    m.mav.param_set_send(
-        stack.sysid, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32
-    )
-    return stack.recv("PARAM_VALUE", 5.0, lambda p: p.param_id == name)
+    for _ in range(10):
+        m.mav.param_set_send(
+            stack.sysid, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32
+        )
+        reply = stack.recv("PARAM_VALUE", 1.0, lambda p: p.param_id == name)
+        if reply is not None:
+            return reply
+    return None
 
 
 def test_bad_parameter_values_are_refused_and_good_ones_persist(stack):
@@ -159,8 +164,12 @@ def test_bad_parameter_values_are_refused_and_good_ones_persist(stack):
     stack.autopilot()
     stack.wait_heartbeat()
     m = stack.gcs()
-    m.mav.param_request_read_send(stack.sysid, 1, b"ADRC_Z_WC", -1)
-    kept = stack.recv("PARAM_VALUE", 5.0, lambda p: p.param_id == "ADRC_Z_WC")
+    kept = None
+    for _ in range(10):
+        m.mav.param_request_read_send(stack.sysid, 1, b"ADRC_Z_WC", -1)
+        kept = stack.recv("PARAM_VALUE", 1.0, lambda p: p.param_id == "ADRC_Z_WC")
+        if kept is not None:
+            break
     assert kept.param_value == pytest.approx(3.0)
 
 

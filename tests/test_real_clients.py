@@ -3,8 +3,10 @@ its prompt, MAVSDK's MissionRaw and Action, pymavlink's own mission tools."""
 
 import math
 import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 from pymavlink import mavutil, mavwp
@@ -112,58 +114,16 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
 
 
 def test_mavsdk_uploads_arms_and_starts_a_mission(stack):
-    mavsdk = pytest.importorskip("mavsdk")
-    from mavsdk.plugins.action import Action
-    from mavsdk.plugins.mission_raw import MissionItem, MissionRaw
-
-    sdk = mavsdk.Mavsdk(
-        mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION)
+    pytest.importorskip("mavsdk")
+    script = Path(__file__).parent / "clients" / "mavsdk_mission.py"
+    run = subprocess.run(
+        [sys.executable, str(script), str(stack.gcs_port)],
+        capture_output=True,
+        text=True,
+        timeout=150,
     )
-    sdk.add_any_connection(f"udpin://127.0.0.1:{stack.gcs_port}")
-    system = sdk.first_autopilot(timeout_s=20)
-    assert system is not None
-    mission = MissionRaw(system)
-    items = [
-        MissionItem(
-            0,
-            M.MAV_FRAME_LOCAL_NED,
-            M.MAV_CMD_NAV_WAYPOINT,
-            1,
-            1,
-            0,
-            0.5,
-            0,
-            float("nan"),
-            40000,
-            0,
-            2.0,
-            0,
-        ),
-        MissionItem(
-            1,
-            M.MAV_FRAME_LOCAL_NED,
-            M.MAV_CMD_NAV_WAYPOINT,
-            0,
-            1,
-            0,
-            0.5,
-            0,
-            float("nan"),
-            40000,
-            30000,
-            3.0,
-            0,
-        ),
-    ]
-    mission.upload_mission(items)
-    Action(system).arm()
-    mission.start_mission()  # DO_SET_MODE(1, 4, 4): PX4's AUTO/MISSION
-    deadline = time.time() + 60
-    while time.time() < deadline and not mission.is_mission_finished():
-        time.sleep(0.2)
-    assert mission.is_mission_finished()
-    progress = mission.mission_progress()
-    assert (progress.current, progress.total) == (2, 2)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "progress 2/2" in run.stdout
 
 
 def test_pymavlink_mission_tools_round_trip(stack, tmp_path):

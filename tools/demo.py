@@ -1,67 +1,76 @@
-"""The main job: the paper's spiral flown by the bundled AUV, with a summary of how it went.
+"""The main job: the paper's spiral flown by the whole stack in lockstep, logged and reviewed.
 
-Runs the in-process closed loop (plant, sensor, LADRC at 100 Hz) on eq. (36) for 1000 s, down
-to 1000 m, with the bundled vehicle's real thrusters, and writes out/demo/summary.txt.
+Starts `groundstation record`, `sitl --lockstep` and `autopilot --udp` as separate processes,
+flies the spiral of eq. (36) with `groundstation spiral --run` (upload, arm, start, follow),
+stops everything by signal, then writes the review: out/demo/spiral.mcap, out/demo/summary.txt
+and PNG figures in out/demo/plots/.
 """
 
 from __future__ import annotations
 
-import math
+import argparse
+import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 
-from tqdm import tqdm
+from tools.stack import BIN, Stack
 
-from autopilot.controller import make_controller
-from autopilot.trajectory import PaperSpiral
-from auvlink.metrics import error_stats
-from auvlink.vehicle import load_vehicle
-from sitl.closed_loop import run_closed_loop
-from sitl.dynamics import VehicleState
-
-DURATION = 1000.0
 OUT = Path("out/demo")
 
 
-def main() -> None:
-    vehicle = load_vehicle("auv")
-    spiral = PaperSpiral()
-    p = spiral.sample(0.0).pos
-    start = VehicleState(0.0, p[0], p[1], p[2], 0.0, 0.0, 0.0, 0.0, 0.0)
-    bar = tqdm(total=DURATION, unit="sim s", desc="spiral")
+def groundstation(*args: str, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run([str(BIN / "groundstation"), *args], text=True, **kwargs)
 
-    def progress(t: float) -> None:
-        bar.update(t - bar.n)
 
-    wall = time.perf_counter()
-    log = run_closed_loop(
-        vehicle, make_controller(vehicle), spiral, DURATION, start, progress=progress
-    )
-    wall = time.perf_counter() - wall
-    bar.update(DURATION - bar.n)
-    bar.close()
-    e = log.tracking_error()
-    lines = [
-        f"paper spiral (eq. 36), vehicle '{vehicle.name}', LADRC at 100 Hz, "
-        f"{DURATION:g} s simulated in {wall:.1f} s ({DURATION / wall:.0f}x real time)",
-        f"final depth {log.truth[-1, 2]:.1f} m, time in thrust saturation "
-        f"{100 * log.saturated.mean():.2f} %",
-        "axis  settle(s)  RMS after   max after   IAE",
-    ]
-    for i, (axis, tol) in enumerate(
-        zip(("x", "y", "z", "psi"), (0.05, 0.05, 0.05, 0.01), strict=True)
-    ):
-        s = error_stats(log.t, e[:, i], tol)
-        scale, unit = (1e3, "mm") if i < 3 else (math.degrees(1.0) * 1e3, "mdeg")
-        lines.append(
-            f"{axis:4s}  {s.settling:8.2f}  {s.rms * scale:7.3f} {unit:4s} "
-            f"{s.max * scale:7.3f} {unit:4s} {s.iae:.3f}"
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--depth", type=float, default=1000.0, help="spiral depth, m (default 1000)")
+    ap.add_argument("--controller", choices=("ladrc", "pid"), default="ladrc")
+    args = ap.parse_args()
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    OUT.mkdir(parents=True)
+    log = OUT / "spiral.mcap"
+    stack = Stack(OUT)
+    wall = time.monotonic()
+    try:
+        recorder = stack.recorder(
+            log, "--meta", f"controller={args.controller}", "--meta", f"depth={args.depth:g}"
         )
-    OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "summary.txt").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    print(f"summary written to {OUT / 'summary.txt'}")
+        time.sleep(1.0)
+        stack.sitl("--lockstep")
+        stack.autopilot("--controller", args.controller)
+        stack.wait_heartbeat(30.0)
+        flight = groundstation(
+            "--connect",
+            f"udpin:127.0.0.1:{stack.gcs_port}",
+            "spiral",
+            "--run",
+            "--depth",
+            f"{args.depth:g}",
+            "--wait",
+            "20",
+        )
+    finally:
+        for p in reversed(stack.processes):
+            if p is not recorder:
+                p.stop()
+        time.sleep(1.0)
+        recorder.stop()
+        stack.close()
+    wall = time.monotonic() - wall
+    print(f"demo: flight exit {flight.returncode}, {wall:.0f} s wall; log {log}")
+    summary = groundstation("log", "summary", str(log), capture_output=True)
+    (OUT / "summary.txt").write_text(summary.stdout)
+    print(summary.stdout)
+    if summary.returncode != 0:
+        print(summary.stderr, file=sys.stderr)
+    plots = groundstation("log", "plot", str(log), "-o", str(OUT / "plots"))
+    print(f"demo: summary in {OUT / 'summary.txt'}, figures in {OUT / 'plots'}")
+    return flight.returncode or summary.returncode or plots.returncode
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
