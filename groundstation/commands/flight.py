@@ -9,16 +9,20 @@ non-zero exit naming what happened. ``spiral`` uploads the paper's spiral (eq. 3
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from pathlib import Path
 
 from tqdm import tqdm
 
 from autopilot.mission import paper_spiral_mission
+from auvlink.bus import BusConfig, BusError, add_bus_arguments, open_bus
 from auvlink.cli import UserError
 from auvlink.records import RawMissionItem
 from groundstation.link import VehicleLink, add_link_arguments, open_link
 from groundstation.missionfile import read_mission
+from groundstation.recorder import Recorder
 
 AUTO = 3
 
@@ -50,11 +54,36 @@ def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float)
         bar.close()
 
 
+@contextlib.contextmanager
+def recording(args: argparse.Namespace, link: VehicleLink, mission: str) -> Iterator[None]:
+    """With ``--record FILE``: the bus recorded to MCAP while the mission flies."""
+    if not args.record:
+        yield
+        return
+    path = Path(args.record)
+    if path.exists() and not args.force:
+        raise UserError(f"{path} exists (use --force to overwrite)")
+    params = {p.name: p.value for p in link.param_list()}
+    try:
+        bus = open_bus(BusConfig.from_args(args))
+    except BusError as exc:
+        raise UserError(str(exc)) from None
+    try:
+        recorder = Recorder(bus, path, {"mission": {"source": mission}, "parameters": params})
+        try:
+            yield
+        finally:
+            stats = recorder.close()
+            tqdm.write(f"recorded {stats.written} messages to {path}")
+    finally:
+        bus.close()
+
+
 def _run(args: argparse.Namespace) -> int:
     items = read_mission(args.file)
     if not items:
         raise UserError(f"{args.file}: the mission is empty")
-    with open_link(args) as link:
+    with open_link(args) as link, recording(args, link, str(args.file)):
         fly(link, items, args.idle_timeout)
     print(f"mission {args.file} complete")
     return 0
@@ -78,7 +107,7 @@ def _spiral(args: argparse.Namespace) -> int:
         descent_rate=args.depth_rate,
         heading_deg=args.heading,
     )
-    with open_link(args) as link:
+    with open_link(args) as link, recording(args, link, f"spiral to {depth:g} m"):
         if args.run:
             fly(link, items, args.idle_timeout)
             print(f"spiral to {depth:g} m complete")
@@ -123,5 +152,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             metavar="S",
             help="give up when the vehicle is silent this long",
         )
+        parser.add_argument(
+            "--record", metavar="FILE.mcap", help="record the bus to this MCAP file while flying"
+        )
+        parser.add_argument("--force", action="store_true", help="overwrite the --record file")
         add_link_arguments(parser)
+        add_bus_arguments(parser)
         parser.set_defaults(func=func)
