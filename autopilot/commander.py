@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 
 from autopilot.failsafe import FailsafeEvent, Failsafes, GcsAction
-from autopilot.guidance import Guidance, GuidanceEvent
+from autopilot.guidance import EventKind, Guidance, GuidanceEvent
 from autopilot.mission import Mission, MissionLimits, Waypoint
 from autopilot.modes import Mode
 from autopilot.trajectory import Axes, HoldPose, ReferenceSample
@@ -45,6 +45,8 @@ class Commander:
         self._last_ref: ReferenceSample | None = None
         self._pose: Axes = (0.0, 0.0, 0.0, 0.0)
         self._events: list[GuidanceEvent] = []
+        self.surface_at_end = False
+        """MIS_END_ACTION: what AUTO does once the mission is complete (hold, or surface)."""
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -138,6 +140,9 @@ class Commander:
             if self.mode is Mode.AUTO:
                 self._events.extend(events)
                 self.mission_seq = self._source.progress.current_seq
+                finished = any(e.kind is EventKind.MISSION_FINISHED for e in events)
+                if finished and self.surface_at_end:
+                    self.set_mode(Mode.SURFACE)
         else:
             ref = self._source.sample(t)
         self._last_ref = ref

@@ -117,6 +117,10 @@ class Autopilot:
         self.limits = MissionLimits.for_vehicle(self.vehicle)
         self.origin = args.origin
         self.commander = Commander(self.limits, self.failsafes)
+        self.commander.surface_at_end = self.params.get("MIS_END_ACTION") == 1
+        self.params.on_change(
+            "MIS_END_ACTION", lambda _, v: setattr(self.commander, "surface_at_end", v == 1)
+        )
         self.missions = MissionService(
             self._validate_mission,
             system_id=self.sysid,

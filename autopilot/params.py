@@ -126,6 +126,14 @@ def standard_parameters(gains: Mapping[str, AxisGains] | None = None) -> list[Pa
             "on GCS loss: 0 off, 1 warn, 2 disarm, 3 hold depth, 4 surface",
             type=INT32,
         ),
+        declare(
+            "MIS_END_ACTION",
+            0,
+            0,
+            1,
+            "end of an AUTO mission: 0 hold position, 1 surface",
+            type=INT32,
+        ),
     ]
     return specs
 
@@ -289,7 +297,7 @@ class ParamService:
 
     def tick(self, now: float) -> list[mavlink.MAVLink_message]:
         """The next few PARAM_VALUEs of a list request, at most one batch per ``interval``."""
-        if not self._stream or now - self._stream_at < self.interval:
+        if not self._stream or now - self._stream_at < self.interval - 1e-9:
             return []
         self._stream_at = now
         batch, self._stream = self._stream[: self.per_tick], self._stream[self.per_tick :]

@@ -5,10 +5,16 @@ The physics runs at the vehicle's physics rate; the sensor and the controller ru
 at t_k, the controller tracks the reference of t_k, and its thrust is held until t_k+1. Every
 record is taken at that same instant, so no error is computed against a reference a sample
 away (REFERENCES.md: the constant-lag mistake).
+
+Events (a list, timed from t = 0, or a Scenario on its own time base, "armed" being the start of
+the run) go through the same EventPlayer as in the ``sitl`` process: during a dropout the
+controller keeps the last fix, and a link event impairs the fixes on their way to the controller
+and the thrust commands on their way back.
 """
 
 from __future__ import annotations
 
+import random
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -16,9 +22,12 @@ import numpy as np
 
 from autopilot.controller import ControlOutput, MotionController
 from autopilot.trajectory import ReferenceSource, Trajectory, reference_of
+from auvlink.records import NavFix
 from auvlink.vehicle import VehicleParams
 from sitl.dynamics import VehicleModel, VehicleState
-from sitl.events import Event
+from sitl.events import Event, EventPlayer, LinkFault
+from sitl.link_impairment import LinkImpairment
+from sitl.scenario import Scenario
 from sitl.sensors import NavSensor
 
 
@@ -59,7 +68,7 @@ def run_closed_loop(
     trajectory: Trajectory | ReferenceSource,
     duration: float,
     initial: VehicleState | None = None,
-    events: Sequence[Event] = (),
+    events: Sequence[Event] | Scenario = (),
     sensor_rate: float | None = None,
     seed: int = 0,
     progress: Callable[[float], None] | None = None,
@@ -68,10 +77,17 @@ def run_closed_loop(
     reference = reference_of(trajectory)
     model = VehicleModel(vehicle, initial)
     sensor = NavSensor(seed)
+    if isinstance(events, Scenario):
+        event_list, time_base = events.events, events.time_base
+    else:
+        event_list, time_base = tuple(events), "simulation"
+    player = EventPlayer(event_list, model, sensor, random.Random(f"events-{seed}"), time_base)
+    links = any(isinstance(e, LinkFault) for e in event_list)
+    fix_link = player.link_to_autopilot if links else None
+    thrust_link = player.link_from_autopilot
     control_rate = 1.0 / controller.h
     k_ctrl = _rate_divisor(vehicle.physics_rate, control_rate, "control")
     k_sens = _rate_divisor(vehicle.physics_rate, sensor_rate or control_rate, "sensor")
-    pending = sorted(events, key=lambda e: e.t)
     n_ticks = int(round(duration * control_rate))
     rows: list[tuple] = []
     fix = sensor.measure(model.state)
@@ -80,23 +96,39 @@ def run_closed_loop(
     h_ctrl = controller.h
     for tick in range(n_ticks):
         t = model.t
-        while pending and pending[0].t <= t + 1e-9:
-            pending.pop(0).apply(model, sensor)
+        player.update(t)
         state = model.state
-        if step % k_sens == 0:
-            fix = sensor.measure(state)
+        measured = player.measure(state) if step % k_sens == 0 else None
+        fix = _deliver(fix_link, measured, t, fix)
         ref = reference(t, fix)
         out = controller.update(fix, ref)
-        model.command_thrust(out.thrust)
+        if links:
+            thrust_link.push(out.thrust, t)
+            for thrust in thrust_link.pop_due(t):
+                model.command_thrust(thrust)
+        else:
+            model.command_thrust(out.thrust)
         rows.append(_row(state, ref, out))
         for _ in range(k_ctrl):
             model.step()
             step += 1
             if step % k_sens == 0 and k_sens < k_ctrl:
-                fix = sensor.measure(model.state)
+                fix = _deliver(fix_link, player.measure(model.state), model.t, fix)
         if progress is not None and tick % 1000 == 0:
             progress(tick * h_ctrl)
     return _to_log(rows, meta={"vehicle": vehicle.name, "duration": duration})
+
+
+def _deliver(
+    link: LinkImpairment | None, measured: NavFix | None, t: float, last: NavFix
+) -> NavFix:
+    """The fix the controller has at t: the newest to arrive, else the one it had."""
+    if link is not None:
+        if measured is not None:
+            link.push(measured, t)
+        arrived = link.pop_due(t)
+        measured = arrived[-1] if arrived else None
+    return last if measured is None else measured
 
 
 def _row(s: VehicleState, ref, out: ControlOutput) -> tuple:

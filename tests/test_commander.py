@@ -148,3 +148,18 @@ def test_set_mode_decodes_ardusub_numbers_and_mavsdk_auto(p1, p2, p3, mode):
 def test_set_mode_refuses_what_is_no_mode(p1, p2):
     with pytest.raises(ModeRequestError):
         decode_set_mode(p1, p2)
+
+
+@pytest.mark.parametrize(("surface", "mode"), [(False, Mode.AUTO), (True, Mode.SURFACE)])
+def test_what_auto_does_at_the_end_is_a_setting(surface, mode):
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.surface_at_end = surface
+    c.set_mission(Mission((Waypoint(0, (1.0, 2.0, 3.5), 0.0, 1.0),)))
+    c.set_mode(Mode.AUTO)
+    for k in range(400):
+        c.reference(0.1 * k, FIX)
+    assert c.mode is mode
+    late = c.reference(200.0, FIX)
+    assert late.pos[2] == pytest.approx(0.0 if surface else 3.5, abs=1e-6)
