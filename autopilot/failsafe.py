@@ -67,9 +67,12 @@ class Failsafes:
         parts = [n for n, on in (("nav", self.nav_latched), ("gcs", self.gcs_lost)) if on]
         return "+".join(parts) if parts else "none"
 
-    def check(self, now: float, armed: bool) -> list[FailsafeEvent]:
+    def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeEvent]:
+        """Trip or clear on the clocks: ``fix_age`` (default ``now - last fix``) is how old the
+        navigation fix is, in whatever time the caller judges it (simulation time in lockstep)."""
         events = []
-        nav_lost = now - self.last_fix > self.nav_timeout
+        age = now - self.last_fix if fix_age is None else fix_age
+        nav_lost = age > self.nav_timeout
         if nav_lost and not self.nav_lost and math.isfinite(self.last_fix):
             self.nav_lost = self.nav_latched = True
             events.append(FailsafeEvent("nav", True, "Failsafe: navigation fix lost"))

@@ -148,6 +148,7 @@ class Autopilot:
         self._boot_wall = time.monotonic()
         self._stats = self.timer.stats()
         self._next_pose_t = 0.0
+        self._last_sim_wall = self._fix_wall = time.monotonic()
         try:
             self.bus = open_bus(BusConfig.from_args(args))
         except BusError as exc:
@@ -266,6 +267,8 @@ class Autopilot:
         kind = msg.get_type()
         if kind == "ODOMETRY":
             self._on_fix(msg)
+        elif kind == "SYSTEM_TIME":
+            self._on_sample(msg.time_unix_usec)
         elif kind == "HEARTBEAT":
             self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
         else:
@@ -276,15 +279,22 @@ class Autopilot:
         if not all(math.isfinite(v) for v in values) or msg.time_usec < 0:
             self.counters.bad_fixes += 1
             return
-        stamp = msg.time_usec
+        t = msg.time_usec * 1e-6
+        self._on_sample(msg.time_usec, NavFix(t, msg.x, msg.y, msg.z, quaternion_yaw(msg.q)))
+
+    def _on_sample(self, stamp: int, fix: NavFix | None = None) -> None:
+        """A fix, or the simulator's clock alone (a navigation dropout): both move sim time."""
+        self._last_sim_wall = time.monotonic()
         if stamp == self._answered_stamp and self._answer is not None:
             self.counters.resent_fixes += 1
             self.sim.send(self._answer)
             return
-        self.counters.fixes += 1
-        self.failsafes.fix_received(time.monotonic())
         t = stamp * 1e-6
-        self.fix = NavFix(t, msg.x, msg.y, msg.z, quaternion_yaw(msg.q))
+        if fix is not None:
+            self.counters.fixes += 1
+            self.fix = fix
+            self._fix_wall = self._last_sim_wall
+            self.failsafes.fix_received(self._last_sim_wall)
         self.sim_t = t
         self._stamp = stamp
         if self.lockstep:
@@ -294,8 +304,24 @@ class Autopilot:
                 self._next_sim_tick = t + self.h
             self._send_answer()
 
+    def _fix_age(self, wall: float) -> float:
+        """Seconds since the last fix: in simulation time in lockstep (however fast it runs),
+        and never less than the wall-clock silence of the simulator (a dead simulator)."""
+        if self.fix is None:
+            return 0.0
+        if self.lockstep:
+            return max(self.sim_t - self.fix.t, wall - self._last_sim_wall)
+        return wall - self._fix_wall
+
+    def _check_failsafes(self, wall: float) -> None:
+        for event in self.failsafes.check(wall, self.commander.armed, self._fix_age(wall)):
+            self.commander.failsafe(event)
+            severity = mavlink.MAV_SEVERITY_CRITICAL if event.tripped else mavlink.MAV_SEVERITY_INFO
+            self._statustext(event.text, severity)
+
     def _tick(self, t: float, scheduled: float) -> None:
         started = time.monotonic()
+        self._check_failsafes(started)
         fix = self.fix
         if fix is not None:
             ref = self.commander.reference(t, fix)
@@ -353,12 +379,7 @@ class Autopilot:
     # -- housekeeping: ground link, failsafes, telemetry --------------------------------------
 
     def _housekeeping(self, now: float) -> None:
-        for event in self.failsafes.check(now, self.commander.armed):
-            self.commander.failsafe(event)
-            self._statustext(
-                event.text,
-                mavlink.MAV_SEVERITY_CRITICAL if event.tripped else mavlink.MAV_SEVERITY_INFO,
-            )
+        self._check_failsafes(now)
         for out in (*self.missions.tick(now), *self.params.tick(now)):
             self.gcs.send(out)
         if now >= self._next_sim_heartbeat:

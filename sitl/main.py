@@ -15,6 +15,7 @@ holding zero thrust while no autopilot answers.
 from __future__ import annotations
 
 import math
+import random
 import select
 import sys
 import time
@@ -36,10 +37,16 @@ from auvlink.mavlink import (
 from auvlink.topics import SimTruth
 from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
 from sitl.dynamics import VehicleModel
+from sitl.events import EventPlayer
+from sitl.scenario import Scenario, ScenarioError, load_scenario
 from sitl.sensors import NavSensor
 
-ANSWER_TIMEOUT = 0.1
-"""Seconds the lockstep simulator waits for an answer before sending the fix again."""
+ANSWER_TIMEOUT = 0.02
+"""Seconds the lockstep simulator waits for an answer before sending the sample again: a
+healthy exchange takes well under a millisecond, and on a lossy link every lost datagram
+costs this long."""
+LINK_POLL = 0.005
+"""Longest wait between two looks at the delayed datagrams of an impaired link."""
 AUTOPILOT_LOST = 1.0
 """Seconds without any answer after which the simulator free-runs with zero thrust."""
 
@@ -49,6 +56,7 @@ class SimCounters:
     """What the simulator counts, reported on exit."""
 
     fixes_sent: int = 0
+    dropped_fixes: int = 0
     answers: int = 0
     resends: int = 0
     rejected_commands: int = 0
@@ -69,6 +77,7 @@ class Simulator:
         noise: float = 0.0,
         bus: Bus | None = None,
         sysid: int = 1,
+        scenario: Scenario | None = None,
     ) -> None:
         steps = vehicle.physics_rate / sensor_rate
         if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
@@ -92,6 +101,11 @@ class Simulator:
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
         self.publisher = BusPublisher(bus, sysid) if bus is not None else None
+        self.scenario = scenario
+        self.player = EventPlayer(
+            scenario.events if scenario else (), self.model, self.sensor, random.Random(seed),
+            scenario.time_base if scenario else "simulation",
+        )  # fmt: skip
 
     @property
     def autopilot_present(self) -> bool:
@@ -112,21 +126,23 @@ class Simulator:
                 next_wall += self.period / self.speedup
                 if time.monotonic() - next_wall > 0.5:
                     next_wall = time.monotonic()  # stalled: do not try to catch up in a burst
-                self._send_fix()
+                self._send_sample()
             if not self.autopilot_present:
                 self.model.command_thrust([0.0] * len(self.vehicle.thrusters))
             self.model.advance(self.period)
 
     def _lockstep_exchange(self) -> None:
-        """Send the fix of this instant and wait for its answer, re-sending on timeout."""
-        stamp = self._send_fix()
+        """Send the sample of this instant and wait for its answer, re-sending on timeout."""
+        stamp = self._send_sample()
         deadline = time.monotonic() + ANSWER_TIMEOUT
         while self.autopilot_present:
-            if self._handle(self.link.wait_recv(max(0.0, deadline - time.monotonic())), stamp):
+            wait = min(max(0.0, deadline - time.monotonic()), LINK_POLL)
+            if self._handle(self.link.wait_recv(wait), stamp):
                 return
+            self._flush_outgoing()
             if time.monotonic() >= deadline:
                 self.counters.resends += 1
-                self._send_fix(resend=True)
+                self._transmit(self._last_sample)
                 deadline = time.monotonic() + ANSWER_TIMEOUT
 
     def _wait_until(self, wall: float) -> None:
@@ -134,17 +150,23 @@ class Simulator:
             remaining = wall - time.monotonic()
             if remaining <= 0:
                 return
-            self._poll(remaining, None)
+            self._poll(min(remaining, LINK_POLL), None)
+            self._flush_outgoing()
 
     def _poll(self, timeout: float, stamp: int | None) -> bool:
         """Handle what arrives within ``timeout``; True once the answer to ``stamp`` came."""
         ready, _, _ = select.select([self.link.sock], [], [], timeout)
-        return bool(ready) and self._handle(self.link.recv(), stamp)
+        return self._handle(self.link.recv() if ready else [], stamp)
 
     def _handle(self, msgs: list, stamp: int | None) -> bool:
-        """Apply actuator commands; True if one answers the fix stamped ``stamp``."""
-        answered = False
+        """Apply actuator commands that come through the (impaired) link; True if one answers
+        the sample stamped ``stamp``."""
+        incoming = self.player.link_from_autopilot
+        now = time.monotonic()
         for msg in msgs:
+            incoming.push(msg, now)
+        answered = False
+        for msg in incoming.pop_due(now):
             if msg.get_type() == "HIL_ACTUATOR_CONTROLS":
                 self._apply_controls(msg)
                 answered = answered or (stamp is not None and msg.time_usec == stamp)
@@ -162,52 +184,52 @@ class Simulator:
         limits = [t.max_thrust for t in self.vehicle.thrusters]
         self.model.command_thrust([c * m for c, m in zip(controls, limits, strict=True)])
 
-    def _send_fix(self, resend: bool = False) -> int:
-        if resend:
-            fix = self._last_fix
-        else:
-            state = self.model.state
-            fix = self.sensor.measure(state)
-            if self.publisher is not None:
-                self.publisher.publish(
-                    SimTruth(
-                        state.t,
-                        state.x,
-                        state.y,
-                        state.z,
-                        state.psi,
-                        state.u,
-                        state.v,
-                        state.w,
-                        state.r,
-                    )
+    def _send_sample(self) -> int:
+        """What the sensors give at this instant: a fix, or during a dropout only the clock.
+
+        The beacon (SYSTEM_TIME stamped with simulation time) keeps a lockstep autopilot
+        ticking on simulation time, so it notices a dropout however fast the run goes.
+        """
+        self.player.update(self.model.t, self.armed)
+        state = self.model.state
+        if self.publisher is not None:
+            self.publisher.publish(
+                SimTruth(
+                    state.t,
+                    state.x,
+                    state.y,
+                    state.z,
+                    state.psi,
+                    state.u,
+                    state.v,
+                    state.w,
+                    state.r,
                 )
-        self._last_fix = fix
-        stamp = round(fix.t * 1e6)
-        self.link.send(
-            mavlink.MAVLink_odometry_message(
-                stamp,
-                mavlink.MAV_FRAME_LOCAL_NED,
-                mavlink.MAV_FRAME_BODY_FRD,
-                fix.x,
-                fix.y,
-                fix.z,
-                yaw_quaternion(fix.psi),
-                math.nan,
-                math.nan,
-                math.nan,
-                math.nan,
-                math.nan,
-                math.nan,
-                NAN21,
-                NAN21,
-                0,
-                mavlink.MAV_ESTIMATOR_TYPE_NAIVE,
-                100,
             )
-        )
-        self.counters.fixes_sent += 1
+        stamp = round(state.t * 1e6)
+        fix = self.player.measure(state)
+        if fix is None:
+            self.counters.dropped_fixes += 1
+            msg = mavlink.MAVLink_system_time_message(stamp, (stamp // 1000) & 0xFFFFFFFF)
+        else:
+            self.counters.fixes_sent += 1
+            msg = mavlink.MAVLink_odometry_message(
+                stamp, mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_BODY_FRD,
+                fix.x, fix.y, fix.z, yaw_quaternion(fix.psi),
+                math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
+                NAN21, NAN21, 0, mavlink.MAV_ESTIMATOR_TYPE_NAIVE, 100,
+            )  # fmt: skip
+        self._last_sample = msg
+        self._transmit(msg)
         return stamp
+
+    def _transmit(self, msg) -> None:
+        self.player.link_to_autopilot.push(msg, time.monotonic())
+        self._flush_outgoing()
+
+    def _flush_outgoing(self) -> None:
+        for msg in self.player.link_to_autopilot.pop_due(time.monotonic()):
+            self.link.send(msg)
 
     def _send_heartbeat(self) -> None:
         self.link.send(
@@ -241,6 +263,11 @@ def build_parser() -> Parser:
     p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     p.add_argument("--instance", type=int, default=0, help="offset ports by 10*N, sysid by N")
     p.add_argument("--port", type=int, help="simulator link port (default 4560 + 10*instance)")
+    p.add_argument(
+        "--scenario", metavar="NAME|FILE",
+        help="timed events (TOML): bundled paper-robustness, current-0.3, thruster-failure, "
+             "lossy-link, example; or a file",
+    )  # fmt: skip
     p.add_argument("--sensor-rate", type=float, default=100.0, help="navigation fix rate, Hz")
     p.add_argument("--position-noise", type=float, default=0.0, help="fix noise std dev, m")
     p.add_argument(
@@ -266,6 +293,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             vehicle = load_vehicle(args.vehicle)
         except VehicleFileError as exc:
             raise UserError(str(exc)) from None
+        try:
+            scenario = load_scenario(args.scenario, vehicle) if args.scenario else None
+        except ScenarioError as exc:
+            raise UserError(str(exc)) from None
         port = args.port or 4560 + 10 * args.instance
         try:
             link = MavEndpoint(
@@ -290,10 +321,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.position_noise,
             bus,
             1 + args.instance,
+            scenario,
         )
         print(
             f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
-            f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}",
+            f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}"
+            f"{f', scenario {scenario.name}' if scenario else ''}",
             file=sys.stderr,
             flush=True,
         )
@@ -302,7 +335,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         finally:
             c = sim.counters
             print(
-                f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, answers "
+                f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, dropped "
+                f"{c.dropped_fixes}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
                 f"rejected commands {c.rejected_commands}; published "
                 f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
