@@ -33,6 +33,7 @@ from autopilot.modes import Mode, ModeRequestError, base_mode_flags, decode_set_
 from autopilot.params import ParamService, standard_parameters
 from autopilot.telemetry import StreamScheduler
 from autopilot.timing import LoopTimer
+from autopilot.trajectory import ReferenceSample
 from auvlink.bus import BusConfig, BusError, BusPublisher, add_bus_arguments, open_bus
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
@@ -148,6 +149,7 @@ class Autopilot:
         self._boot_wall = time.monotonic()
         self._stats = self.timer.stats()
         self._next_pose_t = 0.0
+        self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
         self._last_sim_wall = self._fix_wall = time.monotonic()
         try:
             self.bus = open_bus(BusConfig.from_args(args))
@@ -227,6 +229,7 @@ class Autopilot:
                 if now >= next_tick:
                     self._tick(self.sim_t, scheduled=next_tick)
                     self._send_answer()
+                    self._publish_tick()
                     next_tick += self.h
                     if now - next_tick > self.h:
                         next_tick += self.h * math.ceil((now - next_tick) / self.h)
@@ -303,6 +306,7 @@ class Autopilot:
                 self._tick(t, scheduled=started)
                 self._next_sim_tick = t + self.h
             self._send_answer()
+            self._publish_tick()
 
     def _fix_age(self, wall: float) -> float:
         """Seconds since the last fix: in simulation time in lockstep (however fast it runs),
@@ -331,11 +335,19 @@ class Autopilot:
                 self.out = self.controller.update(fix, ref)
             self.commander.observe(self.out.position)
             self._mission_events()
-            self._publish(t, ref, self.out)
+            self._unpublished = (t, ref, self.out)
         self.timer.record(scheduled, started, time.monotonic())
 
-    def _publish(self, t: float, ref, out: ControlOutput) -> None:
-        """The bus topics of one control tick, all stamped with the tick's simulation time."""
+    def _publish_tick(self) -> None:
+        """The bus topics of the last tick, all stamped with its simulation time.
+
+        Called after the answer has gone: in lockstep the simulator integrates meanwhile, so
+        publishing costs the pair nothing on its critical path.
+        """
+        if self._unpublished is None:
+            return
+        t, ref, out = self._unpublished
+        self._unpublished = None
         pub = self.publisher.publish
         x, y, z, psi = out.position
         vx, vy, vz, r = out.velocity

@@ -192,20 +192,6 @@ class Simulator:
         """
         self.player.update(self.model.t, self.armed)
         state = self.model.state
-        if self.publisher is not None:
-            self.publisher.publish(
-                SimTruth(
-                    state.t,
-                    state.x,
-                    state.y,
-                    state.z,
-                    state.psi,
-                    state.u,
-                    state.v,
-                    state.w,
-                    state.r,
-                )
-            )
         stamp = round(state.t * 1e6)
         fix = self.player.measure(state)
         if fix is None:
@@ -221,6 +207,20 @@ class Simulator:
             )  # fmt: skip
         self._last_sample = msg
         self._transmit(msg)
+        if self.publisher is not None:  # after the fix has gone: off the critical path
+            self.publisher.publish(
+                SimTruth(
+                    state.t,
+                    state.x,
+                    state.y,
+                    state.z,
+                    state.psi,
+                    state.u,
+                    state.v,
+                    state.w,
+                    state.r,
+                )
+            )
         return stamp
 
     def _transmit(self, msg) -> None:

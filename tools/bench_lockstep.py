@@ -9,12 +9,15 @@ between two processes over raw UDP, with no MAVLink and no physics. Target: 100x
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
 import re
 import socket
 import tempfile
 import time
 from pathlib import Path
+
+import zenoh
 
 from tools.stack import Stack
 
@@ -53,20 +56,46 @@ def raw_udp_floor(seconds: float, port: int = 47561) -> float:
     return rate
 
 
-def lockstep_pair(seconds: float, rate: float) -> tuple[float, str]:
+class SimClock:
+    """The newest simulation time on the bus (sim/truth), read by an outside Zenoh session."""
+
+    def __init__(self, endpoint: str, sysid: int) -> None:
+        cfg = zenoh.Config()
+        cfg.insert_json5("mode", json.dumps("peer"))
+        cfg.insert_json5("scouting/multicast/enabled", "false")
+        cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
+        cfg.insert_json5("listen/endpoints", json.dumps(["tcp/127.0.0.1:0"]))
+        self.t = 0.0
+        self.session = zenoh.open(cfg)
+        self.sub = self.session.declare_subscriber(f"auv/{sysid}/sim/truth", self._on_truth)
+
+    def _on_truth(self, sample) -> None:
+        self.t = max(self.t, json.loads(sample.payload.to_bytes())["t"])
+
+    def close(self) -> None:
+        self.sub.undeclare()
+        self.session.close()
+
+
+def lockstep_pair(seconds: float, rate: float, record: bool) -> tuple[float, str]:
     """Simulated seconds per wall second of the real pair, and the autopilot's timing line."""
-    stack = Stack(Path(tempfile.mkdtemp(prefix="bench-lockstep-")))
+    tmp = Path(tempfile.mkdtemp(prefix="bench-lockstep-"))
+    stack = Stack(tmp)
+    clock = SimClock(stack.zenoh, stack.sysid)
     try:
+        if record:
+            stack.recorder(tmp / "bench.mcap")
         stack.sitl("--lockstep")
         ap = stack.autopilot("--rate", str(rate))
         stack.wait_heartbeat()
         stack.set_mode(16)
         stack.arm()
-        time.sleep(0.5)
-        t_start, w0 = stack.sim_time(), time.perf_counter()
+        time.sleep(1.0)
+        t_start, w0 = clock.t, time.perf_counter()
         time.sleep(seconds)
-        t_end, wall = stack.sim_time(), time.perf_counter() - w0
+        t_end, wall = clock.t, time.perf_counter() - w0
     finally:
+        clock.close()
         stack.close()
     timing = next((ln for ln in ap.output().splitlines() if "period" in ln), "")
     return (t_end - t_start) / wall, timing
@@ -77,12 +106,17 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--rate", type=float, default=100.0, help="control rate, Hz")
     args = ap.parse_args()
-    speed, timing = lockstep_pair(args.seconds, args.rate)
+    speed, timing = lockstep_pair(args.seconds, args.rate, record=False)
+    recorded, _ = lockstep_pair(args.seconds, args.rate, record=True)
     floor = raw_udp_floor(min(args.seconds, 5.0))
     floor_speed = floor / args.rate
     print(
         f"lockstep pair: {speed:.0f}x real time at {args.rate:g} Hz control, physics 400 Hz "
         f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s"
+    )
+    print(
+        f"with groundstation record: {recorded:.0f}x "
+        f"({100 * (1 - recorded / speed):.0f} % slower; target at most 20 %)"
     )
     print(
         f"raw UDP floor: {floor:.0f} exchanges/s ({floor_speed:.0f}x real time at "
