@@ -492,16 +492,16 @@ class Autopilot:
             result = mavlink.MAV_RESULT_DENIED
         if result != mavlink.MAV_RESULT_ACCEPTED:
             self.counters.refused_commands += 1
+        if outcome is not None and outcome.text:  # the reason first, as ArduPilot sends it
+            self._statustext(
+                outcome.text,
+                mavlink.MAV_SEVERITY_INFO if outcome.accepted else mavlink.MAV_SEVERITY_WARNING,
+            )
         self.gcs.send(
             mavlink.MAVLink_command_ack_message(
                 command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
             )
         )
-        if outcome is not None and outcome.text:
-            self._statustext(
-                outcome.text,
-                mavlink.MAV_SEVERITY_INFO if outcome.accepted else mavlink.MAV_SEVERITY_WARNING,
-            )
 
     def _statustext(self, text: str, severity: int = mavlink.MAV_SEVERITY_WARNING) -> None:
         for msg in statustext(text, severity):
@@ -633,11 +633,13 @@ class Autopilot:
         return None
 
     def close(self) -> None:
+        signing = self.gcs.mav.signing
         print(
             f"autopilot: {self.timer.stats().line()}; fixes {self.counters.fixes}, bad "
             f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, foreign "
             f"{self.counters.foreign}, bad datagrams sim {self.sim.bad_datagrams} gcs "
             f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}; "
+            f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
             f"published {self.publisher.counts_line()}",
             file=sys.stderr,
         )

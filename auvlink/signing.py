@@ -70,6 +70,11 @@ def signing_timestamp(now: float | None = None) -> int:
     return int(max(t - _SIGNING_EPOCH, 0.0) * 100_000)
 
 
+def _refuse_unsigned(mav: MAVLink, msg_id: int) -> bool:
+    """pymavlink counts a message this refuses in ``signing.reject_count``."""
+    return False
+
+
 def setup_signing(mav: MAVLink, key: bytes, link_id: int = 0) -> None:
     """Sign outgoing and require signed incoming messages on a bare pymavlink MAVLink object.
 
@@ -78,6 +83,6 @@ def setup_signing(mav: MAVLink, key: bytes, link_id: int = 0) -> None:
     """
     mav.signing.secret_key = key
     mav.signing.sign_outgoing = True
-    mav.signing.allow_unsigned_callback = None
+    mav.signing.allow_unsigned_callback = _refuse_unsigned  # refused, and counted as such
     mav.signing.link_id = link_id
     mav.signing.timestamp = signing_timestamp()

@@ -8,7 +8,7 @@ custom_mode carries the lockstep flag. It applies the HIL_ACTUATOR_CONTROLS it r
 
 Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
 sensor message the simulator waits for the autopilot's answer before integrating on, sends the
-message again after 100 ms without one (a lost datagram never hangs the pair), and free-runs
+message again after 5 ms without one (a lost datagram never hangs the pair), and free-runs
 holding zero thrust while no autopilot answers.
 """
 
@@ -41,11 +41,11 @@ from sitl.events import EventPlayer
 from sitl.scenario import Scenario, ScenarioError, load_scenario
 from sitl.sensors import NavSensor
 
-ANSWER_TIMEOUT = 0.02
+ANSWER_TIMEOUT = 0.005
 """Seconds the lockstep simulator waits for an answer before sending the sample again: a
 healthy exchange takes well under a millisecond, and on a lossy link every lost datagram
 costs this long."""
-LINK_POLL = 0.005
+LINK_POLL = 0.002
 """Longest wait between two looks at the delayed datagrams of an impaired link."""
 AUTOPILOT_LOST = 1.0
 """Seconds without any answer after which the simulator free-runs with zero thrust."""

@@ -105,7 +105,10 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
         assert mp.wait_for("MISSION_ACK: TYPE_MISSION: ACCEPTED", 15)
         mp.type("mode AUTO")
         assert mp.wait_for("Mode AUTO", 10)
-        mp.type("arm throttle")
+        for _ in range(10):  # refused until the vehicle has its first fix, as ArduSub does
+            mp.type("arm throttle")
+            if mp.wait_for("AP: Armed", 3):
+                break
         assert mp.wait_for("mission complete", 60)
     finally:
         mp.close()

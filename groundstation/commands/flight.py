@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -27,11 +28,24 @@ from groundstation.recorder import Recorder
 AUTO = 3
 
 
+def arm_when_ready(link: VehicleLink, timeout: float) -> None:
+    """Arm, waiting while the vehicle refuses for want of its first navigation fix."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            link.arm()
+            return
+        except UserError as exc:
+            if "no navigation fix" not in str(exc) or time.monotonic() > deadline:
+                raise
+            time.sleep(0.5)
+
+
 def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float) -> None:
     """Upload, arm, start and follow to the end; UserError if the mission does not complete."""
     link.upload_mission(items)
     link.set_mode("POSHOLD")
-    link.arm()
+    arm_when_ready(link, idle_timeout)
     link.start_mission()
     total = len(items)
     bar = tqdm(total=total, unit="item", desc="mission", dynamic_ncols=True)
