@@ -8,17 +8,8 @@ import time
 import pytest
 from pymavlink import mavutil
 
-from tools.stack import Stack
-
 POSHOLD, MANUAL = 16, 19
 CURRENT = "0.2,0,0"
-
-
-@pytest.fixture
-def stack(tmp_path):
-    s = Stack(tmp_path)
-    yield s
-    s.close()
 
 
 def _position(stack, after_ms: int = 0):

@@ -9,8 +9,6 @@ import pytest
 import zenoh
 from mcap.reader import make_reader
 
-from tools.stack import Stack
-
 TOPICS = {
     "sim/truth",
     "nav/estimate",
@@ -20,13 +18,6 @@ TOPICS = {
     "status",
     "viz/pose",
 }
-
-
-@pytest.fixture
-def stack(tmp_path):
-    s = Stack(tmp_path)
-    yield s
-    s.close()
 
 
 def outside_session(endpoint: str) -> zenoh.Session:

@@ -11,17 +11,10 @@ import pytest
 from mcap.reader import make_reader
 from pymavlink import mavutil
 
-from tools.stack import BIN, Stack
+from tools.stack import BIN
 
 M = mavutil.mavlink
 HELIX_SEQ = 4
-
-
-@pytest.fixture
-def stack(tmp_path):
-    s = Stack(tmp_path)
-    yield s
-    s.close()
 
 
 def groundstation(stack, *args, timeout=240):

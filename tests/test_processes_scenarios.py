@@ -3,19 +3,10 @@ does not stop a mission."""
 
 import subprocess
 
-import pytest
-
 from tests.test_processes_mission import groundstation, survey_with_helix
-from tools.stack import BIN, Stack
+from tools.stack import BIN
 
 POSHOLD = 16
-
-
-@pytest.fixture
-def stack(tmp_path):
-    s = Stack(tmp_path)
-    yield s
-    s.close()
 
 
 def test_a_dropout_longer_than_the_timeout_trips_the_failsafe_in_lockstep(stack, tmp_path):
