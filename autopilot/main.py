@@ -39,6 +39,7 @@ from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
+    SIM_COMPONENT,
     LinkAddress,
     LinkError,
     MavEndpoint,
@@ -267,6 +268,9 @@ class Autopilot:
             self._on_sim_message(msg)
 
     def _on_sim_message(self, msg) -> None:
+        if (msg.get_srcSystem(), msg.get_srcComponent()) != (self.sysid, SIM_COMPONENT):
+            self.counters.foreign += 1
+            return
         kind = msg.get_type()
         if kind == "ODOMETRY":
             self._on_fix(msg)

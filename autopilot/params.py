@@ -67,7 +67,7 @@ class ParamSpec:
             if value != int(value):
                 raise ParamRefused(f"{self.name}: {value:g} is not an integer")
             value = int(value)
-        else:
+        elif self.min <= value <= self.max:
             value = float(str(np.float32(value)))  # what PARAM_VALUE can carry, shortest form
         if not self.min <= value <= self.max:
             raise ParamRefused(

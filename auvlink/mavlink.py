@@ -71,8 +71,17 @@ class MavEndpoint:
     Neither raises on bad input.
     """
 
-    def __init__(self, address: LinkAddress, system: int, component: int) -> None:
+    def __init__(
+        self,
+        address: LinkAddress,
+        system: int,
+        component: int,
+        peer_system: int | None = None,
+    ) -> None:
         self.address = address
+        self.peer_system = peer_system
+        """With ``udpin``: only a datagram from this system id may make its sender the peer,
+        so a stray or hostile sender cannot take the link over."""
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         if address.mode == "udpin":
@@ -132,7 +141,9 @@ class MavEndpoint:
         if msgs is None:
             self.bad_datagrams += 1
             return []
-        if self.address.mode == "udpin":
+        if self.address.mode == "udpin" and (
+            self.peer_system is None or any(m.get_srcSystem() == self.peer_system for m in msgs)
+        ):
             self.peer = sender
         self.received += len(msgs)
         return msgs

@@ -56,6 +56,7 @@ class SimCounters:
     """What the simulator counts, reported on exit."""
 
     fixes_sent: int = 0
+    foreign: int = 0
     dropped_fixes: int = 0
     answers: int = 0
     resends: int = 0
@@ -101,6 +102,8 @@ class Simulator:
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
         self.publisher = BusPublisher(bus, sysid) if bus is not None else None
+        self.autopilot_id = (sysid, 1)
+        """Only this (system, component) commands the thrusters: the autopilot of our vehicle."""
         self.scenario = scenario
         self.player = EventPlayer(
             scenario.events if scenario else (), self.model, self.sensor, random.Random(seed),
@@ -167,7 +170,9 @@ class Simulator:
             incoming.push(msg, now)
         answered = False
         for msg in incoming.pop_due(now):
-            if msg.get_type() == "HIL_ACTUATOR_CONTROLS":
+            if (msg.get_srcSystem(), msg.get_srcComponent()) != self.autopilot_id:
+                self.counters.foreign += 1
+            elif msg.get_type() == "HIL_ACTUATOR_CONTROLS":
                 self._apply_controls(msg)
                 answered = answered or (stamp is not None and msg.time_usec == stamp)
         return answered
@@ -300,7 +305,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         port = args.port or 4560 + 10 * args.instance
         try:
             link = MavEndpoint(
-                LinkAddress("udpin", "127.0.0.1", port), 1 + args.instance, SIM_COMPONENT
+                LinkAddress("udpin", "127.0.0.1", port),
+                1 + args.instance,
+                SIM_COMPONENT,
+                peer_system=1 + args.instance,
             )
         except LinkError as exc:
             raise UserError(str(exc)) from None
@@ -336,7 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             c = sim.counters
             print(
                 f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, dropped "
-                f"{c.dropped_fixes}, answers "
+                f"{c.dropped_fixes}, foreign {c.foreign}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
                 f"rejected commands {c.rejected_commands}; published "
                 f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
