@@ -25,6 +25,7 @@ from autopilot.commander import Commander, Outcome
 from autopilot.controller import ControlOutput, make_controller
 from autopilot.defaults import AXES, CONTROL_RATE_HZ
 from autopilot.failsafe import Failsafes
+from autopilot.guidance import EventKind
 from autopilot.ladrc import AxisGains
 from autopilot.mission import MissionError, MissionLimits, interpret
 from autopilot.mission_service import MissionService, statustext
@@ -147,7 +148,6 @@ class Autopilot:
         self._answer: mavlink.MAVLink_message | None = None
         self._stamp = 0
         self._next_sim_heartbeat = 0.0
-        self._boot_wall = time.monotonic()
         self._stats = self.timer.stats()
         self._next_pose_t = 0.0
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
@@ -512,8 +512,6 @@ class Autopilot:
             self.gcs.send(msg)
 
     def _mission_events(self) -> None:
-        from autopilot.guidance import EventKind
-
         for event in self.commander.pop_events():
             if event.kind is EventKind.ITEM_STARTED:
                 self.missions.current = event.seq

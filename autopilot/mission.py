@@ -19,14 +19,13 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.mission_service import xy_scale
 from auvlink.geo import GeoOrigin, wrap_angle
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import VehicleParams
 
 Vec3 = tuple[float, float, float]
 
-LOCAL_INT_SCALE = 1e4
-GLOBAL_INT_SCALE = 1e7
 GLOBAL_FRAMES = frozenset(
     {
         mavlink.MAV_FRAME_GLOBAL,
@@ -235,8 +234,8 @@ class _ItemReader:
         z = float(raw.z)
         if not math.isfinite(z):
             raise self.fail(mavlink.MAV_MISSION_INVALID_PARAM7, "z", f"must be a number, got {z}")
+        scale = xy_scale(raw.frame) if raw.is_int else 1.0
         if raw.frame in GLOBAL_FRAMES:
-            scale = GLOBAL_INT_SCALE if raw.is_int else 1.0
             lat, lon = x_field / scale, y_field / scale
             if abs(lat) > 90.0:
                 raise self.fail(
@@ -249,7 +248,6 @@ class _ItemReader:
             x, y, depth = self.origin.to_local(lat, lon, z)
             where_z = "z (altitude, negative below the surface)"
         else:
-            scale = LOCAL_INT_SCALE if raw.is_int else 1.0
             x, y, depth = x_field / scale, y_field / scale, z
             where_z = "z (depth)"
         for value, code, name in (
@@ -387,7 +385,7 @@ def paper_spiral_mission(
     speed = math.hypot(radius * omega, descent_rate)
     turns = depth / descent_rate * omega / (2.0 * math.pi)
     end_depth = start_depth + depth
-    scale = LOCAL_INT_SCALE
+    scale = xy_scale(mavlink.MAV_FRAME_LOCAL_NED)
 
     def item(seq: int, command: int, frame: int, params: tuple, xyz: Vec3) -> RawMissionItem:
         x, y, z = xyz

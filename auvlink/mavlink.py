@@ -101,9 +101,6 @@ class MavEndpoint:
         self.received = 0
         self.sent = 0
 
-    def fileno(self) -> int:
-        return self.sock.fileno()
-
     def send(self, msg: mavlink.MAVLink_message) -> None:
         if self.peer is None:
             return
