@@ -40,6 +40,7 @@ from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
+    LOCKSTEP_SPIN,
     SIM_COMPONENT,
     LinkAddress,
     LinkError,
@@ -240,7 +241,7 @@ class Autopilot:
     def _lockstep_slice(self, deadline: float) -> None:
         """Answer the simulator until ``deadline``: one blocking receive per fix, no select."""
         while self.lockstep:
-            for msg in self.sim.wait_recv():
+            for msg in self.sim.wait_recv(spin=LOCKSTEP_SPIN):
                 self._on_sim_message(msg)
             if time.monotonic() >= deadline:
                 break

@@ -291,7 +291,7 @@ class BusPublisher:
             publisher = self._publishers[record.__class__]
         except KeyError:
             raise TypeError(f"no publisher declared for {type(record).__name__}") from None
-        publisher.put(record.to_json())
+        publisher.put(record.to_bytes())
         self.counts[record.TOPIC] += 1
 
     def counts_line(self) -> str:

@@ -9,8 +9,10 @@ parse, and messages from systems it does not talk to, without ever raising into 
 from __future__ import annotations
 
 import math
+import os
 import select
 import socket
+import time
 from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -23,6 +25,9 @@ LOCKSTEP_FLAG = 1
 
 WAIT_SLICE = 0.005
 """Default longest wait of ``wait_recv``, so callers still look at their clocks."""
+LOCKSTEP_SPIN = 0.002
+"""How long a lockstep peer polls for its partner's next datagram before sleeping: longer
+than one turn of the partner, so the pair never pays for waking up in the steady state."""
 
 
 class LinkError(ValueError):
@@ -123,13 +128,27 @@ class MavEndpoint:
             out.extend(self._accept(data, sender))
         return out
 
-    def wait_recv(self, timeout: float = WAIT_SLICE) -> list[mavlink.MAVLink_message]:
+    def wait_recv(
+        self, timeout: float = WAIT_SLICE, spin: float = 0.0
+    ) -> list[mavlink.MAVLink_message]:
         """Wait up to ``timeout`` for datagrams; their valid messages (none on timeout).
 
-        select, then a non-blocking read: on this VM a receiver asleep in select is woken
-        several times faster than one asleep in recvfrom (measured: 8 us against 23 us of CPU
-        per exchange), and the sender pays for the wake-up inside sendto.
+        With ``spin`` the first part of the wait polls the socket instead of sleeping,
+        yielding the core between polls to anything else runnable. Lockstep uses it: on this
+        VM waking a sleeping receiver costs ~35 us per datagram, ten times the whole raw
+        exchange (REFERENCES.md, tools/bench_lockstep.py). After the spin, select, then a
+        non-blocking read (a receiver asleep in select wakes faster than one in recvfrom).
         """
+        if spin > 0.0:
+            end = time.perf_counter() + min(spin, timeout)
+            while True:
+                msgs = self.recv()
+                if msgs or time.perf_counter() >= end:
+                    break
+                os.sched_yield()
+            if msgs:
+                return msgs
+            timeout = max(0.0, timeout - spin)
         ready, _, _ = select.select([self.sock], [], [], timeout)
         return self.recv() if ready else []
 

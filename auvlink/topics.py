@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from functools import cache
 from typing import Any, ClassVar, TypeVar
 
+import orjson
+
 KEY_ROOT = "auv"
 FOXGLOVE_POSE = "foxglove.PoseInFrame"
 
@@ -47,7 +49,12 @@ class _Json:
 
     def to_json(self) -> str:
         """Compact JSON; NaN and infinities become null."""
-        return _ENCODER.encode(_plain(self))
+        return self.to_bytes().decode()
+
+    def to_bytes(self) -> bytes:
+        """Compact JSON as UTF-8 bytes, what goes on the bus: orjson writes dataclasses
+        directly, non-finite floats as null (hot path: a few microseconds per record)."""
+        return orjson.dumps(self, option=orjson.OPT_SERIALIZE_NUMPY)
 
     @classmethod
     def from_dict(cls: type[R], data: Any) -> R:
@@ -394,9 +401,6 @@ def _json_type_name(value: Any) -> str:
 
 
 # --- conversions -------------------------------------------------------------------------
-
-
-_ENCODER = json.JSONEncoder(separators=(",", ":"), allow_nan=False)
 
 
 def _plain(value: Any) -> Any:

@@ -26,6 +26,7 @@ from auvlink.bus import Bus, BusConfig, BusError, BusPublisher, add_bus_argument
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
+    LOCKSTEP_SPIN,
     NAN21,
     SIM_COMPONENT,
     LinkAddress,
@@ -140,7 +141,7 @@ class Simulator:
         deadline = time.monotonic() + ANSWER_TIMEOUT
         while self.autopilot_present:
             wait = min(max(0.0, deadline - time.monotonic()), LINK_POLL)
-            if self._handle(self.link.wait_recv(wait), stamp):
+            if self._handle(self.link.wait_recv(wait, spin=LOCKSTEP_SPIN), stamp):
                 return
             self._flush_outgoing()
             if time.monotonic() >= deadline:
