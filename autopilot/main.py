@@ -35,7 +35,14 @@ from autopilot.params import ParamService, standard_parameters
 from autopilot.telemetry import StreamScheduler
 from autopilot.timing import LoopTimer
 from autopilot.trajectory import ReferenceSample
-from auvlink.bus import BusConfig, BusError, BusPublisher, add_bus_arguments, open_bus
+from auvlink.bus import (
+    BATCH_WINDOW_S,
+    BusConfig,
+    BusError,
+    BusPublisher,
+    add_bus_arguments,
+    open_bus,
+)
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
@@ -159,7 +166,7 @@ class Autopilot:
             self.sim.close()
             self.gcs.close()
             raise UserError(str(exc)) from None
-        self.publisher = BusPublisher(self.bus, self.sysid)
+        self.publisher = BusPublisher(self.bus, self.sysid, batch_window=BATCH_WINDOW_S)
 
     # -- parameters ---------------------------------------------------------------------------
 
@@ -381,6 +388,8 @@ class Autopilot:
         if t >= self._next_pose_t:
             pub(PoseInFrame.from_ned(t, x, y, z, psi))
             self._next_pose_t = t + 0.1
+        if not self.lockstep:
+            self.publisher.flush()  # real time: the tick's records leave together, now
 
     def _send_answer(self) -> None:
         thrust = self.out.thrust if self.out is not None and self.commander.armed else ()
@@ -397,6 +406,7 @@ class Autopilot:
 
     def _housekeeping(self, now: float) -> None:
         self._check_failsafes(now)
+        self.publisher.flush_due()
         for out in (*self.missions.tick(now), *self.params.tick(now)):
             self.gcs.send(out)
         if now >= self._next_sim_heartbeat:
@@ -646,6 +656,7 @@ class Autopilot:
             f"published {self.publisher.counts_line()}",
             file=sys.stderr,
         )
+        self.publisher.flush()
         self.sim.close()
         self.gcs.close()
         self.bus.close()

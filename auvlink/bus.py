@@ -270,8 +270,21 @@ def open_bus(config: BusConfig | None = None, open_timeout: float = OPEN_TIMEOUT
     return Bus(config, open_timeout)
 
 
+BATCH_WINDOW_S = 0.002
+"""Longest a record waits (wall clock) to go out with others when a publisher batches."""
+
+
 class BusPublisher:
-    """One declared publisher per topic of vehicle ``sysid``; ``publish`` sends a record."""
+    """One declared publisher per topic of vehicle ``sysid``; ``publish`` sends a record.
+
+    With ``batch_window`` > 0 records are held until the oldest has waited that long (or
+    ``flush``): puts made back to back leave in one Zenoh batch. Measured here, a put that
+    trickles out alone costs ~13 us of CPU in the sender and ~17 us in each subscriber, one in
+    a burst ~1-2 us: lockstep publishes six records every ~100 us, so batching is what lets a
+    recorder keep up without starving the pair. Callers flush when a tick's records are all
+    out in real time (no added latency) and call ``flush_due`` from their loop, so records
+    never wait long for the next publish when the loop stalls.
+    """
 
     def __init__(
         self,
@@ -279,20 +292,43 @@ class BusPublisher:
         sysid: int = 1,
         record_types: Iterable[type[Record]] = RECORD_TYPES,
         block: bool = False,
+        batch_window: float = 0.0,
     ) -> None:
         self.sysid = sysid
         self._publishers = {rt: bus.declare_publisher(rt.key(sysid), block) for rt in record_types}
         self.counts: Counter[str] = Counter()
         """Records published per topic: what a complete recording must hold."""
+        self.batch_window = batch_window
+        self._pending: list[tuple[zenoh.Publisher, bytes]] = []
+        self._oldest = 0.0
 
     def publish(self, record: Record) -> None:
-        """Put one record on its topic (JSON, non-finite floats as null)."""
+        """Put one record on its topic (JSON, non-finite floats as null), or queue it."""
         try:
             publisher = self._publishers[record.__class__]
         except KeyError:
             raise TypeError(f"no publisher declared for {type(record).__name__}") from None
-        publisher.put(record.to_bytes())
         self.counts[record.TOPIC] += 1
+        if self.batch_window <= 0.0 and not self._pending:
+            publisher.put(record.to_bytes())
+            return
+        now = time.monotonic()
+        if not self._pending:
+            self._oldest = now
+        self._pending.append((publisher, record.to_bytes()))
+        if now - self._oldest >= self.batch_window:
+            self.flush()
+
+    def flush_due(self) -> None:
+        """Send the queued records if the oldest has waited ``batch_window``."""
+        if self._pending and time.monotonic() - self._oldest >= self.batch_window:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send every queued record now, in order."""
+        pending, self._pending = self._pending, []
+        for publisher, payload in pending:
+            publisher.put(payload)
 
     def counts_line(self) -> str:
         return ", ".join(f"{topic} {n}" for topic, n in sorted(self.counts.items()))
@@ -315,7 +351,8 @@ class BusPublisher:
         return True
 
     def close(self) -> None:
-        """Undeclare the publishers (the session stays open)."""
+        """Send what is queued, undeclare the publishers (the session stays open)."""
+        self.flush()
         for p in self._publishers.values():
             p.undeclare()
         self._publishers.clear()

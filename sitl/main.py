@@ -22,7 +22,15 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from auvlink.bus import Bus, BusConfig, BusError, BusPublisher, add_bus_arguments, open_bus
+from auvlink.bus import (
+    BATCH_WINDOW_S,
+    Bus,
+    BusConfig,
+    BusError,
+    BusPublisher,
+    add_bus_arguments,
+    open_bus,
+)
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -102,7 +110,9 @@ class Simulator:
         self.counters = SimCounters()
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
-        self.publisher = BusPublisher(bus, sysid) if bus is not None else None
+        self.publisher = (
+            BusPublisher(bus, sysid, batch_window=BATCH_WINDOW_S) if bus is not None else None
+        )
         self.autopilot_id = (sysid, 1)
         """Only this (system, component) commands the thrusters: the autopilot of our vehicle."""
         self.scenario = scenario
@@ -144,6 +154,8 @@ class Simulator:
             if self._handle(self.link.wait_recv(wait, spin=LOCKSTEP_SPIN), stamp):
                 return
             self._flush_outgoing()
+            if self.publisher is not None:
+                self.publisher.flush_due()
             if time.monotonic() >= deadline:
                 self.counters.resends += 1
                 self._transmit(self._last_sample)
@@ -227,6 +239,8 @@ class Simulator:
                     state.r,
                 )
             )
+            if not self.lockstep:
+                self.publisher.flush()  # real time: no reason to hold it
         return stamp
 
     def _transmit(self, msg) -> None:
@@ -351,6 +365,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
                 file=sys.stderr,
             )
+            if sim.publisher is not None:
+                sim.publisher.flush()
             link.close()
             bus.close()
         return 0

@@ -278,3 +278,30 @@ def test_a_process_with_a_callback_subscriber_exits_after_close():
     assert role == "listener"
     proc.stdin.close()  # the script closes its bus and returns
     assert proc.wait(timeout=20) == 0
+
+
+def test_a_batching_publisher_holds_records_until_due_and_loses_none():
+    inbox = Inbox()
+    endpoint = free_endpoint()
+    with open_bus(BusConfig(endpoint=endpoint)) as bus:
+        outside = outside_session(endpoint)
+        try:
+            outside.declare_subscriber("auv/7/**", inbox)
+            pub = BusPublisher(bus, 7, [SimTruth, VehicleStatus], batch_window=3600.0)
+            assert pub.wait_matched(10.0)
+            records = [SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0) for k in range(50)]
+            for record in records:
+                pub.publish(record)
+            pub.flush_due()
+            assert not wait_for(lambda: inbox.items, 0.3)  # nothing is due for an hour
+            assert pub.counts[SimTruth.TOPIC] == 50  # counted when published
+            pub.publish(sample(VehicleStatus))
+            pub.batch_window = 0.0
+            pub.flush_due()
+            assert wait_for(lambda: len(inbox.items) == 51, 10.0)
+            assert [json.loads(p)["t"] for _, p in inbox.items[:50]] == list(range(50))
+            assert inbox.items[50][0] == "auv/7/status"
+            pub.publish(records[0])
+            assert wait_for(lambda: len(inbox.items) == 52, 10.0)  # window 0: at once
+        finally:
+            outside.close()
