@@ -44,6 +44,7 @@ class ThrustAllocator:
         self._b = np.array([t.column for t in self.thrusters]).T
         self.healthy = [True] * len(self.thrusters)
         self._limits = [t.max_thrust for t in self.thrusters]
+        self._inverse_limits = [0.0 if math.isinf(m) else 1.0 / m for m in self._limits]
         self._groups = [
             [i for i, t in enumerate(self.thrusters) if t.vertical == v] for v in (False, True)
         ]
@@ -95,6 +96,6 @@ class ThrustAllocator:
     def normalised(self, thrust: Sequence[float]) -> list[float]:
         """Thrust as a fraction of each limit, -1..1 (zero for an unlimited thruster)."""
         return [
-            0.0 if math.isinf(m) else max(-1.0, min(1.0, t / m))
-            for t, m in zip(thrust, self._limits, strict=True)
+            t * k if -m <= t <= m else math.copysign(1.0, t)
+            for t, m, k in zip(thrust, self._limits, self._inverse_limits)  # noqa: B905 - hot
         ]

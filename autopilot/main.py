@@ -154,6 +154,8 @@ class Autopilot:
         self._next_sim_tick = 0.0
         self._answered_stamp = -1
         self._answer: mavlink.MAVLink_message | None = None
+        self._controls: list[float] = []
+        """The normalised thruster commands of the last answer, as published."""
         self._stamp = 0
         self._next_sim_heartbeat = 0.0
         self._stats = self.timer.stats()
@@ -366,8 +368,7 @@ class Autopilot:
         pub(NavEstimate(t, x, y, z, psi, vx, vy, vz, r))
         pub(ControlDisturbance(t, *out.disturbance))
         X, Y, Z, N = out.force_body
-        thrust = self.allocator.normalised(out.thrust) if self.commander.armed else ()
-        pub(ControlCommand(t, X, Y, Z, N, tuple(thrust), out.saturated))
+        pub(ControlCommand(t, X, Y, Z, N, tuple(self._controls), out.saturated))
         if ref is not None:
             pub(ControlSetpoint(t, *ref.pos, *ref.vel, *ref.acc))
         c, stats = self.commander, self._stats
@@ -393,8 +394,8 @@ class Autopilot:
 
     def _send_answer(self) -> None:
         thrust = self.out.thrust if self.out is not None and self.commander.armed else ()
-        controls = self.allocator.normalised(thrust) if thrust else []
-        controls = list(controls) + [0.0] * (16 - len(controls))
+        self._controls = self.allocator.normalised(thrust) if thrust else []
+        controls = self._controls + [0.0] * (16 - len(self._controls))
         mode = mavlink.MAV_MODE_FLAG_SAFETY_ARMED if self.commander.armed else 0
         self._answer = mavlink.MAVLink_hil_actuator_controls_message(
             self._stamp, controls, mode | mavlink.MAV_MODE_FLAG_HIL_ENABLED, 0

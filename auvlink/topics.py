@@ -36,7 +36,13 @@ def _doc(text: str) -> Any:
 
 
 class _Json:
-    """JSON (de)serialisation and schema validation shared by every record and sub-record."""
+    """JSON (de)serialisation and schema validation shared by every record and sub-record.
+
+    Records are slotted dataclasses, not frozen ones: a frozen dataclass is built four times
+    slower (1.6 against 0.4 us), and the autopilot builds six every tick.
+    """
+
+    __slots__ = ()
 
     @classmethod
     def json_schema(cls) -> dict:
@@ -77,6 +83,7 @@ class _Json:
 class Record(_Json):
     """A top-level bus message: its key suffix and schema name are class attributes."""
 
+    __slots__ = ()
     TOPIC: ClassVar[str] = ""
     SCHEMA_NAME: ClassVar[str] = ""
 
@@ -91,7 +98,7 @@ class Record(_Json):
         return _schema_bytes(cls)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class SimTruth(Record):
     """Ground truth from the simulator (never read by the autopilot)."""
 
@@ -109,7 +116,7 @@ class SimTruth(Record):
     r: float = _doc("yaw rate, rad/s")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class NavEstimate(Record):
     """The autopilot's estimate: the observers' positions and earth-frame velocities."""
 
@@ -127,7 +134,7 @@ class NavEstimate(Record):
     r: float = _doc("yaw rate, rad/s")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ControlSetpoint(Record):
     """The reference being tracked: position, velocity and acceleration of the four axes."""
 
@@ -149,7 +156,7 @@ class ControlSetpoint(Record):
     r_dot: float = _doc("yaw acceleration reference, rad/s^2")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ControlDisturbance(Record):
     """The observers' total-disturbance estimates (the third ESO state) of the four axes."""
 
@@ -163,7 +170,7 @@ class ControlDisturbance(Record):
     psi: float = _doc("yaw axis total disturbance, rad/s^2")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ControlCommand(Record):
     """What the controller applied: body-frame generalised forces and thruster commands."""
 
@@ -179,7 +186,7 @@ class ControlCommand(Record):
     saturated: bool = _doc("true when allocation clamped a thruster (the request was not met)")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class VehicleStatus(Record):
     """Mode, arming, mission progress, failsafe and control-loop timing."""
 
@@ -197,7 +204,7 @@ class VehicleStatus(Record):
     overruns: int = _doc("control ticks that missed their deadline, since start")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Time(_Json):
     """foxglove Time: seconds and nanoseconds."""
 
@@ -205,7 +212,7 @@ class Time(_Json):
     nsec: int = _doc("nanoseconds, 0..999999999")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Vector3(_Json):
     """foxglove Vector3."""
 
@@ -214,7 +221,7 @@ class Vector3(_Json):
     z: float = _doc("z")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Quaternion(_Json):
     """foxglove Quaternion (x, y, z, w)."""
 
@@ -224,7 +231,7 @@ class Quaternion(_Json):
     w: float = _doc("w")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Pose(_Json):
     """foxglove Pose."""
 
@@ -232,7 +239,7 @@ class Pose(_Json):
     orientation: Quaternion = _doc("orientation")
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class PoseInFrame(Record):
     """foxglove.PoseInFrame, so that Foxglove's 3D panel shows the vehicle.
 
@@ -413,7 +420,7 @@ def _plain(value: Any) -> Any:
     if hasattr(cls, "__dataclass_fields__"):
         return {
             k: (v if v - v == 0.0 else None) if v.__class__ is float else _plain(v)
-            for k, v in value.__dict__.items()
+            for k, v in ((k, getattr(value, k)) for k in _field_names(cls))
         }
     if isinstance(value, float):  # a float subclass such as numpy.float64
         return _plain(float(value))
@@ -421,6 +428,11 @@ def _plain(value: Any) -> Any:
     if tolist is not None and not isinstance(value, str | bytes):
         return _plain(tolist())
     return value
+
+
+@cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
 
 
 def _build(tp: Any, data: Any) -> Any:

@@ -111,6 +111,19 @@ class LinkImpairment(Generic[T]):
         else:
             self._enqueue(due, copies)
 
+    def pass_through(self, datagrams: list[T], now: float) -> list[T]:
+        """Push ``datagrams`` at ``now`` and return every datagram due by then.
+
+        A perfect link with nothing in flight hands them straight back: the lockstep hot path
+        pays for the impairment only while one is active.
+        """
+        if self.settings.neutral and not self._queue and self._held is None:
+            self.counters.pushed += len(datagrams)
+            return datagrams
+        for datagram in datagrams:
+            self.push(datagram, now)
+        return self.pop_due(now)
+
     def pop_due(self, now: float) -> list[T]:
         """Every datagram due by ``now``, in delivery order."""
         self._release_held_before(now - REORDER_HOLD_LIMIT)

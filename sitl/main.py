@@ -177,12 +177,8 @@ class Simulator:
     def _handle(self, msgs: list, stamp: int | None) -> bool:
         """Apply actuator commands that come through the (impaired) link; True if one answers
         the sample stamped ``stamp``."""
-        incoming = self.player.link_from_autopilot
-        now = time.monotonic()
-        for msg in msgs:
-            incoming.push(msg, now)
         answered = False
-        for msg in incoming.pop_due(now):
+        for msg in self.player.link_from_autopilot.pass_through(msgs, time.monotonic()):
             if (msg.get_srcSystem(), msg.get_srcComponent()) != self.autopilot_id:
                 self.counters.foreign += 1
             elif msg.get_type() == "HIL_ACTUATOR_CONTROLS":
@@ -244,8 +240,8 @@ class Simulator:
         return stamp
 
     def _transmit(self, msg) -> None:
-        self.player.link_to_autopilot.push(msg, time.monotonic())
-        self._flush_outgoing()
+        for due in self.player.link_to_autopilot.pass_through([msg], time.monotonic()):
+            self.link.send(due)
 
     def _flush_outgoing(self) -> None:
         for msg in self.player.link_to_autopilot.pop_due(time.monotonic()):

@@ -91,6 +91,29 @@ def test_settings_change_mid_stream_and_back_to_perfect():
     assert link.pop_due(1.0) == [b"slow"]
 
 
+def test_pass_through_waits_for_what_is_still_in_flight_when_the_link_turns_perfect():
+    link = LinkImpairment(random.Random(0), LinkSettings(delay=1.0))
+    assert link.pass_through([b"slow"], 0.0) == []
+    link.settings = LinkSettings()
+    assert link.pass_through([b"fast"], 0.1) == [b"fast"]  # a perfect link delays nothing
+    assert link.pass_through([b"next"], 0.5) == [b"next"]
+    assert link.pass_through([b"last"], 1.0) == [b"slow", b"last"]  # the delayed one is due
+    assert link.pass_through([b"a", b"b"], 2.0) == [b"a", b"b"]
+    assert link.counters.pushed == 6 and len(link) == 0
+
+
+def test_pass_through_applies_loss_like_push_and_pop():
+    lossy = LinkSettings(loss=0.2)
+    a = LinkImpairment(random.Random(3), lossy)
+    b = LinkImpairment(random.Random(3), lossy)
+    via_pass = [x for i in range(1000) for x in a.pass_through([i], i * 0.01)]
+    via_push = []
+    for i in range(1000):
+        b.push(i, i * 0.01)
+        via_push += b.pop_due(i * 0.01)
+    assert via_pass == via_push and 700 < len(via_pass) < 900
+
+
 @pytest.mark.parametrize(
     "bad",
     [
