@@ -44,6 +44,7 @@ from auvlink.bus import (
     open_bus,
 )
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.describe import config_key, encode, strings, vehicle_record
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -169,6 +170,25 @@ class Autopilot:
             self.gcs.close()
             raise UserError(str(exc)) from None
         self.publisher = BusPublisher(self.bus, self.sysid, batch_window=BATCH_WINDOW_S)
+        self._kind = args.controller
+        self.bus.serve(config_key(self.sysid, "autopilot"), self._describe)
+
+    def _describe(self) -> bytes:
+        """This autopilot on the bus, for a recorder (asked from a Zenoh thread: reads only)."""
+        return encode(
+            {
+                "autopilot": strings(
+                    {
+                        "sysid": self.sysid,
+                        "controller": self._kind,
+                        "rate_hz": 1.0 / self.h,
+                        "state_dir": str(self.state_dir),
+                    }
+                ),
+                "vehicle": vehicle_record(self.vehicle, self.sysid),
+                "parameters": strings(self.params.values()),
+            }
+        )
 
     # -- parameters ---------------------------------------------------------------------------
 

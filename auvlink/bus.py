@@ -19,6 +19,7 @@ subscription has arrived are lost: ``BusPublisher.wait_matched`` waits for subsc
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ipaddress
 import json
 import re
@@ -235,6 +236,27 @@ class Bus:
     def subscribe(self, key_expr: str, callback: Callable[[zenoh.Sample], Any]) -> zenoh.Subscriber:
         """Declare a subscriber whose callback gets each ``zenoh.Sample`` (keep it short)."""
         return self.session.declare_subscriber(key_expr, callback)
+
+    def serve(self, key: str, reply: Callable[[], bytes]) -> zenoh.Queryable:
+        """Answer every query on ``key`` with ``reply()`` (JSON, built when asked).
+
+        How a process describes itself on the bus (vehicle file, scenario, parameters) for a
+        recorder to store: a queryable, so late joiners get it without a latched topic.
+        """
+
+        def on_query(query: zenoh.Query) -> None:
+            with contextlib.suppress(Exception):  # a bad query must never reach the process
+                query.reply(key, reply(), encoding=zenoh.Encoding.APPLICATION_JSON)
+
+        return self.session.declare_queryable(key, on_query)
+
+    def query(self, selector: str, timeout: float = 2.0) -> list[tuple[str, bytes]]:
+        """(key, payload) of every reply to ``selector`` within ``timeout`` seconds."""
+        replies = []
+        for reply in self.session.get(selector, timeout=timeout):
+            if reply.ok is not None:
+                replies.append((str(reply.ok.key_expr), reply.ok.payload.to_bytes()))
+        return replies
 
     def declare_publisher(self, key: str, block: bool = False) -> zenoh.Publisher:
         """A JSON publisher on ``key``; ``block`` waits instead of dropping when congested."""

@@ -72,6 +72,8 @@ class VehicleParams:
     max_depth: float = 1200.0
     source: str = "<built-in>"
     extras: dict = field(default_factory=dict, compare=False)
+    text: str = field(default="", compare=False, repr=False)
+    """The vehicle file as read, for the record of a run (MCAP metadata)."""
 
     def __post_init__(self) -> None:
         for name in ("m11", "m22", "m33", "m44"):
@@ -144,7 +146,7 @@ def parse_vehicle(text: str, source: str = "<string>") -> VehicleParams:
     except tomllib.TOMLDecodeError as exc:
         raise VehicleFileError(f"{source}: not valid TOML: {exc}") from exc
     try:
-        return _from_doc(doc, source)
+        return replace(_from_doc(doc, source), text=text)
     except VehicleFileError as exc:
         raise VehicleFileError(f"{source}: {exc}") from None
 

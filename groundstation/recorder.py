@@ -9,6 +9,10 @@ SIGTERM) finishes the file with its summary and indexes.
 Channels: topic = bus key, message encoding ``json``, schema encoding ``jsonschema`` with the
 schema from ``auvlink.topics`` where the key is known, a permissive one otherwise. Log time is
 the receive time (Unix ns), publish time the record's simulation time t (ns).
+
+Metadata: what the caller passes, plus what the processes of each vehicle say about themselves
+(``auvlink.describe``: vehicle file, scenario, simulator options, autopilot and parameters),
+asked for as soon as the vehicle's first message arrives.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ import zenoh
 from mcap.writer import CompressionType, Writer
 
 from auvlink.bus import Bus
-from auvlink.topics import record_type_for_key
+from auvlink.describe import decode, strings
+from auvlink.topics import parse_key, record_type_for_key
 
 KEY_EXPR = "auv/**"
 FLUSH_PERIOD_S = 0.5
@@ -79,13 +84,6 @@ def publish_time_ns(payload: bytes, default: int) -> int:
     if isinstance(t, int | float) and not isinstance(t, bool) and math.isfinite(t) and t >= 0:
         return int(round(t * 1e9))
     return default
-
-
-def _metadata_strings(data: Mapping[str, Any]) -> dict[str, str]:
-    """MCAP metadata values are strings: non-strings are stored as JSON."""
-    return {
-        str(k): v if isinstance(v, str) else json.dumps(v, default=str) for k, v in data.items()
-    }
 
 
 class _CountingFile:
@@ -151,18 +149,23 @@ class Recorder:
     ) -> None:
         self.path = Path(path)
         self._flush_period = flush_period
-        self._queue: deque[tuple[str, bytes, int]] = deque()
+        self._queue: deque[tuple[str | None, Any, int]] = deque()
         self._written = 0
         self._closed = False
         self._topics: dict[str, int] = {}
         self._error: BaseException | None = None
         self._stop = threading.Event()
+        self._bus = bus
+        self._described: set[int] = set()
+        self._asking: list[threading.Thread] = []
+        self.descriptions = 0
+        """Metadata records written from the processes' own descriptions."""
         self._file = _CountingFile(open(self.path, "wb"))  # noqa: SIM115 - closed in close()
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library="auv-ladrc-sitl groundstation")
         self._channels = TopicChannels(self._writer)
         for name, data in (metadata or {}).items():
-            self._writer.add_metadata(str(name), _metadata_strings(data))
+            self._writer.add_metadata(str(name), strings(data))
         self._writer.flush()
         self._thread = threading.Thread(target=self._run, name="mcap-writer", daemon=True)
         self._thread.start()
@@ -187,9 +190,16 @@ class Recorder:
             stopping = self._stop.is_set()
             while queue:
                 key, payload, log_time = queue.popleft()
+                if key is None:  # a description from _ask_description
+                    for name, record in payload.items():
+                        writer.add_metadata(name, record)
+                        self.descriptions += 1
+                    continue
                 channel_id = channel_of(key)
                 seq = topics.get(key, 0) + 1
                 topics[key] = seq
+                if seq == 1:
+                    self._describe_vehicle_of(key)
                 writer.add_message(
                     channel_id, log_time, payload, publish_time_ns(payload, log_time), seq
                 )
@@ -205,6 +215,27 @@ class Recorder:
                 return
             if not queue:
                 time.sleep(0.005)
+
+    def _describe_vehicle_of(self, key: str) -> None:
+        """Ask the processes of the vehicle that published ``key`` to describe themselves."""
+        parsed = parse_key(key)
+        if parsed is None or parsed[0] in self._described:
+            return
+        self._described.add(parsed[0])
+        asking = threading.Thread(target=self._ask_description, args=(parsed[0],), daemon=True)
+        self._asking.append(asking)
+        asking.start()
+
+    def _ask_description(self, sysid: int) -> None:
+        try:
+            replies = self._bus.query(f"auv/{sysid}/*/config")
+        except Exception:  # the bus closing under us: nothing to record
+            return
+        for _, payload in replies:
+            try:
+                self._queue.append((None, decode(payload), 0))
+            except ValueError:
+                continue
 
     @property
     def error(self) -> BaseException | None:
@@ -225,6 +256,8 @@ class Recorder:
         if self._closed:
             return self.stats()
         self._closed = True
+        for asking in self._asking:
+            asking.join(timeout=3.0)
         if self._subscriber is not None:
             self._subscriber.undeclare()
             self._subscriber = None

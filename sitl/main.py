@@ -32,6 +32,7 @@ from auvlink.bus import (
     open_bus,
 )
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
@@ -342,6 +343,26 @@ def main(argv: Sequence[str] | None = None) -> int:
             1 + args.instance,
             scenario,
         )
+        sysid = 1 + args.instance
+        description = encode(
+            {
+                "vehicle": vehicle_record(vehicle, sysid),
+                "scenario": scenario_record(scenario, sysid),
+                "simulator": strings(
+                    {
+                        "sysid": sysid,
+                        "lockstep": args.lockstep,
+                        "speedup": args.speedup,
+                        "seed": args.seed,
+                        "sensor_rate_hz": args.sensor_rate,
+                        "position_noise_m": args.position_noise,
+                        "current_m_s": list(_triple(args.current)),
+                        "port": port,
+                    }
+                ),
+            }
+        )
+        bus.serve(config_key(sysid, "sim"), lambda: description)
         print(
             f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
             f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}"

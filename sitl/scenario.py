@@ -47,7 +47,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import get_args
@@ -85,6 +85,8 @@ class Scenario:
     time_base: TimeBase
     events: tuple[Event, ...]
     source: str = "<string>"
+    text: str = field(default="", compare=False, repr=False)
+    """The scenario file as read, for the record of a run (MCAP metadata)."""
 
 
 def bundled_scenarios() -> tuple[str, ...]:
@@ -142,7 +144,8 @@ def parse_scenario(
             raise ScenarioError(
                 f"{_at(source, line)}{what}, field {exc.field}: {exc.problem}"
             ) from None
-    return Scenario(name, description, time_base, tuple(sorted(events, key=lambda e: e.t)), source)
+    ordered = tuple(sorted(events, key=lambda e: e.t))
+    return Scenario(name, description, time_base, ordered, source, text)
 
 
 def _at(source: str, line: int | None) -> str:

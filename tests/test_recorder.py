@@ -14,7 +14,9 @@ from mcap.reader import make_reader
 
 from auvlink.bus import BusConfig, BusPublisher, open_bus
 from auvlink.topics import RECORD_TYPES, PoseInFrame, SimTruth, record_type_for_key
+from auvlink.vehicle import load_vehicle
 from groundstation.recorder import PERMISSIVE_SCHEMA, Recorder, publish_time_ns
+from sitl.scenario import load_scenario
 from tests.bus_harness import GROUNDSTATION, free_endpoint, start_groundstation, stop, wait_for
 from tests.test_topics import sample
 
@@ -219,3 +221,29 @@ def test_duration_stops_the_recording(tmp_path):
     assert time.monotonic() - started < 15
     summary, messages, metadata = read_mcap(out)
     assert messages == [] and "recording" in metadata
+
+
+def test_a_recording_names_the_vehicle_file_scenario_and_parameters_the_processes_ran(
+    stack, tmp_path
+):
+    path = tmp_path / "described.mcap"
+    recorder = stack.recorder(path)
+    stack.wait_bus()
+    sim = stack.sitl("--lockstep", "--scenario", "current-0.3", "--seed", "7")
+    ap = stack.autopilot("--controller", "pid")
+    stack.wait_heartbeat()
+    time.sleep(1.0)
+    assert ap.stop() == 0 and sim.stop() == 0
+    assert recorder.stop() == 0
+    with open(path, "rb") as f:
+        metadata = {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+    vehicle, scenario = metadata["vehicle"], metadata["scenario"]
+    assert vehicle["name"] == "auv" and vehicle["source"] == "bundled:auv"
+    assert vehicle["sysid"] == str(stack.sysid)
+    assert vehicle["toml"] == load_vehicle("auv").text  # the file itself, as flown
+    assert scenario["name"] == "current-0.3"
+    assert scenario["toml"] == load_scenario("current-0.3").text
+    assert metadata["simulator"]["lockstep"] == "true" and metadata["simulator"]["seed"] == "7"
+    assert metadata["autopilot"]["controller"] == "pid"
+    assert float(metadata["parameters"]["ADRC_X_WC"]) > 0
+    assert "recording" in metadata  # the recorder's own record is still there

@@ -69,7 +69,7 @@ def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float)
 
 
 @contextlib.contextmanager
-def recording(args: argparse.Namespace, link: VehicleLink, mission: str) -> Iterator[None]:
+def recording(args: argparse.Namespace, mission: str) -> Iterator[None]:
     """With ``--record FILE``: the bus recorded to MCAP while the mission flies."""
     if not args.record:
         yield
@@ -77,13 +77,12 @@ def recording(args: argparse.Namespace, link: VehicleLink, mission: str) -> Iter
     path = Path(args.record)
     if path.exists() and not args.force:
         raise UserError(f"{path} exists (use --force to overwrite)")
-    params = {p.name: p.value for p in link.param_list()}
     try:
         bus = open_bus(BusConfig.from_args(args))
     except BusError as exc:
         raise UserError(str(exc)) from None
     try:
-        recorder = Recorder(bus, path, {"mission": {"source": mission}, "parameters": params})
+        recorder = Recorder(bus, path, {"mission": {"source": mission}})
         try:
             yield
         finally:
@@ -97,7 +96,7 @@ def _run(args: argparse.Namespace) -> int:
     items = read_mission(args.file)
     if not items:
         raise UserError(f"{args.file}: the mission is empty")
-    with open_link(args) as link, recording(args, link, str(args.file)):
+    with open_link(args) as link, recording(args, str(args.file)):
         fly(link, items, args.idle_timeout)
     print(f"mission {args.file} complete")
     return 0
@@ -121,7 +120,7 @@ def _spiral(args: argparse.Namespace) -> int:
         descent_rate=args.depth_rate,
         heading_deg=args.heading,
     )
-    with open_link(args) as link, recording(args, link, f"spiral to {depth:g} m"):
+    with open_link(args) as link, recording(args, f"spiral to {depth:g} m"):
         if args.run:
             fly(link, items, args.idle_timeout)
             print(f"spiral to {depth:g} m complete")
