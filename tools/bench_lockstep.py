@@ -1,9 +1,12 @@
 """Benchmark: `sitl --lockstep` + `autopilot --udp` as real processes, against the raw-UDP floor.
 
-Runs the pair for a few wall-clock seconds with the vehicle station-keeping, reads how much
-simulation time passed from the simulator's exit line, and measures in the same run the floor
-of the same exchange: ODOMETRY-sized datagrams echoed with HIL_ACTUATOR_CONTROLS-sized answers
-between two processes over raw UDP, with no MAVLink and no physics. Target: 100x real time.
+Runs the pair for a few wall-clock seconds with the vehicle station-keeping, with and without
+`groundstation record`, alternating, several times (this VM's speed drifts: the medians are
+reported), reading how much simulation time passed from the bus. Measures in the same run the
+floor of the same exchange: ODOMETRY-sized datagrams echoed with HIL_ACTUATOR_CONTROLS-sized
+answers between two processes over raw UDP, no MAVLink and no physics, waiting as the pair
+waits (polling up to LOCKSTEP_SPIN, then sleeping) and, for comparison, sleeping at once.
+Targets: 100x real time; recording at most 20 % slower.
 """
 
 from __future__ import annotations
@@ -11,36 +14,51 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import re
+import select
 import socket
+import statistics
 import tempfile
 import time
 from pathlib import Path
 
 import zenoh
 
+from auvlink.mavlink import LOCKSTEP_SPIN
 from tools.stack import Stack
 
 FIX_BYTES, ANSWER_BYTES = 244, 93  # ODOMETRY and HIL_ACTUATOR_CONTROLS frames, MAVLink 2
 
 
-def _echo(port: int, stop) -> None:
+def _receive(sock: socket.socket, spin: float) -> tuple[bytes, tuple] | None:
+    """One datagram: polled for up to ``spin`` s, then waited for (0.2 s at most)."""
+    end = time.perf_counter() + spin
+    while True:
+        try:
+            return sock.recvfrom(2048, socket.MSG_DONTWAIT)
+        except BlockingIOError:
+            if time.perf_counter() >= end:
+                break
+            os.sched_yield()
+    ready, _, _ = select.select([sock], [], [], 0.2)
+    return sock.recvfrom(2048) if ready else None
+
+
+def _echo(port: int, spin: float, stop) -> None:
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1", port))
-    sock.settimeout(0.2)
     answer = b"a" * ANSWER_BYTES
     while not stop.is_set():
-        try:
-            _, peer = sock.recvfrom(2048)
-        except TimeoutError:
-            continue
-        sock.sendto(answer, peer)
+        got = _receive(sock, spin)
+        if got is not None:
+            sock.sendto(answer, got[1])
 
 
-def raw_udp_floor(seconds: float, port: int = 47561) -> float:
+def raw_udp_floor(seconds: float, spin: float, port: int = 47561) -> float:
     """Round trips per second of the bare exchange between two processes."""
     stop = mp.Event()
-    proc = mp.Process(target=_echo, args=(port, stop), daemon=True)
+    proc = mp.Process(target=_echo, args=(port, spin, stop), daemon=True)
     proc.start()
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     time.sleep(0.3)
@@ -48,8 +66,8 @@ def raw_udp_floor(seconds: float, port: int = 47561) -> float:
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         sock.sendto(payload, ("127.0.0.1", port))
-        sock.recv(2048)
-        n += 1
+        if _receive(sock, spin) is not None:
+            n += 1
     rate = n / (time.perf_counter() - t0)
     stop.set()
     proc.join(2)
@@ -103,24 +121,36 @@ def lockstep_pair(seconds: float, rate: float, record: bool) -> tuple[float, str
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--seconds", type=float, default=8.0, help="wall seconds per run")
+    ap.add_argument("--repeats", type=int, default=3, help="runs with and without recording")
     ap.add_argument("--rate", type=float, default=100.0, help="control rate, Hz")
     args = ap.parse_args()
-    speed, timing = lockstep_pair(args.seconds, args.rate, record=False)
-    recorded, _ = lockstep_pair(args.seconds, args.rate, record=True)
-    floor = raw_udp_floor(min(args.seconds, 5.0))
-    floor_speed = floor / args.rate
+    plain, recorded, timing = [], [], ""
+    for k in range(args.repeats):
+        speed, timing = lockstep_pair(args.seconds, args.rate, record=False)
+        plain.append(speed)
+        recorded.append(lockstep_pair(args.seconds, args.rate, record=True)[0])
+        print(f"run {k + 1}/{args.repeats}: {plain[-1]:.0f}x, recording {recorded[-1]:.0f}x")
+    speed, with_record = statistics.median(plain), statistics.median(recorded)
+    floor = raw_udp_floor(min(args.seconds, 5.0), LOCKSTEP_SPIN)
+    sleeping_floor = raw_udp_floor(min(args.seconds, 5.0), 0.0)
     print(
-        f"lockstep pair: {speed:.0f}x real time at {args.rate:g} Hz control, physics 400 Hz "
-        f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s"
+        f"lockstep pair: {speed:.0f}x real time (median of {args.repeats}; "
+        f"{min(plain):.0f}-{max(plain):.0f}) at {args.rate:g} Hz control, physics 400 Hz "
+        f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s; target 100x"
     )
     print(
-        f"with groundstation record: {recorded:.0f}x "
-        f"({100 * (1 - recorded / speed):.0f} % slower; target at most 20 %)"
+        f"with groundstation record: {with_record:.0f}x ({min(recorded):.0f}-{max(recorded):.0f}), "
+        f"{100 * (1 - with_record / speed):.0f} % slower; target at most 20 %"
     )
     print(
-        f"raw UDP floor: {floor:.0f} exchanges/s ({floor_speed:.0f}x real time at "
-        f"{args.rate:g} Hz); pair / floor = {speed / floor_speed:.2f}"
+        f"raw UDP floor, waiting as the pair waits: {floor:.0f} exchanges/s "
+        f"({floor / args.rate:.0f}x at {args.rate:g} Hz); pair / floor = "
+        f"{speed * args.rate / floor:.2f}"
+    )
+    print(
+        f"raw UDP floor, sleeping at once: {sleeping_floor:.0f} exchanges/s "
+        f"({sleeping_floor / args.rate:.0f}x)"
     )
     print(f"autopilot: {re.sub(r'; fixes.*', '', timing.removeprefix('autopilot: '))}")
 
