@@ -43,7 +43,7 @@ from auvlink.bus import (
     add_bus_arguments,
     open_bus,
 )
-from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.cli import Parser, UserError, freeze_startup_objects, raise_stop_on_signals, run_main
 from auvlink.describe import config_key, encode, strings, vehicle_record
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
@@ -755,6 +755,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             flush=True,
         )
         try:
+            freeze_startup_objects()
             autopilot.run()
         finally:
             autopilot.close()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import signal
 import sys
 from collections.abc import Callable, Sequence
@@ -45,6 +46,14 @@ def raise_stop_on_signals() -> None:
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+
+
+def freeze_startup_objects() -> None:
+    """Leave everything built so far (modules, pymavlink's tables: ~60k objects) out of every
+    later garbage collection: a full collection over them stalls a loop for ~20 ms here, four
+    lockstep answer timeouts."""
+    gc.collect()
+    gc.freeze()
 
 
 def run_main(prog: str, body: Callable[[], int | None], argv: Sequence[str] | None = None) -> int:

@@ -31,7 +31,7 @@ from auvlink.bus import (
     add_bus_arguments,
     open_bus,
 )
-from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.cli import Parser, UserError, freeze_startup_objects, raise_stop_on_signals, run_main
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -193,6 +193,8 @@ class Simulator:
         if not all(math.isfinite(c) and -1.0 <= c <= 1.0 for c in controls):
             self.counters.rejected_commands += 1
             return
+        if not self.autopilot_present:
+            self._next_heartbeat = 0.0  # a new autopilot learns at once that we wait for it
         self._last_answer_wall = time.monotonic()
         self.counters.answers += 1
         self.armed = bool(msg.mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
@@ -371,6 +373,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             flush=True,
         )
         try:
+            freeze_startup_objects()
             sim.run()
         finally:
             c = sim.counters
