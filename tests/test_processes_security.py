@@ -49,8 +49,15 @@ def groundstation(stack, key_file, *args):
 
 
 def armed(stack) -> bool:
-    hb = stack.recv("HEARTBEAT", 5.0, lambda m: m.get_srcSystem() == stack.sysid)
-    return bool(hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+    """The armed flag of the newest HEARTBEAT: heartbeats queued while another ground station
+    held the port are stale, so read for a little over one heartbeat period."""
+    newest = None
+    deadline = time.monotonic() + 1.5
+    while time.monotonic() < deadline or newest is None:
+        hb = stack.recv("HEARTBEAT", 5.0, lambda m: m.get_srcSystem() == stack.sysid)
+        assert hb is not None, "the vehicle stopped sending HEARTBEAT"
+        newest = hb
+    return bool(newest.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
 
 
 def test_unsigned_and_replayed_commands_change_nothing(stack, key_file):
