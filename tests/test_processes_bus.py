@@ -2,12 +2,13 @@
 and a recording of a lockstep run holds every message that was published."""
 
 import json
-import re
 import time
 
 import pytest
 import zenoh
 from mcap.reader import make_reader
+
+from tools.stack import published_counts
 
 TOPICS = {
     "sim/truth",
@@ -68,11 +69,6 @@ def test_an_outside_session_sees_every_topic(stack, order):
     assert expected <= set(seen), f"missing {expected - set(seen)}"
 
 
-def _published(output: str) -> dict[str, int]:
-    line = output.split("published ")[-1]
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"([a-z/]+) (\d+)", line)}
-
-
 def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     path = tmp_path / "run.mcap"
     recorder = stack.recorder(path)
@@ -86,7 +82,7 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     assert ap.stop() == 0 and sim.stop() == 0
     time.sleep(1.0)
     assert recorder.stop() == 0
-    published = _published(sim.output()) | _published(ap.output())
+    published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["nav/estimate"] > 1000  # a real lockstep run, not a trickle
     with open(path, "rb") as f:
         counts: dict[str, int] = {}

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import itertools
 import os
+import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -25,6 +27,16 @@ _instances = itertools.count(20 + (os.getpid() % 40) * 3)
 
 def next_instance() -> int:
     return next(_instances)
+
+
+def published_counts(output: str) -> dict[str, int]:
+    """Messages per bus topic that a process says it published: the ``published <topic> <n>,
+    ...`` part of its exit line (the last line that has one); empty if there is none."""
+    lines = [line for line in output.splitlines() if "published " in line]
+    if not lines:
+        return {}
+    tail = lines[-1].split("published ", 1)[1]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"([a-z_/]+) (\d+)", tail)}
 
 
 class Process:
@@ -58,6 +70,15 @@ class Process:
             code = self.proc.wait(5)
         self._log.close()
         return code
+
+    def pause(self) -> None:
+        """Freeze the process where it is (SIGSTOP) until ``resume``."""
+        if self.alive():
+            os.kill(self.pid, signal.SIGSTOP)
+
+    def resume(self) -> None:
+        if self.alive():
+            os.kill(self.pid, signal.SIGCONT)
 
     def output(self) -> str:
         if not self._log.closed:
@@ -123,6 +144,20 @@ class Stack:
         )
         self.processes.append(p)
         return p
+
+    def wait_bus(self, timeout: float = 10.0) -> None:
+        """Wait until something listens on this stack's Zenoh rendezvous (the first process
+        there, e.g. a recorder started first, is the router)."""
+        host, port = self.zenoh.removeprefix("tcp/").rsplit(":", 1)
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                socket.create_connection((host, int(port)), timeout=0.2).close()
+                return
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise AssertionError(f"nothing listens on {self.zenoh}") from None
+                time.sleep(0.05)
 
     def gcs(self):
         """A pymavlink connection listening where the autopilot sends (udpin)."""
@@ -197,8 +232,33 @@ class Stack:
                 return msg
         return None
 
+    def stop_lockstep_pair(
+        self, sim: Process, autopilot: Process, settle: float = 0.3
+    ) -> dict[str, int]:
+        """Stop a lockstep simulator and autopilot so that neither is publishing on the bus
+        when its signal lands, and return their exit codes.
+
+        A signal that lands between a message going out and its count leaves the exit line's
+        ``published`` count one off what the bus carried. So: freeze the simulator, and the
+        autopilot, which ticks and publishes only on its fixes, falls idle; stop it; let the
+        simulator go on, alone it waits for an answer without publishing (for a second, then
+        it free-runs); stop it meanwhile.
+        """
+        sim.pause()
+        time.sleep(settle)
+        codes = {autopilot.name: autopilot.stop()}
+        sim.resume()
+        time.sleep(settle)
+        codes[sim.name] = sim.stop()
+        return codes
+
+    def close_gcs(self) -> None:
+        """Free the ground-station port, e.g. for a `groundstation` process to listen there."""
+        if self._gcs is not None:
+            self._gcs.close()
+            self._gcs = None
+
     def close(self) -> None:
         for p in self.processes:
             p.stop()
-        if self._gcs is not None:
-            self._gcs.close()
+        self.close_gcs()

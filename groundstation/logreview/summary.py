@@ -171,21 +171,35 @@ def armed_mask(log: LogData, t: np.ndarray) -> np.ndarray:
     return (i >= 0) & armed[np.clip(i, 0, None)]
 
 
-def error_table(log: LogData, name: str, ref_topic: str, meas_topic: str) -> ErrorTable | None:
-    """Per-axis error of ``ref - meas`` over matched, armed samples."""
+def error_series(
+    log: LogData, ref_topic: str, meas_topic: str
+) -> tuple[np.ndarray, dict[str, np.ndarray]] | None:
+    """``ref - meas`` per axis (psi wrapped) at the matched samples taken while armed: the
+    times and one error array per axis (NaN where a sample lacks the axis); None if either
+    topic is missing."""
     ref, meas = log.topic(ref_topic), log.topic(meas_topic)
     if ref is None or meas is None:
         return None
     ia, ib = match_by_time(ref.t, meas.t)
-    t = ref.t[ia]
-    armed = armed_mask(log, t)
-    axes = []
+    armed = armed_mask(log, ref.t[ia])
+    ia, ib = ia[armed], ib[armed]
+    errors = {}
     for axis in AXES:
         e = ref.col(axis)[ia] - meas.col(axis)[ib]
-        if axis == "psi":
-            e = wrap(e)
-        ok = armed & np.isfinite(e)
-        axes.append(axis_error(axis, t[ok], e[ok]))
+        errors[axis] = wrap(e) if axis == "psi" else e
+    return ref.t[ia], errors
+
+
+def error_table(log: LogData, name: str, ref_topic: str, meas_topic: str) -> ErrorTable | None:
+    """Per-axis error of ``ref - meas`` over matched, armed samples."""
+    series = error_series(log, ref_topic, meas_topic)
+    if series is None:
+        return None
+    t, errors = series
+    axes = []
+    for axis in AXES:
+        ok = np.isfinite(errors[axis])
+        axes.append(axis_error(axis, t[ok], errors[axis][ok]))
     return ErrorTable(name, tuple(axes))
 
 
