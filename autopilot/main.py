@@ -43,7 +43,14 @@ from auvlink.bus import (
     add_bus_arguments,
     open_bus,
 )
-from auvlink.cli import Parser, UserError, freeze_startup_objects, raise_stop_on_signals, run_main
+from auvlink.cli import (
+    Parser,
+    StopSignal,
+    UserError,
+    freeze_startup_objects,
+    raise_stop_on_signals,
+    run_main,
+)
 from auvlink.describe import config_key, encode, strings, vehicle_record
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
@@ -151,6 +158,8 @@ class Autopilot:
         self.fix: NavFix | None = None
         self.out: ControlOutput | None = None
         self.lockstep = False
+        self.stop_signal = StopSignal()
+        """Checked once per loop pass once installed (``run`` then stops where counts agree)."""
         self.sim_t = 0.0
         self._next_sim_tick = 0.0
         self._answered_stamp = -1
@@ -252,7 +261,9 @@ class Autopilot:
 
     def run(self) -> None:
         next_tick = time.monotonic()
+        stop = self.stop_signal
         while True:
+            stop.check()
             now = time.monotonic()
             if self.lockstep:
                 self._lockstep_slice(now + GCS_POLL)
@@ -308,6 +319,7 @@ class Autopilot:
             self._on_sample(msg.time_unix_usec)
         elif kind == "HEARTBEAT":
             self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
+            self.publisher.set_blocking(self.lockstep)
         else:
             self.counters.foreign += 1
 
@@ -756,6 +768,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         try:
             freeze_startup_objects()
+            autopilot.stop_signal.install()
             autopilot.run()
         finally:
             autopilot.close()

@@ -317,6 +317,8 @@ class BusPublisher:
         batch_window: float = 0.0,
     ) -> None:
         self.sysid = sysid
+        self._bus = bus
+        self.block = block
         self._publishers = {rt: bus.declare_publisher(rt.key(sysid), block) for rt in record_types}
         self.counts: Counter[str] = Counter()
         """Records published per topic: what a complete recording must hold."""
@@ -340,6 +342,22 @@ class BusPublisher:
         self._pending.append((publisher, record.to_bytes()))
         if now - self._oldest >= self.batch_window:
             self.flush()
+
+    def set_blocking(self, block: bool) -> None:
+        """Wait (``block``) or drop when Zenoh's send queue is full.
+
+        Lockstep blocks: a subscriber that falls behind slows the run, and no record is lost.
+        Real time drops: the control loop never waits for the bus.
+        """
+        if block == self.block:
+            return
+        self.flush()
+        for publisher in self._publishers.values():
+            publisher.undeclare()
+        self._publishers = {
+            rt: self._bus.declare_publisher(rt.key(self.sysid), block) for rt in self._publishers
+        }
+        self.block = block
 
     def flush_due(self) -> None:
         """Send the queued records if the oldest has waited ``batch_window``."""

@@ -48,6 +48,31 @@ def raise_stop_on_signals() -> None:
     signal.signal(signal.SIGTERM, handler)
 
 
+class StopSignal:
+    """SIGINT and SIGTERM noted by the handler, raised as Stop only where a loop calls ``check``.
+
+    A Stop raised at any instruction can land between sending a message and counting it, and
+    the exit line then disagrees with a recording of the run. The process loops check between
+    turns instead; none of their waits lasts more than a few milliseconds.
+    """
+
+    def __init__(self) -> None:
+        self.name: str | None = None
+
+    def install(self) -> StopSignal:
+        signal.signal(signal.SIGINT, self._note)
+        signal.signal(signal.SIGTERM, self._note)
+        return self
+
+    def _note(self, signum: int, frame: object) -> None:
+        self.name = signal.Signals(signum).name
+
+    def check(self) -> None:
+        """Raise Stop if a signal came."""
+        if self.name is not None:
+            raise Stop(self.name)
+
+
 def freeze_startup_objects() -> None:
     """Leave everything built so far (modules, pymavlink's tables: ~60k objects) out of every
     later garbage collection: a full collection over them stalls a loop for ~20 ms here, four

@@ -31,7 +31,14 @@ from auvlink.bus import (
     add_bus_arguments,
     open_bus,
 )
-from auvlink.cli import Parser, UserError, freeze_startup_objects, raise_stop_on_signals, run_main
+from auvlink.cli import (
+    Parser,
+    StopSignal,
+    UserError,
+    freeze_startup_objects,
+    raise_stop_on_signals,
+    run_main,
+)
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -112,9 +119,13 @@ class Simulator:
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
         self.publisher = (
-            BusPublisher(bus, sysid, batch_window=BATCH_WINDOW_S) if bus is not None else None
+            BusPublisher(bus, sysid, block=lockstep, batch_window=BATCH_WINDOW_S)
+            if bus is not None
+            else None
         )
         self.autopilot_id = (sysid, 1)
+        self.stop_signal = StopSignal()
+        """Checked between turns once installed (``run`` then stops where counts agree)."""
         """Only this (system, component) commands the thrusters: the autopilot of our vehicle."""
         self.scenario = scenario
         self.player = EventPlayer(
@@ -128,7 +139,9 @@ class Simulator:
 
     def run(self) -> None:
         next_wall = time.monotonic()
+        stop = self.stop_signal
         while True:
+            stop.check()
             now = time.monotonic()
             if now >= self._next_heartbeat:
                 self._send_heartbeat()
@@ -157,6 +170,7 @@ class Simulator:
             self._flush_outgoing()
             if self.publisher is not None:
                 self.publisher.flush_due()
+            self.stop_signal.check()
             if time.monotonic() >= deadline:
                 self.counters.resends += 1
                 self._transmit(self._last_sample)
@@ -169,6 +183,7 @@ class Simulator:
                 return
             self._poll(min(remaining, LINK_POLL), None)
             self._flush_outgoing()
+            self.stop_signal.check()
 
     def _poll(self, timeout: float, stamp: int | None) -> bool:
         """Handle what arrives within ``timeout``; True once the answer to ``stamp`` came."""
@@ -374,6 +389,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         try:
             freeze_startup_objects()
+            sim.stop_signal.install()
             sim.run()
         finally:
             c = sim.counters

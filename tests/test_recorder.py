@@ -66,9 +66,9 @@ def test_sigterm_finishes_a_file_with_every_message(tmp_path):
     n = 1500
     try:
         with open_bus(BusConfig(connect=(endpoint,))) as bus:
-            pub = BusPublisher(bus, 1)
+            pub = BusPublisher(bus, 1, block=True)  # a burst: wait rather than drop
             assert pub.wait_matched(20.0), proc.stderr.read() if proc.poll() else ""
-            extra = bus.declare_publisher(UNKNOWN_KEY)
+            extra = bus.declare_publisher(UNKNOWN_KEY, block=True)
             for i in range(n):
                 for record in records_for(i):
                     pub.publish(record)
@@ -115,7 +115,7 @@ def test_sigkill_loses_at_most_about_a_second_and_recover_makes_it_whole(tmp_pat
     sent_at: list[float] = []
     try:
         with open_bus(BusConfig(connect=(endpoint,))) as bus:
-            pub = BusPublisher(bus, 1)
+            pub = BusPublisher(bus, 1, block=True)  # a burst: wait rather than drop
             assert pub.wait_matched(20.0)
             start = time.monotonic()
             i = 0
