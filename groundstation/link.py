@@ -47,6 +47,9 @@ FORCE_MAGIC = 21196.0
 T = TypeVar("T")
 
 
+_FAILSAFE_STATES = (mavlink.MAV_STATE_CRITICAL, mavlink.MAV_STATE_EMERGENCY)
+
+
 @dataclass(frozen=True)
 class Timing:
     """How patient the client is; the defaults suit a loopback or radio link."""
@@ -403,11 +406,13 @@ class VehicleLink:
     def follow_mission(self, total: int, idle_timeout: float = 10.0) -> Iterator[MissionEvent]:
         """Yield progress until the last item is reached or MISSION_CURRENT says complete.
 
-        Mode/armed changes and STATUSTEXTs are yielded too, so a caller can stop on a
-        failsafe; UserError if the vehicle is silent for ``idle_timeout``.
+        Mode/armed changes, STATUSTEXTs and entering a failsafe (HEARTBEAT system_status
+        CRITICAL or EMERGENCY: the vehicle will not go on by itself) are yielded too, so a
+        caller can stop; UserError if the vehicle is silent for ``idle_timeout``.
         """
         current: int | None = None
         state: tuple[int, bool] | None = None
+        failsafe = False
         texts_seen = len(self._texts)
         while True:
             msg = self._recv(time.monotonic() + idle_timeout)
@@ -430,6 +435,13 @@ class VehicleLink:
                     state = (msg.custom_mode, armed)
                     text = f"{mode_name(msg.custom_mode)}, {'armed' if armed else 'disarmed'}"
                     yield MissionEvent("mode", text=text)
+                in_failsafe = msg.system_status in _FAILSAFE_STATES
+                if in_failsafe and not failsafe:
+                    said = [t for t in self._texts[-5:] if t.lower().startswith("failsafe")]
+                    said += self._texts[-1:]
+                    reason = "; ".join(dict.fromkeys(said)) or "no message"
+                    yield MissionEvent("failsafe", text=f"vehicle in failsafe ({reason})")
+                failsafe = in_failsafe
             while texts_seen < len(self._texts):
                 yield MissionEvent("text", text=self._texts[texts_seen])
                 texts_seen += 1

@@ -127,3 +127,18 @@ def test_the_mission_persists_across_an_autopilot_restart(stack, tmp_path):
     assert [i["command"] for i in got] == [i["command"] for i in sent]
     for a, b in zip(sent, got, strict=True):
         assert b["params"][4:6] == pytest.approx(a["params"][4:6], abs=1e-3)
+
+
+def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reason(stack, tmp_path):
+    scenario = tmp_path / "dropout.toml"
+    scenario.write_text(
+        'name = "dropout"\n[[event]]\nat = 2.0\ntype = "nav-dropout"\nduration = 3.0\n'
+    )
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    stack.autopilot()
+    mission = tmp_path / "survey.plan"
+    survey_with_helix(mission)
+    flown = groundstation(stack, "run", str(mission), timeout=120)
+    assert flown.returncode != 0  # the vehicle holds until an operator acts: not complete
+    assert "mission interrupted: vehicle in failsafe" in flown.stderr
+    assert "navigation fix lost" in flown.stderr

@@ -63,6 +63,8 @@ def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float)
                     started = True
                 elif started:
                     raise UserError(f"mission interrupted: vehicle now {event.text}")
+            elif event.kind == "failsafe" and started:
+                raise UserError(f"mission interrupted: {event.text}")
         bar.update(total - bar.n)
     finally:
         bar.close()
