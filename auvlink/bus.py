@@ -237,6 +237,12 @@ class Bus:
         """Declare a subscriber whose callback gets each ``zenoh.Sample`` (keep it short)."""
         return self.session.declare_subscriber(key_expr, callback)
 
+    def subscribe_queue(self, key_expr: str, capacity: int) -> zenoh.Subscriber:
+        """Declare a subscriber whose samples wait in a bounded queue on Zenoh's side, read
+        with ``try_recv``: no Python call per sample from Zenoh's threads. When the queue is
+        full the sender waits (a blocking publisher then slows down): nothing is dropped."""
+        return self.session.declare_subscriber(key_expr, zenoh.handlers.FifoChannel(capacity))
+
     def serve(self, key: str, reply: Callable[[], bytes]) -> zenoh.Queryable:
         """Answer every query on ``key`` with ``reply()`` (JSON, built when asked).
 

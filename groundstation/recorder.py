@@ -1,7 +1,9 @@
 """MCAP recorder of the bus: every ``auv/**`` message, JSON with its JSON Schema.
 
-The Zenoh callback only enqueues (key, payload, receive time); a writer thread does all the
-work, so bursts of ~60k msg/s (a lockstep run at 100x) are absorbed without loss. mcap's
+Samples wait in a bounded queue on Zenoh's side (no Python callback per sample: at ~60k msg/s,
+a lockstep run at 100x, handing each one to Python from Zenoh's threads cost more than writing
+it); one writer thread drains the queue and does all the work. When the queue is full Zenoh
+holds back the sender instead of dropping. mcap's
 Writer keeps the open chunk in memory, so the writer closes the chunk at least every
 ``flush_period`` seconds: a SIGKILL loses at most about that much. ``close`` (on SIGINT or
 SIGTERM) finishes the file with its summary and indexes.
@@ -36,10 +38,14 @@ from auvlink.topics import parse_key, record_type_for_key
 
 KEY_EXPR = "auv/**"
 FLUSH_PERIOD_S = 0.5
+QUEUE_CAPACITY = 200_000
+"""Samples Zenoh holds for the writer: over 3 s of a lockstep run at 100x."""
 PERMISSIVE_SCHEMA = json.dumps(
     {"description": "a topic this recorder version does not know; any JSON value"}
 ).encode()
 _T_PREFIX = b'{"t":'
+_NEVER = 1e10
+"""Seconds: a simulation time beyond this (three centuries) is not a time."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +74,8 @@ def publish_time_ns(payload: bytes, default: int) -> int:
         try:
             t = float(payload[5:end] if end > 0 else payload[5:-1])
         except ValueError:
-            t = None
+            return default
+        return round(t * 1e9) if 0.0 <= t < _NEVER else default  # NaN fails both: hot path
     else:
         try:
             obj = json.loads(payload)
@@ -167,13 +174,11 @@ class Recorder:
         for name, data in (metadata or {}).items():
             self._writer.add_metadata(str(name), strings(data))
         self._writer.flush()
+        self._subscriber: zenoh.Subscriber | None = bus.subscribe_queue(key_expr, QUEUE_CAPACITY)
+        self._samples = self._subscriber.handler
+        """Still readable once the subscriber is undeclared: close drains it."""
         self._thread = threading.Thread(target=self._run, name="mcap-writer", daemon=True)
         self._thread.start()
-        self._subscriber: zenoh.Subscriber | None = bus.subscribe(key_expr, self._on_sample)
-
-    def _on_sample(self, sample: zenoh.Sample) -> None:
-        """Zenoh callback: enqueue only (a deque append is atomic)."""
-        self._queue.append((str(sample.key_expr), sample.payload.to_bytes(), time.time_ns()))
 
     def _run(self) -> None:
         try:
@@ -184,17 +189,21 @@ class Recorder:
     def _write_loop(self) -> None:
         queue, writer, topics = self._queue, self._writer, self._topics
         channel_of = self._channels.channel_id
+        receive = self._next_sample
         last_flush = time.monotonic()
         dirty = False
         while True:
             stopping = self._stop.is_set()
-            while queue:
-                key, payload, log_time = queue.popleft()
-                if key is None:  # a description from _ask_description
-                    for name, record in payload.items():
-                        writer.add_metadata(name, record)
-                        self.descriptions += 1
-                    continue
+            while queue:  # descriptions from _ask_description
+                for name, record in queue.popleft()[1].items():
+                    writer.add_metadata(name, record)
+                    self.descriptions += 1
+            while (sample := receive()) is not None:
+                key, payload, log_time = (
+                    str(sample.key_expr),
+                    sample.payload.to_bytes(),
+                    time.time_ns(),
+                )
                 channel_id = channel_of(key)
                 seq = topics.get(key, 0) + 1
                 topics[key] = seq
@@ -211,10 +220,17 @@ class Recorder:
             if dirty and now - last_flush >= self._flush_period:
                 writer.flush()
                 dirty, last_flush = False, now
-            if stopping and not queue:
+            if stopping and sample is None:
                 return
-            if not queue:
-                time.sleep(0.005)
+            if sample is None:
+                time.sleep(0.002)
+
+    def _next_sample(self) -> zenoh.Sample | None:
+        """The oldest queued sample; None when none is waiting (or none ever will)."""
+        try:
+            return self._samples.try_recv()
+        except zenoh.ZError:  # empty, and closed by undeclaring the subscriber
+            return None
 
     def _describe_vehicle_of(self, key: str) -> None:
         """Ask the processes of the vehicle that published ``key`` to describe themselves."""
