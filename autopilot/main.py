@@ -51,7 +51,7 @@ from auvlink.cli import (
     raise_stop_on_signals,
     run_main,
 )
-from auvlink.describe import config_key, encode, strings, vehicle_record
+from auvlink.describe import config_key, encode, strings
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
@@ -191,10 +191,11 @@ class Autopilot:
                         "sysid": self.sysid,
                         "controller": self._kind,
                         "rate_hz": 1.0 / self.h,
+                        "vehicle": self.vehicle.name,
+                        "vehicle_source": self.vehicle.source,
                         "state_dir": str(self.state_dir),
                     }
                 ),
-                "vehicle": vehicle_record(self.vehicle, self.sysid),
                 "parameters": strings(self.params.values()),
             }
         )

@@ -33,7 +33,7 @@ import zenoh
 from mcap.writer import CompressionType, Writer
 
 from auvlink.bus import Bus
-from auvlink.describe import decode, strings
+from auvlink.describe import config_key, decode, strings
 from auvlink.topics import parse_key, record_type_for_key
 
 KEY_EXPR = "auv/**"
@@ -163,7 +163,7 @@ class Recorder:
         self._error: BaseException | None = None
         self._stop = threading.Event()
         self._bus = bus
-        self._described: set[int] = set()
+        self._described: set[tuple[int, str]] = set()
         self._asking: list[threading.Thread] = []
         self.descriptions = 0
         """Metadata records written from the processes' own descriptions."""
@@ -233,18 +233,26 @@ class Recorder:
             return None
 
     def _describe_vehicle_of(self, key: str) -> None:
-        """Ask the processes of the vehicle that published ``key`` to describe themselves."""
+        """Ask the process that published ``key`` (its vehicle's simulator for ``sim/...``,
+        its autopilot otherwise) to describe itself, once per process: the first message
+        of each says it is up."""
         parsed = parse_key(key)
-        if parsed is None or parsed[0] in self._described:
+        if parsed is None:
             return
-        self._described.add(parsed[0])
-        asking = threading.Thread(target=self._ask_description, args=(parsed[0],), daemon=True)
+        sysid, topic = parsed
+        component = "sim" if topic.startswith("sim/") else "autopilot"
+        if (sysid, component) in self._described:
+            return
+        self._described.add((sysid, component))
+        asking = threading.Thread(
+            target=self._ask_description, args=(config_key(sysid, component),), daemon=True
+        )
         self._asking.append(asking)
         asking.start()
 
-    def _ask_description(self, sysid: int) -> None:
+    def _ask_description(self, key: str) -> None:
         try:
-            replies = self._bus.query(f"auv/{sysid}/*/config")
+            replies = self._bus.query(key)
         except Exception:  # the bus closing under us: nothing to record
             return
         for _, payload in replies:

@@ -245,5 +245,6 @@ def test_a_recording_names_the_vehicle_file_scenario_and_parameters_the_processe
     assert scenario["toml"] == load_scenario("current-0.3").text
     assert metadata["simulator"]["lockstep"] == "true" and metadata["simulator"]["seed"] == "7"
     assert metadata["autopilot"]["controller"] == "pid"
+    assert metadata["autopilot"]["vehicle_source"] == "bundled:auv"
     assert float(metadata["parameters"]["ADRC_X_WC"]) > 0
     assert "recording" in metadata  # the recorder's own record is still there
