@@ -5,6 +5,11 @@ into the body frame with R(psi)^T (as Fossen's DP controller does) and allocated
 The force the thrusters really produce, rotated back to the earth frame, is what each observer
 is told was applied: saturation and a dropped thruster then never wind the loops up. All the
 couplings the earth-frame split ignores are part of each axis' total disturbance.
+
+A thruster monitor (autopilot/thruster_monitor.py) reads the LADRC observers' disturbance
+estimates every 0.1 s; when it convicts a thruster, the allocation drops it (``set_health``) and
+the failure waits in ``pop_failures`` for the shell to report. ``clear_failures`` (a re-arm)
+gives every thruster back.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from autopilot.allocation import ThrustAllocator, ThrusterGeometry
 from autopilot.defaults import AXES, nominal_gains
 from autopilot.ladrc import AxisGains, LadrcAxis
 from autopilot.pid import PidAxis
+from autopilot.thruster_monitor import MonitorSettings, ThrusterFailure, ThrusterMonitor
 from autopilot.trajectory import Axes, ReferenceSample
 from auvlink.records import NavFix
 from auvlink.vehicle import VehicleParams
@@ -56,18 +62,52 @@ ControllerKind = Literal["ladrc", "pid"]
 class MotionController:
     """Four axis loops plus allocation: a NavFix and a reference in, thrust out."""
 
-    def __init__(self, axes: dict[str, AxisLaw], allocator: ThrustAllocator, h: float) -> None:
+    def __init__(
+        self,
+        axes: dict[str, AxisLaw],
+        allocator: ThrustAllocator,
+        h: float,
+        monitor: ThrusterMonitor | None = None,
+    ) -> None:
         if set(axes) != set(AXES):
             raise ValueError(f"need one loop per axis {AXES}")
         self.axes = axes
         self._loops = [axes[a] for a in AXES]
         self.allocator = allocator
         self.h = h
+        self.monitor = monitor
+        """Reads the observers' disturbance estimates (LADRC only: a PID has none)."""
+        self.failures: list[ThrusterFailure] = []
+        """Thrusters convicted since the last ``clear_failures``, in order."""
+        self._unreported: list[ThrusterFailure] = []
+        self._flying = False
+        self._countdown = monitor.ticks_per_sample if monitor is not None else 0
 
     def reset(self, fix: NavFix) -> None:
         """Start every observer at the measured pose, at rest."""
         for loop, y in zip(self._loops, (fix.x, fix.y, fix.z, fix.psi), strict=True):
             loop.reset(y)
+        if self.monitor is not None:
+            self.monitor.restart()
+
+    @property
+    def failed_thrusters(self) -> tuple[int, ...]:
+        """Indices (actuator channels, from 0) of the thrusters the allocation flies without."""
+        return tuple(f.index for f in self.failures)
+
+    def pop_failures(self) -> list[ThrusterFailure]:
+        """Convictions not yet taken: each is returned once, for the shell to report."""
+        out, self._unreported = self._unreported, []
+        return out
+
+    def clear_failures(self) -> None:
+        """Every thruster back in the allocation, the monitor's convictions forgotten: a
+        re-arm clears them, as a restart of the vehicle would."""
+        self.failures = []
+        self._unreported = []
+        self.allocator.set_health([True] * len(self.allocator.thrusters))
+        if self.monitor is not None:
+            self.monitor.clear()
 
     def update(self, fix: NavFix, ref: ReferenceSample) -> ControlOutput:
         lx, ly, lz, lp = self._loops
@@ -76,10 +116,20 @@ class MotionController:
         fy = ly.compute(fix.y, p[1], v[1], a[1])
         fz = lz.compute(fix.z, p[2], v[2], a[2])
         fn = lp.compute(fix.psi, p[3], v[3], a[3])
-        return self._apply(fix, (fx, fy, fz, fn))
+        out = self._apply(fix, (fx, fy, fz, fn))
+        if self.monitor is not None:
+            self._flying = True
+            self._countdown -= 1
+            if self._countdown <= 0:  # the monitor samples every few ticks (its due())
+                self._countdown = self.monitor.ticks_per_sample
+                self._watch(fix, ref, out)
+        return out
 
     def observe(self, fix: NavFix) -> ControlOutput:
         """Disarmed: the observers keep tracking the vehicle while no force is applied."""
+        if self._flying:
+            self._flying = False
+            self.monitor.restart()  # its windows must not span a pause
         for loop, y in zip(self._loops, (fix.x, fix.y, fix.z, fix.psi), strict=True):
             loop.compute(y, y, 0.0, 0.0)
         zero = (0.0, 0.0, 0.0, 0.0)
@@ -98,6 +148,35 @@ class MotionController:
         lz.applied(Z)
         lp.applied(N)
         return self._output(fix.t, request, alloc.force, alloc.thrust, alloc.saturated)
+
+    def _watch(self, fix: NavFix, ref: ReferenceSample, out: ControlOutput) -> None:
+        """Give the monitor its sample: the thrust and the disturbance in body-frame force units.
+
+        The observers see x and y in the earth frame with b0 = 1/m11 and 1/m22; their
+        acceleration estimate (z3 + b0 u), rotated into the body frame and scaled by the same
+        masses, less the force applied, is the body-frame disturbance, free of the mass
+        mismatch the earth-frame split leaves in z3 when the heading is not 0.
+        """
+        zx, zy, zz, zn = out.disturbance
+        X, Y, _, _ = out.force_body
+        lx, ly, lz, lp = self._loops
+        bx, by = lx.gains.b0, ly.gains.b0
+        c, s = math.cos(fix.psi), math.sin(fix.psi)
+        ax = zx + bx * (c * X - s * Y)
+        ay = zy + by * (s * X + c * Y)
+        d = (
+            (c * ax + s * ay) / bx - X,
+            (c * ay - s * ax) / by - Y,
+            zz / lz.gains.b0,
+            zn / lp.gains.b0,
+        )
+        failure = self.monitor.sample(fix.t, out.thrust, d, fix.psi, ref)
+        if failure is not None:
+            self.failures.append(failure)
+            self._unreported.append(failure)
+            healthy = list(self.allocator.healthy)
+            healthy[failure.index] = False
+            self.allocator.set_health(healthy)
 
     def _output(self, t, request, body, thrust, saturated) -> ControlOutput:
         ex, ey, ez, ep = (loop.estimate for loop in self._loops)
@@ -124,12 +203,24 @@ def make_controller(
     kind: ControllerKind = "ladrc",
     rate_hz: float = 100.0,
     gains: dict[str, AxisGains] | None = None,
+    detect_failures: bool = True,
 ) -> MotionController:
-    """The controller for a vehicle: its thruster layout, nominal b0, default bandwidths."""
+    """The controller for a vehicle: its thruster layout, nominal b0, default bandwidths.
+
+    ``detect_failures`` adds the thruster monitor to a LADRC controller (a PID has no
+    disturbance estimate to read); its response time is the vehicle's thruster lag plus the
+    horizontal observers' ~3 / w0.
+    """
     h = 1.0 / rate_hz
     gains = gains or nominal_gains(vehicle)
     law = {"ladrc": LadrcAxis, "pid": PidAxis}.get(kind)
     if law is None:
         raise ValueError(f"unknown controller '{kind}': choose ladrc or pid")
     axes = {a: law(gains[a], h, angular=(a == "psi")) for a in AXES}
-    return MotionController(axes, ThrustAllocator(thruster_geometry(vehicle)), h)
+    geometry = thruster_geometry(vehicle)
+    monitor = None
+    if detect_failures and kind == "ladrc":
+        w0 = sum(gains[a].w0 for a in ("x", "y", "psi")) / 3.0
+        settings = MonitorSettings(response_time=vehicle.thruster_time_constant + 3.0 / w0)
+        monitor = ThrusterMonitor(geometry, h, settings)
+    return MotionController(axes, ThrustAllocator(geometry), h, monitor)

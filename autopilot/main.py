@@ -171,6 +171,9 @@ class Autopilot:
         self._stats = self.timer.stats()
         self._next_pose_t = 0.0
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
+        self._failed_names: tuple[str, ...] = ()
+        """Thrusters the controller dropped from the allocation, for the status topic."""
+        self._thrusters_back = ""
         self._last_sim_wall = self._fix_wall = time.monotonic()
         try:
             self.bus = open_bus(BusConfig.from_args(args))
@@ -382,6 +385,7 @@ class Autopilot:
                 self.out = self.controller.update(fix, ref)
             self.commander.observe(self.out.position)
             self._mission_events()
+            self._thruster_events()
             self._unpublished = (t, ref, self.out)
         self.timer.record(scheduled, started, time.monotonic())
 
@@ -417,6 +421,7 @@ class Autopilot:
                 stats.period_p50,
                 stats.period_p99,
                 stats.overruns,
+                self._failed_names,
             )
         )
         if t >= self._next_pose_t:
@@ -482,7 +487,10 @@ class Autopilot:
         cmd = msg.command
         c = self.commander
         if cmd == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+            was_armed = c.armed
             outcome = c.arm() if msg.param1 >= 0.5 else c.disarm()
+            if c.armed and not was_armed:
+                self._clear_thruster_failures()
         elif cmd == mavlink.MAV_CMD_DO_SET_MODE:
             outcome = self._set_mode(msg.param1, msg.param2, msg.param3)
         elif cmd == mavlink.MAV_CMD_MISSION_START:
@@ -555,6 +563,33 @@ class Autopilot:
     def _statustext(self, text: str, severity: int = mavlink.MAV_SEVERITY_WARNING) -> None:
         for msg in statustext(text, severity):
             self.gcs.send(msg)
+
+    def _thruster_events(self) -> None:
+        """Report a thruster the controller found failed (and now allocates without), or the
+        ones a re-arm gave back. The number counts from 1, as ArduSub numbers motors, and the
+        name is the vehicle file's."""
+        if self._thrusters_back:
+            text = f"Thrusters back in the allocation: {self._thrusters_back}"
+            self._thrusters_back = ""
+            print(f"autopilot: {text}", file=sys.stderr, flush=True)
+            self._statustext(text, mavlink.MAV_SEVERITY_INFO)
+        for failure in self.controller.pop_failures():
+            names = [t.name for t in self.vehicle.thrusters]
+            self._failed_names = tuple(names[i] for i in self.controller.failed_thrusters)
+            text = (
+                f"thruster {failure.index + 1} ({names[failure.index]}) failed: "
+                "allocation without it"
+            )
+            print(f"autopilot: t={failure.t:.2f} s: {text}", file=sys.stderr, flush=True)
+            self._statustext(text, mavlink.MAV_SEVERITY_CRITICAL)
+
+    def _clear_thruster_failures(self) -> None:
+        """A re-arm gives failed thrusters another chance, as a restart of the vehicle would;
+        the ground station hears of it on the next tick, after the arming's COMMAND_ACK."""
+        if self._failed_names:
+            self._thrusters_back = ", ".join(self._failed_names)
+        self.controller.clear_failures()
+        self._failed_names = ()
 
     def _mission_events(self) -> None:
         for event in self.commander.pop_events():

@@ -188,7 +188,7 @@ class ControlCommand(Record):
 
 @dataclass(slots=True)
 class VehicleStatus(Record):
-    """Mode, arming, mission progress, failsafe and control-loop timing."""
+    """Mode, arming, mission progress, failsafe, control-loop timing, failed thrusters."""
 
     TOPIC: ClassVar[str] = "status"
     SCHEMA_NAME: ClassVar[str] = "auvlink.VehicleStatus"
@@ -202,6 +202,13 @@ class VehicleStatus(Record):
     loop_p50_ms: float = _doc("control-loop period, median, ms (wall clock)")
     loop_p99_ms: float = _doc("control-loop period, 99th percentile, ms (wall clock)")
     overruns: int = _doc("control ticks that missed their deadline, since start")
+    failed_thrusters: tuple[str, ...] = field(
+        default=(),
+        metadata={
+            "description": "thrusters the autopilot found failed and allocates without "
+            "(names from the vehicle file), empty when none; a re-arm clears them"
+        },
+    )
 
 
 @dataclass(slots=True)

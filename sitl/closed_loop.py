@@ -6,6 +6,10 @@ at t_k, the controller tracks the reference of t_k, and its thrust is held until
 record is taken at that same instant, so no error is computed against a reference a sample
 away (REFERENCES.md: the constant-lag mistake).
 
+The controller is the one the autopilot process runs (make_controller): its thruster monitor
+drops a thruster it finds failed from the allocation here as there, and the run's log lists
+what it convicted (``thruster_failures``).
+
 Events (a list, timed from t = 0, or a Scenario on its own time base, "armed" being the start of
 the run) go through the same EventPlayer as in the ``sitl`` process: during a dropout the
 controller keeps the last fix, and a link event impairs the fixes on their way to the controller
@@ -21,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from autopilot.controller import ControlOutput, MotionController
+from autopilot.thruster_monitor import ThrusterFailure
 from autopilot.trajectory import ReferenceSource, Trajectory, reference_of
 from auvlink.records import NavFix
 from auvlink.vehicle import VehicleParams
@@ -47,6 +52,8 @@ class RunLog:
     thrust: np.ndarray
     saturated: np.ndarray
     meta: dict = field(default_factory=dict)
+    thruster_failures: list[ThrusterFailure] = field(default_factory=list)
+    """What the controller's thruster monitor convicted during the run, in order."""
 
     def tracking_error(self) -> np.ndarray:
         """Reference minus truth per axis, yaw wrapped."""
@@ -116,7 +123,9 @@ def run_closed_loop(
                 fix = _deliver(fix_link, player.measure(model.state), model.t, fix)
         if progress is not None and tick % 1000 == 0:
             progress(tick * h_ctrl)
-    return _to_log(rows, meta={"vehicle": vehicle.name, "duration": duration})
+    log = _to_log(rows, meta={"vehicle": vehicle.name, "duration": duration})
+    log.thruster_failures = list(controller.failures)
+    return log
 
 
 def _deliver(

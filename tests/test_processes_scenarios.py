@@ -1,10 +1,15 @@
 """Scenarios on the real processes: a navigation dropout trips the failsafe, a lossy link
-does not stop a mission."""
+does not stop a mission, a thruster that dies mid-mission is found and flown without."""
 
 import subprocess
 
-from tests.test_processes_mission import groundstation, survey_with_helix
+import numpy as np
+from pymavlink import mavutil
+
+from tests.test_processes_mission import by_time, groundstation, plan, read_log, survey_with_helix
 from tools.stack import BIN
+
+M = mavutil.mavlink
 
 POSHOLD = 16
 
@@ -52,3 +57,42 @@ def test_a_scenario_file_with_a_mistake_is_refused_naming_the_line(tmp_path):
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1  # one clear line
     assert f"{bad}:6" in run.stderr and "norht" in run.stderr
+
+
+def test_a_thruster_failing_mid_mission_is_reported_and_flown_without(stack, tmp_path):
+    """thruster-failure kills front-right 60 s after arming, on a 1 m/s leg north (about 60 N
+    per horizontal thruster). Kept in the allocation, the dead thruster drags the vehicle 3.2 m
+    off the path (in process); found here 2.4 s after the failure and dropped, 0.69 m at most."""
+    stack.sitl("--lockstep", "--scenario", "thruster-failure")
+    stack.autopilot()
+    mission, log = tmp_path / "leg.plan", tmp_path / "leg.mcap"
+    local = M.MAV_FRAME_LOCAL_NED
+    plan(
+        mission,
+        [
+            (M.MAV_CMD_DO_CHANGE_SPEED, local, [1, 1.0, -1, 0, 0, 0, 0]),
+            (M.MAV_CMD_NAV_WAYPOINT, local, [0, 1.0, 0, None, 75.0, 0.0, 2.0]),
+        ],
+    )
+    flown = groundstation(
+        stack, "run", str(mission), "--record", str(log), "--zenoh-endpoint", stack.zenoh
+    )
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    assert "thruster 1 (front-right) failed: allocation without it" in flown.stdout
+    topics = read_log(log)
+    status = topics["status"]
+    armed_at = min(r["t"] for r in status if r["armed"])
+    failed = [r["t"] - armed_at for r in status if r["failed_thrusters"] == ["front-right"]]
+    assert failed and 60.0 < failed[0] < 64.0  # found within 4 s of the failure
+    truth = by_time(topics["sim/truth"], "x", "y", "z")
+    setpoint = by_time(topics["control/setpoint"], "x", "y", "z")
+    common = sorted(set(truth) & set(setpoint))
+    err = np.array([np.subtract(setpoint[t], truth[t]) for t in common])
+    after = np.array(common) - armed_at > 60.0
+    assert after.sum() > 500
+    assert np.max(np.linalg.norm(err[after], axis=1)) < 1.2  # measured 0.69 m
+    # a re-arm gives the thruster back, as a restart would
+    assert stack.command(M.MAV_CMD_COMPONENT_ARM_DISARM, 0).result == M.MAV_RESULT_ACCEPTED
+    assert stack.arm().result == M.MAV_RESULT_ACCEPTED
+    back = stack.recv("STATUSTEXT", 10.0, lambda m: "back in the allocation" in m.text)
+    assert back is not None and "front-right" in back.text

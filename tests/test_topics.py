@@ -35,7 +35,7 @@ def sample(record_type):
         NavEstimate: NavEstimate(2.0, NAN, 2.0, 3.0, 0.1, 0.2, NAN, 0.0, 0.0),
         ControlSetpoint: ControlSetpoint(3.0, *([0.25] * 11), NAN),
         ControlCommand: ControlCommand(4.0, 1.0, 2.0, 3.0, NAN, (0.5, -1.0, NAN, 1.0), True),
-        VehicleStatus: VehicleStatus(5.0, "AUTO", 3, True, 2, "", 10.0, NAN, 4),
+        VehicleStatus: VehicleStatus(5.0, "AUTO", 3, True, 2, "", 10.0, NAN, 4, ("front-right",)),
         PoseInFrame: PoseInFrame.from_ned(6.25, 1.0, 2.0, 3.0, 0.0),
     }
     if record_type in examples:
@@ -105,6 +105,7 @@ def test_schema_types_follow_the_field_types():
     assert props["mode"]["type"] == "string"
     assert props["mode_number"]["type"] == "integer"
     assert props["armed"]["type"] == "boolean"
+    assert props["failed_thrusters"]["items"] == {"type": "string"}
     thrust = ControlCommand.json_schema()["properties"]["thrust"]
     assert thrust == {
         "type": "array",
