@@ -328,8 +328,8 @@ class Autopilot:
             self.counters.foreign += 1
 
     def _on_fix(self, msg) -> None:
-        values = (msg.x, msg.y, msg.z, *msg.q)
-        if not all(math.isfinite(v) for v in values) or msg.time_usec < 0:
+        # float32 fields: their sum is finite exactly when every one is (hot path)
+        if not math.isfinite(msg.x + msg.y + msg.z + sum(msg.q)) or msg.time_usec < 0:
             self.counters.bad_fixes += 1
             return
         t = msg.time_usec * 1e-6

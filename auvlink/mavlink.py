@@ -163,7 +163,7 @@ class MavEndpoint:
         if spin > 0.0:
             end = time.perf_counter() + min(spin, timeout)
             while True:
-                msgs = self.recv()
+                msgs = self.recv(limit=1)  # the turn's one datagram; any more come next call
                 if msgs or time.perf_counter() >= end:
                     break
                 os.sched_yield()

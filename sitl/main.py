@@ -204,8 +204,8 @@ class Simulator:
 
     def _apply_controls(self, msg) -> None:
         n = len(self.vehicle.thrusters)
-        controls = list(msg.controls[:n])
-        if not all(math.isfinite(c) and -1.0 <= c <= 1.0 for c in controls):
+        controls = msg.controls[:n]
+        if not (math.isfinite(sum(controls)) and min(controls) >= -1.0 and max(controls) <= 1.0):
             self.counters.rejected_commands += 1
             return
         if not self.autopilot_present:
