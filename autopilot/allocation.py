@@ -75,14 +75,14 @@ class ThrustAllocator:
             scale = 1.0
             for i in group:
                 t = abs(thrust[i])
-                if t > limits[i]:
-                    scale = min(scale, limits[i] / t)
+                if t > limits[i] and limits[i] / t < scale:
+                    scale = limits[i] / t
             if scale < 1.0:
                 saturated = True
                 for i in group:
                     thrust[i] *= scale
         X = Y = Z = N = 0.0
-        for (a, b, c, d), t in zip(self._b_cols, thrust, strict=True):
+        for (a, b, c, d), t in zip(self._b_cols, thrust):  # noqa: B905 - one per thruster
             X += a * t
             Y += b * t
             Z += c * t

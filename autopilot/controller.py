@@ -179,17 +179,15 @@ class MotionController:
             self.allocator.set_health(healthy)
 
     def _output(self, t, request, body, thrust, saturated) -> ControlOutput:
-        ex, ey, ez, ep = (loop.estimate for loop in self._loops)
+        lx, ly, lz, lp = self._loops
+        x1, x2, x3 = lx.estimate
+        y1, y2, y3 = ly.estimate
+        z1, z2, z3 = lz.estimate
+        p1, p2, p3 = lp.estimate
         return ControlOutput(
-            t,
-            request,
-            body,
-            thrust,
-            saturated,
-            (ex[0], ey[0], ez[0], ep[0]),
-            (ex[1], ey[1], ez[1], ep[1]),
-            (ex[2], ey[2], ez[2], ep[2]),
-        )
+            t, request, body, thrust, saturated,
+            (x1, y1, z1, p1), (x2, y2, z2, p2), (x3, y3, z3, p3),
+        )  # fmt: skip
 
 
 def thruster_geometry(vehicle: VehicleParams) -> list[ThrusterGeometry]:

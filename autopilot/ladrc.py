@@ -77,7 +77,7 @@ class LadrcAxis:
         if self.angular:
             e = wrap_angle(e)
         u0 = rdd + self.kp * e + self.kd * (rd - z2)
-        return (u0 - z3) / self.eso.b0
+        return (u0 - z3) / self._gains.b0
 
     def applied(self, u: float) -> None:
         self.eso.predict(u)

@@ -116,11 +116,15 @@ def run_closed_loop(
         else:
             model.command_thrust(out.thrust)
         rows.append(_row(state, ref, out))
-        for _ in range(k_ctrl):
-            model.step()
-            step += 1
-            if step % k_sens == 0 and k_sens < k_ctrl:
-                fix = _deliver(fix_link, player.measure(model.state), model.t, fix)
+        if k_sens >= k_ctrl:  # no fix between control ticks: the steps in one go
+            model.run_steps(k_ctrl)
+            step += k_ctrl
+        else:
+            for _ in range(k_ctrl):
+                model.step()
+                step += 1
+                if step % k_sens == 0:
+                    fix = _deliver(fix_link, player.measure(model.state), model.t, fix)
         if progress is not None and tick % 1000 == 0:
             progress(tick * h_ctrl)
     log = _to_log(rows, meta={"vehicle": vehicle.name, "duration": duration})

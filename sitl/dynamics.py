@@ -122,53 +122,57 @@ class VehicleModel:
 
     def advance(self, duration: float) -> None:
         """Integrate for ``duration`` seconds in whole physics steps (at least one)."""
-        for _ in range(max(1, round(duration / self.h))):
-            self.step()
+        self.run_steps(max(1, round(duration / self.h)))
 
     def step(self) -> None:
         """One RK4 step of length h with thrust held constant over it (zero-order hold)."""
+        self.run_steps(1)
+
+    def run_steps(self, n: int) -> None:
+        """``n`` RK4 steps of length h, thrust held over each (zero-order hold), its command
+        reached through the first-order lag one step at a time. The hot loop of the simulator:
+        everything the steps share is read once."""
         lag = self._lag
-        (X, Y, Z, N), (cX, cY, cZ, cN) = self._tau, self._tau_cmd
-        X += lag * (cX - X)
-        Y += lag * (cY - Y)
-        Z += lag * (cZ - Z)
-        N += lag * (cN - N)
-        self._tau = (X, Y, Z, N)
+        X, Y, Z, N = self._tau
+        cX, cY, cZ, cN = self._tau_cmd
         ex, ey, ez, en = self.external_force
-        X += ex
-        Y += ey
-        Z += ez - self.params.net_buoyancy
-        N += en
+        ez -= self.params.net_buoyancy
         h = self.h
-        hh = 0.5 * h
+        hh, h6 = 0.5 * h, h / 6.0
         x, y, z, p, u, v, w, r = self._s
         f = self._derivative
         cur = self.current
-        a1, b1, c1, d1, e1, f1, g1, k1 = f(p, u, v, w, r, X, Y, Z, N, cur)
-        a2, b2, c2, d2, e2, f2, g2, k2 = f(
-            p + hh * d1, u + hh * e1, v + hh * f1, w + hh * g1, r + hh * k1, X, Y, Z, N, cur
-        )
-        a3, b3, c3, d3, e3, f3, g3, k3 = f(
-            p + hh * d2, u + hh * e2, v + hh * f2, w + hh * g2, r + hh * k2, X, Y, Z, N, cur
-        )
-        a4, b4, c4, d4, e4, f4, g4, k4 = f(
-            p + h * d3, u + h * e3, v + h * f3, w + h * g3, r + h * k3, X, Y, Z, N, cur
-        )
-        h6 = h / 6.0
-        p += h6 * (d1 + 2.0 * (d2 + d3) + d4)
-        if p > math.pi or p <= -math.pi:
-            p = wrap_angle(p)
-        self._s = (
-            x + h6 * (a1 + 2.0 * (a2 + a3) + a4),
-            y + h6 * (b1 + 2.0 * (b2 + b3) + b4),
-            z + h6 * (c1 + 2.0 * (c2 + c3) + c4),
-            p,
-            u + h6 * (e1 + 2.0 * (e2 + e3) + e4),
-            v + h6 * (f1 + 2.0 * (f2 + f3) + f4),
-            w + h6 * (g1 + 2.0 * (g2 + g3) + g4),
-            r + h6 * (k1 + 2.0 * (k2 + k3) + k4),
-        )
-        self._steps += 1
+        for _ in range(n):
+            X += lag * (cX - X)
+            Y += lag * (cY - Y)
+            Z += lag * (cZ - Z)
+            N += lag * (cN - N)
+            FX, FY, FZ, FN = X + ex, Y + ey, Z + ez, N + en
+            a1, b1, c1, d1, e1, f1, g1, k1 = f(p, u, v, w, r, FX, FY, FZ, FN, cur)
+            a2, b2, c2, d2, e2, f2, g2, k2 = f(
+                p + hh * d1, u + hh * e1, v + hh * f1, w + hh * g1, r + hh * k1,
+                FX, FY, FZ, FN, cur,
+            )  # fmt: skip
+            a3, b3, c3, d3, e3, f3, g3, k3 = f(
+                p + hh * d2, u + hh * e2, v + hh * f2, w + hh * g2, r + hh * k2,
+                FX, FY, FZ, FN, cur,
+            )  # fmt: skip
+            a4, b4, c4, d4, e4, f4, g4, k4 = f(
+                p + h * d3, u + h * e3, v + h * f3, w + h * g3, r + h * k3, FX, FY, FZ, FN, cur
+            )
+            p += h6 * (d1 + 2.0 * (d2 + d3) + d4)
+            if p > math.pi or p <= -math.pi:
+                p = wrap_angle(p)
+            x += h6 * (a1 + 2.0 * (a2 + a3) + a4)
+            y += h6 * (b1 + 2.0 * (b2 + b3) + b4)
+            z += h6 * (c1 + 2.0 * (c2 + c3) + c4)
+            u += h6 * (e1 + 2.0 * (e2 + e3) + e4)
+            v += h6 * (f1 + 2.0 * (f2 + f3) + f4)
+            w += h6 * (g1 + 2.0 * (g2 + g3) + g4)
+            r += h6 * (k1 + 2.0 * (k2 + k3) + k4)
+        self._tau = (X, Y, Z, N)
+        self._s = (x, y, z, p, u, v, w, r)
+        self._steps += n
 
     def kinetic_energy(self) -> float:
         """Kinetic energy of body-frame motion (added mass included); Coriolis terms keep it."""
