@@ -157,7 +157,7 @@ class MavEndpoint:
         With ``spin`` the first part of the wait polls the socket instead of sleeping,
         yielding the core between polls to anything else runnable. Lockstep uses it: on this
         VM waking a sleeping receiver costs ~35 us per datagram, ten times the whole raw
-        exchange (REFERENCES.md, tools/bench_lockstep.py). After the spin, select, then a
+        exchange (the two floors of tools/bench_lockstep.py). After the spin, select, then a
         non-blocking read (a receiver asleep in select wakes faster than one in recvfrom).
         """
         if spin > 0.0:
