@@ -95,7 +95,7 @@ def fly_spiral(
                 problems.append(f"still flying after {timeout:g} s of wall time: stopped")
             print(said, end="", file=out or sys.stdout, flush=True)
     finally:
-        codes = stack.stop_lockstep_pair(sim, autopilot) if sim and autopilot else {}
+        codes = {p.name: p.stop() for p in (autopilot, sim) if p is not None}
         if recorder is not None:
             time.sleep(1.0)  # what is still on the way reaches the recorder
             codes[recorder.name] = recorder.stop()

@@ -73,9 +73,8 @@ time), counted while armed, as `groundstation log summary` counts them.
 - **Saturated**: simulated seconds with a thruster command at its limit (`control/command`).
 - **Lost**: per topic, messages that sitl and autopilot say they published (their exit lines,
   `published <topic> <n>, ...`) minus the messages in the log; the recorder starts before the
-  first of them and stops after the last, and each is stopped while it is idle (a signal
-  between a message and its count would put the count one off), so the two must agree
-  exactly ("none")."""
+  first of them and stops after the last, and the processes stop between turns (a message
+  sent is a message counted), so the two must agree exactly ("none")."""
 
 
 def table_scenarios() -> list[str]:

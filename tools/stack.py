@@ -71,15 +71,6 @@ class Process:
         self._log.close()
         return code
 
-    def pause(self) -> None:
-        """Freeze the process where it is (SIGSTOP) until ``resume``."""
-        if self.alive():
-            os.kill(self.pid, signal.SIGSTOP)
-
-    def resume(self) -> None:
-        if self.alive():
-            os.kill(self.pid, signal.SIGCONT)
-
     def output(self) -> str:
         if not self._log.closed:
             self._log.flush()
@@ -231,26 +222,6 @@ class Stack:
             if msg is not None and (condition is None or condition(msg)):
                 return msg
         return None
-
-    def stop_lockstep_pair(
-        self, sim: Process, autopilot: Process, settle: float = 0.3
-    ) -> dict[str, int]:
-        """Stop a lockstep simulator and autopilot so that neither is publishing on the bus
-        when its signal lands, and return their exit codes.
-
-        A signal that lands between a message going out and its count leaves the exit line's
-        ``published`` count one off what the bus carried. So: freeze the simulator, and the
-        autopilot, which ticks and publishes only on its fixes, falls idle; stop it; let the
-        simulator go on, alone it waits for an answer without publishing (for a second, then
-        it free-runs); stop it meanwhile.
-        """
-        sim.pause()
-        time.sleep(settle)
-        codes = {autopilot.name: autopilot.stop()}
-        sim.resume()
-        time.sleep(settle)
-        codes[sim.name] = sim.stop()
-        return codes
 
     def close_gcs(self) -> None:
         """Free the ground-station port, e.g. for a `groundstation` process to listen there."""
