@@ -81,6 +81,8 @@ SPIN_MARGIN = 0.001
 """Sleep until this long before a deadline, then spin (time.sleep oversleeps ~0.1 ms)."""
 GCS_POLL = 0.002
 """In lockstep, how often the ground link and the failsafes are looked at (wall clock)."""
+SIM_SILENT = 0.05
+"""Seconds without a sample after which a lockstep autopilot stops polling for the next."""
 CAPABILITIES = (
     mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
@@ -283,9 +285,12 @@ class Autopilot:
             self._housekeeping(time.monotonic())
 
     def _lockstep_slice(self, deadline: float) -> None:
-        """Answer the simulator until ``deadline``: one blocking receive per fix, no select."""
+        """Answer the simulator until ``deadline``, polling for its next sample while it is
+        talking (a silent simulator, e.g. a dead one, is waited for asleep)."""
         while self.lockstep:
-            for msg in self.sim.wait_recv(spin=LOCKSTEP_SPIN):
+            now = time.monotonic()
+            spin = LOCKSTEP_SPIN if now - self._last_sim_wall < SIM_SILENT else 0.0
+            for msg in self.sim.wait_recv(spin=spin):
                 self._on_sim_message(msg)
             if time.monotonic() >= deadline:
                 break
