@@ -50,17 +50,13 @@ _NEVER = 1e10
 
 @dataclass(frozen=True)
 class RecorderStats:
-    """What the recorder has seen and written so far."""
+    """What the recorder has taken from the bus and written so far. Samples still waiting in
+    Zenoh's queue are not counted: that queue cannot be looked into."""
 
     received: int
     written: int
     topics: dict[str, int]
     bytes_written: int
-
-    @property
-    def backlog(self) -> int:
-        """Messages received but not yet handed to the MCAP writer."""
-        return self.received - self.written
 
 
 def publish_time_ns(payload: bytes, default: int) -> int:
@@ -158,6 +154,7 @@ class Recorder:
         self._flush_period = flush_period
         self._queue: deque[tuple[str | None, Any, int]] = deque()
         self._written = 0
+        self._received = 0
         self._closed = False
         self._topics: dict[str, int] = {}
         self._error: BaseException | None = None
@@ -199,6 +196,7 @@ class Recorder:
                     writer.add_metadata(name, record)
                     self.descriptions += 1
             while (sample := receive()) is not None:
+                self._received += 1
                 key, payload, log_time = (
                     str(sample.key_expr),
                     sample.payload.to_bytes(),
@@ -268,9 +266,7 @@ class Recorder:
 
     def stats(self) -> RecorderStats:
         """A snapshot of the counts (approximate while recording)."""
-        written = self._written
-        received = written + len(self._queue)
-        return RecorderStats(received, written, dict(self._topics), self._file.count)
+        return RecorderStats(self._received, self._written, dict(self._topics), self._file.count)
 
     def close(self) -> RecorderStats:
         """Stop receiving, write what is queued, finish the file (summary, indexes).

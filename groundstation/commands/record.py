@@ -90,7 +90,7 @@ def build_metadata(args: argparse.Namespace, config: BusConfig) -> dict[str, dic
 def _status(path: Path, s: RecorderStats) -> str:
     return (
         f"recording {path}: {s.written} messages on {len(s.topics)} topics, "
-        f"{s.bytes_written / 1e6:.1f} MB, {s.backlog} queued"
+        f"{s.bytes_written / 1e6:.1f} MB"
     )
 
 
