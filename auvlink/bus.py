@@ -298,8 +298,11 @@ def open_bus(config: BusConfig | None = None, open_timeout: float = OPEN_TIMEOUT
     return Bus(config, open_timeout)
 
 
-BATCH_WINDOW_S = 0.002
-"""Longest a record waits (wall clock) to go out with others when a publisher batches."""
+BATCH_WINDOW_S = 0.05
+"""Longest a record waits (wall clock) to go out with others when a publisher batches: what
+lockstep does (real time flushes every tick). Measured with a recorder on the bus
+(tools/bench_lockstep.py), the pair ran at 67x with 2 ms, 80x with 10 ms, 83-89x with
+30-100 ms: every batch wakes Zenoh's threads in three processes."""
 
 
 class BusPublisher:

@@ -24,7 +24,7 @@ import math
 import threading
 import time
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -35,9 +35,12 @@ from mcap.writer import CompressionType, Writer
 from auvlink.bus import Bus
 from auvlink.describe import config_key, decode, strings
 from auvlink.topics import parse_key, record_type_for_key
+from groundstation.mcap_writer import ChunkWriter
 
 KEY_EXPR = "auv/**"
 FLUSH_PERIOD_S = 0.5
+BURST = 5_000
+"""Most samples taken from the queue between two looks at the clock (flush, descriptions)."""
 QUEUE_CAPACITY = 200_000
 """Samples Zenoh holds for the writer: over 3 s of a lockstep run at 100x."""
 PERMISSIVE_SCHEMA = json.dumps(
@@ -156,7 +159,8 @@ class Recorder:
         self._written = 0
         self._received = 0
         self._closed = False
-        self._topics: dict[str, int] = {}
+        self._channel_counts: dict[str, list[int]] = {}
+        """Bus key -> [MCAP channel id, messages written]."""
         self._error: BaseException | None = None
         self._stop = threading.Event()
         self._bus = bus
@@ -165,7 +169,7 @@ class Recorder:
         self.descriptions = 0
         """Metadata records written from the processes' own descriptions."""
         self._file = _CountingFile(open(self.path, "wb"))  # noqa: SIM115 - closed in close()
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer = ChunkWriter(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile="", library="auv-ladrc-sitl groundstation")
         self._channels = TopicChannels(self._writer)
         for name, data in (metadata or {}).items():
@@ -184,8 +188,7 @@ class Recorder:
             self._error = exc
 
     def _write_loop(self) -> None:
-        queue, writer, topics = self._queue, self._writer, self._topics
-        channel_of = self._channels.channel_id
+        queue, writer = self._queue, self._writer
         receive = self._next_sample
         last_flush = time.monotonic()
         dirty = False
@@ -195,33 +198,39 @@ class Recorder:
                 for name, record in queue.popleft()[1].items():
                     writer.add_metadata(name, record)
                     self.descriptions += 1
-            while (sample := receive()) is not None:
-                self._received += 1
-                key, payload, log_time = (
-                    str(sample.key_expr),
-                    sample.payload.to_bytes(),
-                    time.time_ns(),
-                )
-                channel_id = channel_of(key)
-                seq = topics.get(key, 0) + 1
-                topics[key] = seq
-                if seq == 1:
-                    self._describe_vehicle_of(key)
-                writer.add_message(
-                    channel_id, log_time, payload, publish_time_ns(payload, log_time), seq
-                )
-                self._written += 1
+            burst = self._take_burst(receive)
+            if burst:
+                writer.add_messages(burst)
+                self._written += len(burst)
                 dirty = True
-                if time.monotonic() - last_flush >= self._flush_period:
-                    break
             now = time.monotonic()
             if dirty and now - last_flush >= self._flush_period:
                 writer.flush()
                 dirty, last_flush = False, now
-            if stopping and sample is None:
-                return
-            if sample is None:
+            if not burst:
+                if stopping:
+                    return
                 time.sleep(0.002)
+
+    def _take_burst(self, receive: Callable[[], zenoh.Sample | None]) -> list:
+        """The samples waiting in Zenoh's queue (at most BURST), as MCAP messages."""
+        burst: list[tuple[int, int, bytes, int, int]] = []
+        channels, new_channel, now = self._channel_counts, self._new_channel, time.time_ns
+        while len(burst) < BURST and (sample := receive()) is not None:
+            key, payload, log_time = str(sample.key_expr), sample.payload.to_bytes(), now()
+            channel = channels.get(key) or new_channel(key)
+            channel[1] += 1
+            burst.append(
+                (channel[0], log_time, payload, publish_time_ns(payload, log_time), channel[1])
+            )
+        self._received += len(burst)
+        return burst
+
+    def _new_channel(self, key: str) -> list[int]:
+        """[channel id, messages so far] of a key seen for the first time."""
+        self._describe_vehicle_of(key)
+        channel = self._channel_counts[key] = [self._channels.channel_id(key), 0]
+        return channel
 
     def _next_sample(self) -> zenoh.Sample | None:
         """The oldest queued sample; None when none is waiting (or none ever will)."""
@@ -266,7 +275,8 @@ class Recorder:
 
     def stats(self) -> RecorderStats:
         """A snapshot of the counts (approximate while recording)."""
-        return RecorderStats(self._received, self._written, dict(self._topics), self._file.count)
+        topics = {key: count for key, (_, count) in list(self._channel_counts.items())}
+        return RecorderStats(self._received, self._written, topics, self._file.count)
 
     def close(self) -> RecorderStats:
         """Stop receiving, write what is queued, finish the file (summary, indexes).

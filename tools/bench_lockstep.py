@@ -75,7 +75,8 @@ def raw_udp_floor(seconds: float, spin: float, port: int = 47561) -> float:
 
 
 class SimClock:
-    """The newest simulation time on the bus (sim/truth), read by an outside Zenoh session."""
+    """The simulation time on the bus (sim/truth), read by an outside Zenoh session that
+    subscribes only while it reads: a standing subscriber would load the machine it measures."""
 
     def __init__(self, endpoint: str, sysid: int) -> None:
         cfg = zenoh.Config()
@@ -83,15 +84,23 @@ class SimClock:
         cfg.insert_json5("scouting/multicast/enabled", "false")
         cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
         cfg.insert_json5("listen/endpoints", json.dumps(["tcp/127.0.0.1:0"]))
-        self.t = 0.0
+        self.key = f"auv/{sysid}/sim/truth"
         self.session = zenoh.open(cfg)
-        self.sub = self.session.declare_subscriber(f"auv/{sysid}/sim/truth", self._on_truth)
 
-    def _on_truth(self, sample) -> None:
-        self.t = max(self.t, json.loads(sample.payload.to_bytes())["t"])
+    def read(self, timeout: float = 5.0) -> float:
+        """The time of the next truth record published."""
+        sub = self.session.declare_subscriber(self.key, zenoh.handlers.FifoChannel(16))
+        try:
+            deadline = time.monotonic() + timeout
+            while (sample := sub.handler.try_recv()) is None and time.monotonic() < deadline:
+                time.sleep(0.001)
+        finally:
+            sub.undeclare()
+        if sample is None:
+            raise RuntimeError("no sim/truth on the bus")
+        return json.loads(sample.payload.to_bytes())["t"]
 
     def close(self) -> None:
-        self.sub.undeclare()
         self.session.close()
 
 
@@ -109,9 +118,9 @@ def lockstep_pair(seconds: float, rate: float, record: bool) -> tuple[float, str
         stack.set_mode(16)
         stack.arm()
         time.sleep(1.0)
-        t_start, w0 = clock.t, time.perf_counter()
+        t_start, w0 = clock.read(), time.perf_counter()
         time.sleep(seconds)
-        t_end, wall = clock.t, time.perf_counter() - w0
+        t_end, wall = clock.read(), time.perf_counter() - w0
     finally:
         clock.close()
         stack.close()

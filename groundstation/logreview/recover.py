@@ -18,6 +18,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from groundstation.logreview.reader import LogError
+from groundstation.mcap_writer import ChunkWriter
 
 
 @dataclass
@@ -116,7 +117,7 @@ def recover(path: str | Path, output: str | Path | None = None) -> RecoverResult
             out.close()
             tmp.unlink()
             raise LogError(f"{src}: not an MCAP file ({exc})") from None
-        writer = Writer(out, compression=CompressionType.ZSTD)
+        writer = ChunkWriter(out, compression=CompressionType.ZSTD)
         header = first if isinstance(first, Header) else Header("", "")
         writer.start(header.profile, header.library or "recovered")
         rebuild = _Rebuilder(writer, result)

@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType
 
 from auvlink.topics import (
     ControlCommand,
@@ -21,6 +21,7 @@ from auvlink.topics import (
     SimTruth,
     VehicleStatus,
 )
+from groundstation.mcap_writer import ChunkWriter
 from groundstation.recorder import TopicChannels, publish_time_ns
 
 LOG_TIME_ORIGIN_NS = 1_800_000_000_000_000_000
@@ -118,7 +119,7 @@ def write_synthetic_log(
     t = np.arange(int(round(duration * rate))) / rate
     count = 0
     with open(path, "wb") as f:
-        writer = Writer(f, compression=CompressionType.ZSTD)
+        writer = ChunkWriter(f, compression=CompressionType.ZSTD)
         writer.start(library="auv-ladrc-sitl synthetic")
         writer.add_metadata("vehicle", {"name": "auv", "m11": "215"})
         writer.add_metadata("scenario", {"name": "synthetic", "seed": str(seed)})
