@@ -25,7 +25,7 @@ from mcap.writer import Writer
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 """Opcode, record length, channel id, sequence, log time, publish time (MCAP Message)."""
 _MESSAGE_FIELDS = 2 + 4 + 8 + 8
-_MESSAGE_RECORD = 1 + 8 + _MESSAGE_FIELDS
+_NO_TIME = 2**64
 
 
 class ChunkWriter(Writer):
@@ -63,7 +63,10 @@ class ChunkWriter(Writer):
 
     def add_messages(self, messages: Iterable[tuple[int, int, bytes, int, int]]) -> None:
         """Add (channel id, log time, data, publish time, sequence) messages in order: the
-        file is the one ``add_message`` on each would give, at a fraction of the cost."""
+        file is the one ``add_message`` on each would give, at a fraction of the cost.
+
+        The times and counts are kept in locals and settled into mcap's statistics and chunk
+        builder before a chunk is closed and at the end (min and max merge in any order)."""
         if not self.fast:
             for message in messages:
                 super().add_message(*message)
@@ -71,30 +74,46 @@ class ChunkWriter(Writer):
         stats, builder, chunk_size = self._stats, self._builder, self._chunk_size
         counts, indices = stats.channel_message_counts, builder.message_indices
         pack, head = _MESSAGE_HEAD.pack, Opcode.MESSAGE
-        records = builder.record_writer
-        write = records.write
+        buffer = builder.record_writer
+        write = buffer.write
+        offset = buffer.count
+        appenders: dict[int, Any] = {}
+        n, lo, hi = 0, _NO_TIME, -1
         for channel_id, log_time, data, publish_time, sequence in messages:
-            if stats.message_count == 0 or log_time < stats.message_start_time:
-                stats.message_start_time = log_time
-            if log_time > stats.message_end_time:
-                stats.message_end_time = log_time
+            if log_time < lo:
+                lo = log_time
+            if log_time > hi:
+                hi = log_time
             counts[channel_id] += 1
-            stats.message_count += 1
-            if builder.num_messages == 0 or log_time < builder.message_start_time:
-                builder.message_start_time = log_time
-            if log_time > builder.message_end_time:
-                builder.message_end_time = log_time
-            offset = records.count
-            index = indices.get(channel_id)
-            if index is None:
-                index = indices[channel_id] = MessageIndex(channel_id, [])
-            index.records.append((log_time, offset))
-            builder.num_messages += 1
-            write(
-                pack(
-                    head, _MESSAGE_FIELDS + len(data), channel_id, sequence, log_time, publish_time
-                )
-            )
-            write(data)
-            if offset + _MESSAGE_RECORD + len(data) > chunk_size:
+            append = appenders.get(channel_id)
+            if append is None:
+                index = indices.get(channel_id)
+                if index is None:
+                    index = indices[channel_id] = MessageIndex(channel_id, [])
+                append = appenders[channel_id] = index.records.append
+            append((log_time, offset))
+            length = _MESSAGE_FIELDS + len(data)
+            write(pack(head, length, channel_id, sequence, log_time, publish_time) + data)
+            offset += 9 + length
+            n += 1
+            if offset > chunk_size:
+                self._settle(n, lo, hi)
                 self._maybe_finalize()
+                appenders.clear()
+                offset = buffer.count
+                n, lo, hi = 0, _NO_TIME, -1
+        if n:
+            self._settle(n, lo, hi)
+
+    def _settle(self, n: int, lo: int, hi: int) -> None:
+        """Count ``n`` messages logged between ``lo`` and ``hi`` in the file's statistics and
+        the open chunk, as mcap's ``add_message`` would have one by one."""
+        stats, builder = self._stats, self._builder
+        if stats.message_count == 0 or lo < stats.message_start_time:
+            stats.message_start_time = lo
+        stats.message_end_time = max(stats.message_end_time, hi)
+        stats.message_count += n
+        if builder.num_messages == 0 or lo < builder.message_start_time:
+            builder.message_start_time = lo
+        builder.message_end_time = max(builder.message_end_time, hi)
+        builder.num_messages += n

@@ -24,7 +24,7 @@ import math
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -189,7 +189,6 @@ class Recorder:
 
     def _write_loop(self) -> None:
         queue, writer = self._queue, self._writer
-        receive = self._next_sample
         last_flush = time.monotonic()
         dirty = False
         while True:
@@ -198,7 +197,7 @@ class Recorder:
                 for name, record in queue.popleft()[1].items():
                     writer.add_metadata(name, record)
                     self.descriptions += 1
-            burst = self._take_burst(receive)
+            burst = self._take_burst()
             if burst:
                 writer.add_messages(burst)
                 self._written += len(burst)
@@ -212,17 +211,25 @@ class Recorder:
                     return
                 time.sleep(0.002)
 
-    def _take_burst(self, receive: Callable[[], zenoh.Sample | None]) -> list:
-        """The samples waiting in Zenoh's queue (at most BURST), as MCAP messages."""
+    def _take_burst(self) -> list[tuple[int, int, bytes, int, int]]:
+        """The samples waiting in Zenoh's queue (at most BURST), as MCAP messages: the hot
+        loop of a recording, ~1.5 us per sample."""
         burst: list[tuple[int, int, bytes, int, int]] = []
+        append, receive = burst.append, self._samples.try_recv
         channels, new_channel, now = self._channel_counts, self._new_channel, time.time_ns
-        while len(burst) < BURST and (sample := receive()) is not None:
-            key, payload, log_time = str(sample.key_expr), sample.payload.to_bytes(), now()
-            channel = channels.get(key) or new_channel(key)
-            channel[1] += 1
-            burst.append(
-                (channel[0], log_time, payload, publish_time_ns(payload, log_time), channel[1])
-            )
+        try:
+            for _ in range(BURST):
+                sample = receive()
+                if sample is None:
+                    break
+                key, payload, log_time = str(sample.key_expr), sample.payload.to_bytes(), now()
+                channel = channels.get(key) or new_channel(key)
+                channel[1] += 1
+                append(
+                    (channel[0], log_time, payload, publish_time_ns(payload, log_time), channel[1])
+                )
+        except zenoh.ZError:  # closed by undeclaring the subscriber, and drained
+            pass
         self._received += len(burst)
         return burst
 
@@ -231,13 +238,6 @@ class Recorder:
         self._describe_vehicle_of(key)
         channel = self._channel_counts[key] = [self._channels.channel_id(key), 0]
         return channel
-
-    def _next_sample(self) -> zenoh.Sample | None:
-        """The oldest queued sample; None when none is waiting (or none ever will)."""
-        try:
-            return self._samples.try_recv()
-        except zenoh.ZError:  # empty, and closed by undeclaring the subscriber
-            return None
 
     def _describe_vehicle_of(self, key: str) -> None:
         """Ask the process that published ``key`` (its vehicle's simulator for ``sim/...``,

@@ -6,6 +6,10 @@ reported), reading how much simulation time passed from the bus. Measures in the
 floor of the same exchange: ODOMETRY-sized datagrams echoed with HIL_ACTUATOR_CONTROLS-sized
 answers between two processes over raw UDP, no MAVLink and no physics, waiting as the pair
 waits (polling up to LOCKSTEP_SPIN, then sleeping) and, for comparison, sleeping at once.
+Each run is measured after a warm-up longer than the recorder's queue lasts, so a recorder that
+falls behind shows in the figure; the recorder's CPU share is printed beside it. With
+``--calibrate`` the pair also runs beside a plain CPU load of 10 % and 20 % of a core: on a
+machine whose two cores the pair keeps busy, what any other work costs it.
 Targets: 100x real time; recording at most 20 % slower.
 """
 
@@ -21,6 +25,7 @@ import socket
 import statistics
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import zenoh
@@ -104,43 +109,101 @@ class SimClock:
         self.session.close()
 
 
-def lockstep_pair(seconds: float, rate: float, record: bool) -> tuple[float, str]:
-    """Simulated seconds per wall second of the real pair, and the autopilot's timing line."""
+def cpu_seconds(pid: int) -> float:
+    """CPU time (user + system) a process has used so far, all its threads."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _load(duty: float, stop) -> None:
+    """A plain CPU load: busy ``duty`` of every 4 ms, asleep the rest."""
+    while not stop.is_set():
+        end = time.perf_counter() + 0.004 * duty
+        while time.perf_counter() < end:
+            pass
+        time.sleep(0.004 * (1.0 - duty))
+
+
+@dataclass
+class PairRun:
+    speed: float
+    """Simulated seconds per wall second."""
+    other_cpu: float
+    """Share of one core used by the recorder (or the calibration load) meanwhile."""
+    timing: str
+    """The autopilot's control-loop timing line."""
+
+
+def lockstep_pair(
+    seconds: float, rate: float, record: bool, warmup: float, load: float = 0.0
+) -> PairRun:
+    """The real pair for ``seconds`` after ``warmup``: long enough for a recorder that falls
+    behind to have filled its queue (QUEUE_CAPACITY samples), so that its steady pace is
+    what is measured. ``load``: a plain CPU load on the side instead, as that share of one
+    core."""
     tmp = Path(tempfile.mkdtemp(prefix="bench-lockstep-"))
     stack = Stack(tmp)
     clock = SimClock(stack.zenoh, stack.sysid)
+    stop = mp.Event()
+    other = None
     try:
         if record:
-            stack.recorder(tmp / "bench.mcap")
+            other = stack.recorder(tmp / "bench.mcap").pid
         stack.sitl("--lockstep")
         ap = stack.autopilot("--rate", str(rate))
         stack.wait_heartbeat()
         stack.set_mode(16)
         stack.arm()
-        time.sleep(1.0)
+        if load > 0.0:
+            hog = mp.Process(target=_load, args=(load, stop), daemon=True)
+            hog.start()
+            other = hog.pid
+        time.sleep(warmup)
+        c0 = cpu_seconds(other) if other else 0.0
         t_start, w0 = clock.read(), time.perf_counter()
         time.sleep(seconds)
         t_end, wall = clock.read(), time.perf_counter() - w0
+        c1 = cpu_seconds(other) if other else 0.0
     finally:
+        stop.set()
         clock.close()
         stack.close()
     timing = next((ln for ln in ap.output().splitlines() if "period" in ln), "")
-    return (t_end - t_start) / wall, timing
+    return PairRun((t_end - t_start) / wall, (c1 - c0) / wall, timing)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=8.0, help="wall seconds per run")
+    ap.add_argument("--seconds", type=float, default=10.0, help="wall seconds measured per run")
+    ap.add_argument(
+        "--warmup",
+        type=float,
+        default=5.0,
+        help="wall seconds before measuring (more than the recorder's queue holds)",
+    )
     ap.add_argument("--repeats", type=int, default=3, help="runs with and without recording")
     ap.add_argument("--rate", type=float, default=100.0, help="control rate, Hz")
+    ap.add_argument(
+        "--calibrate",
+        action="store_true",
+        help="also run the pair beside a plain CPU load of 10 %% and 20 %% of a core",
+    )
     args = ap.parse_args()
     plain, recorded, timing = [], [], ""
     for k in range(args.repeats):
-        speed, timing = lockstep_pair(args.seconds, args.rate, record=False)
-        plain.append(speed)
-        recorded.append(lockstep_pair(args.seconds, args.rate, record=True)[0])
-        print(f"run {k + 1}/{args.repeats}: {plain[-1]:.0f}x, recording {recorded[-1]:.0f}x")
-    speed, with_record = statistics.median(plain), statistics.median(recorded)
+        run = lockstep_pair(args.seconds, args.rate, False, args.warmup)
+        plain.append(run.speed)
+        timing = run.timing
+        recorded.append(lockstep_pair(args.seconds, args.rate, True, args.warmup))
+        print(
+            f"run {k + 1}/{args.repeats}: {plain[-1]:.0f}x, recording {recorded[-1].speed:.0f}x "
+            f"(recorder {100 * recorded[-1].other_cpu:.0f} % of a core)",
+            flush=True,
+        )
+    speed = statistics.median(plain)
+    with_record = statistics.median(r.speed for r in recorded)
+    recorder_cpu = statistics.median(r.other_cpu for r in recorded)
     floor = raw_udp_floor(min(args.seconds, 5.0), LOCKSTEP_SPIN)
     sleeping_floor = raw_udp_floor(min(args.seconds, 5.0), 0.0)
     print(
@@ -148,10 +211,20 @@ def main() -> None:
         f"{min(plain):.0f}-{max(plain):.0f}) at {args.rate:g} Hz control, physics 400 Hz "
         f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s; target 100x"
     )
+    speeds = [r.speed for r in recorded]
     print(
-        f"with groundstation record: {with_record:.0f}x ({min(recorded):.0f}-{max(recorded):.0f}), "
-        f"{100 * (1 - with_record / speed):.0f} % slower; target at most 20 %"
+        f"with groundstation record: {with_record:.0f}x ({min(speeds):.0f}-{max(speeds):.0f}), "
+        f"{100 * (1 - with_record / speed):.0f} % slower; target at most 20 %; the recorder "
+        f"used {100 * recorder_cpu:.0f} % of a core ({with_record * args.rate * 6:,.0f} msg/s)"
     )
+    if args.calibrate:
+        for duty in (0.1, 0.2):
+            run = lockstep_pair(args.seconds, args.rate, False, args.warmup, load=duty)
+            print(
+                f"beside a plain CPU load of {100 * run.other_cpu:.0f} % of a core: "
+                f"{run.speed:.0f}x, {100 * (1 - run.speed / speed):.0f} % slower",
+                flush=True,
+            )
     print(
         f"raw UDP floor, waiting as the pair waits: {floor:.0f} exchanges/s "
         f"({floor / args.rate:.0f}x at {args.rate:g} Hz); pair / floor = "
