@@ -1,11 +1,11 @@
 """mcap's Writer with a cheaper ``add_message``: the recorder's hot path.
 
 mcap's own ``add_message`` builds a Message record object and writes it field by field (five
-struct packs, a seek back for the length): ~3 us per message here, ~5 us inside a lockstep run,
-the largest cost of recording it. ``ChunkWriter.add_message`` writes the same record with one
-struct pack into the same chunk, keeps the same message index and statistics, and leaves
-everything else (schemas, channels, chunks, compression, summary, indexes) to mcap. Its files are
-byte-identical to mcap's (tests/test_mcap_writer.py).
+struct packs, a seek back for the length): ~3.5 us per message here, ~4 us inside a lockstep
+run, the largest cost of recording it. ``ChunkWriter.add_messages`` writes the same records with
+one struct pack each into the same chunk (~1 us), keeps the same message indexes and statistics,
+and leaves everything else (schemas, channels, chunks, compression, summary, indexes) to mcap.
+Its files are byte-identical to mcap's (tests/test_mcap_writer.py).
 
 It reaches into two private attributes of mcap's Writer (its statistics and its chunk builder).
 Where an mcap release no longer has them, the Writer keeps its own ``add_message``: slower,

@@ -46,6 +46,7 @@ QUEUE_CAPACITY = 200_000
 PERMISSIVE_SCHEMA = json.dumps(
     {"description": "a topic this recorder version does not know; any JSON value"}
 ).encode()
+_SEQUENCE_MASK = 0xFFFF_FFFF
 _T_PREFIX = b'{"t":'
 _NEVER = 1e10
 """Seconds: a simulation time beyond this (three centuries) is not a time."""
@@ -224,9 +225,9 @@ class Recorder:
                     break
                 key, payload, log_time = str(sample.key_expr), sample.payload.to_bytes(), now()
                 channel = channels.get(key) or new_channel(key)
-                channel[1] += 1
+                channel[1] = sequence = (channel[1] + 1) & _SEQUENCE_MASK  # MCAP's is 32 bits
                 append(
-                    (channel[0], log_time, payload, publish_time_ns(payload, log_time), channel[1])
+                    (channel[0], log_time, payload, publish_time_ns(payload, log_time), sequence)
                 )
         except zenoh.ZError:  # closed by undeclaring the subscriber, and drained
             pass
