@@ -225,7 +225,8 @@ class Recorder:
                     break
                 key, payload, log_time = str(sample.key_expr), sample.payload.to_bytes(), now()
                 channel = channels.get(key) or new_channel(key)
-                channel[1] = sequence = (channel[1] + 1) & _SEQUENCE_MASK  # MCAP's is 32 bits
+                channel[1] += 1
+                sequence = channel[1] & _SEQUENCE_MASK  # MCAP's sequence has 32 bits
                 append(
                     (channel[0], log_time, payload, publish_time_ns(payload, log_time), sequence)
                 )
