@@ -37,6 +37,7 @@ from autopilot.timing import LoopTimer
 from autopilot.trajectory import ReferenceSample
 from auvlink.bus import (
     BATCH_WINDOW_S,
+    STARTUP_HOLD_S,
     BusConfig,
     BusError,
     BusPublisher,
@@ -183,7 +184,9 @@ class Autopilot:
             self.sim.close()
             self.gcs.close()
             raise UserError(str(exc)) from None
-        self.publisher = BusPublisher(self.bus, self.sysid, batch_window=BATCH_WINDOW_S)
+        self.publisher = BusPublisher(
+            self.bus, self.sysid, batch_window=BATCH_WINDOW_S, hold_for_subscribers=STARTUP_HOLD_S
+        )
         self._kind = args.controller
         self.bus.serve(config_key(self.sysid, "autopilot"), self._describe)
 

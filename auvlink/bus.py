@@ -308,6 +308,13 @@ lockstep does (real time flushes every tick). Measured with a recorder on the bu
 30-100 ms: every batch wakes Zenoh's threads in three processes."""
 
 
+STARTUP_HOLD_S = 2.0
+"""Longest the processes hold their first records for subscribers (a recorder started first
+is heard of ~0.3 s after they join)."""
+MATCH_CHECK_S = 0.01
+"""How often a holding publisher asks Zenoh whether its topics have subscribers."""
+
+
 class BusPublisher:
     """One declared publisher per topic of vehicle ``sysid``; ``publish`` sends a record.
 
@@ -318,6 +325,11 @@ class BusPublisher:
     recorder keep up without starving the pair. Callers flush when a tick's records are all
     out in real time (no added latency) and call ``flush_due`` from their loop, so records
     never wait long for the next publish when the loop stalls.
+
+    Zenoh drops the puts a publisher makes before it has heard of a subscriber, ~0.3 s after
+    a process joins the bus: with ``hold_for_subscribers`` > 0 the first records wait until
+    every topic has one, or for that many seconds at most, so that a recorder started first
+    gets a run from its first record.
     """
 
     def __init__(
@@ -327,6 +339,7 @@ class BusPublisher:
         record_types: Iterable[type[Record]] = RECORD_TYPES,
         block: bool = False,
         batch_window: float = 0.0,
+        hold_for_subscribers: float = 0.0,
     ) -> None:
         self.sysid = sysid
         self._bus = bus
@@ -335,8 +348,10 @@ class BusPublisher:
         self.counts: Counter[str] = Counter()
         """Records published per topic: what a complete recording must hold."""
         self.batch_window = batch_window
-        self._pending: list[tuple[zenoh.Publisher, bytes]] = []
+        self._pending: list[tuple[type[Record], bytes]] = []
         self._oldest = 0.0
+        self._hold_until = time.monotonic() + hold_for_subscribers if hold_for_subscribers else 0.0
+        self._next_match_check = 0.0
 
     def publish(self, record: Record) -> None:
         """Put one record on its topic (JSON, non-finite floats as null), or queue it."""
@@ -345,13 +360,13 @@ class BusPublisher:
         except KeyError:
             raise TypeError(f"no publisher declared for {type(record).__name__}") from None
         self.counts[record.TOPIC] += 1
-        if self.batch_window <= 0.0 and not self._pending:
+        if self.batch_window <= 0.0 and not self._pending and self._hold_until == 0.0:
             publisher.put(record.to_bytes())
             return
         now = time.monotonic()
         if not self._pending:
             self._oldest = now
-        self._pending.append((publisher, record.to_bytes()))
+        self._pending.append((record.__class__, record.to_bytes()))
         if now - self._oldest >= self.batch_window:
             self.flush()
 
@@ -377,10 +392,25 @@ class BusPublisher:
             self.flush()
 
     def flush(self) -> None:
-        """Send every queued record now, in order."""
+        """Send every queued record now, in order (unless still holding for subscribers)."""
+        if self._hold_until and self._holding():
+            return
         pending, self._pending = self._pending, []
-        for publisher, payload in pending:
-            publisher.put(payload)
+        publishers = self._publishers
+        for record_type, payload in pending:
+            publishers[record_type].put(payload)
+
+    def _holding(self) -> bool:
+        """True while the first records wait for subscribers (see the class doc)."""
+        now = time.monotonic()
+        if now < self._hold_until:
+            if now < self._next_match_check:
+                return True
+            self._next_match_check = now + MATCH_CHECK_S
+            if not self.matched():
+                return True
+        self._hold_until = 0.0
+        return False
 
     def counts_line(self) -> str:
         return ", ".join(f"{topic} {n}" for topic, n in sorted(self.counts.items()))
@@ -404,6 +434,7 @@ class BusPublisher:
 
     def close(self) -> None:
         """Send what is queued, undeclare the publishers (the session stays open)."""
+        self._hold_until = 0.0
         self.flush()
         for p in self._publishers.values():
             p.undeclare()

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 from auvlink.bus import (
     BATCH_WINDOW_S,
+    STARTUP_HOLD_S,
     Bus,
     BusConfig,
     BusError,
@@ -119,7 +120,13 @@ class Simulator:
         self._last_answer_wall = -math.inf
         self._next_heartbeat = 0.0
         self.publisher = (
-            BusPublisher(bus, sysid, block=lockstep, batch_window=BATCH_WINDOW_S)
+            BusPublisher(
+                bus,
+                sysid,
+                block=lockstep,
+                batch_window=BATCH_WINDOW_S,
+                hold_for_subscribers=STARTUP_HOLD_S,
+            )
             if bus is not None
             else None
         )

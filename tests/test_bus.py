@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 
 import pytest
 
@@ -303,5 +304,28 @@ def test_a_batching_publisher_holds_records_until_due_and_loses_none():
             assert inbox.items[50][0] == "auv/7/status"
             pub.publish(records[0])
             assert wait_for(lambda: len(inbox.items) == 52, 10.0)  # window 0: at once
+        finally:
+            outside.close()
+
+
+@pytest.mark.parametrize("hold", [0.0, 3.0])
+def test_a_holding_publisher_keeps_its_first_records_for_a_subscriber_that_comes_late(hold):
+    inbox = Inbox()
+    endpoint = free_endpoint()
+    with open_bus(BusConfig(endpoint=endpoint)) as bus:
+        pub = BusPublisher(bus, 5, [SimTruth], hold_for_subscribers=hold)
+        for k in range(20):  # nobody listens yet
+            pub.publish(SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0))
+            pub.flush()
+        outside = outside_session(endpoint)
+        try:
+            outside.declare_subscriber("auv/5/**", inbox)
+            assert pub.wait_matched(5.0)
+            pub.publish(SimTruth(20, 20, 0, 0, 0, 0, 0, 0, 0))
+            pub.flush()
+            assert wait_for(lambda: len(inbox.items) >= (21 if hold else 1), 5.0)
+            time.sleep(0.2)
+            got = [json.loads(p)["t"] for _, p in inbox.items]
+            assert got == (list(range(21)) if hold else [20])  # without a hold, lost
         finally:
             outside.close()

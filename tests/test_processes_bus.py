@@ -90,3 +90,30 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
             topic = channel.topic.split("/", 2)[2]
             counts[topic] = counts.get(topic, 0) + 1
     assert counts == published
+
+
+def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(stack, tmp_path):
+    """Zenoh drops the puts a publisher makes before it has heard of the subscriber; the
+    processes hold their first records until the recorder's subscription has reached them."""
+    path = tmp_path / "run.mcap"
+    recorder = stack.recorder(path)
+    stack.wait_bus()
+    sim = stack.sitl()
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    time.sleep(2.0)
+    assert ap.stop() == 0 and sim.stop() == 0
+    time.sleep(0.5)
+    assert recorder.stop() == 0
+    published = published_counts(sim.output()) | published_counts(ap.output())
+    assert published["sim/truth"] > 100
+    with open(path, "rb") as f:
+        counts: dict[str, int] = {}
+        first_truth = None
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            topic = channel.topic.split("/", 2)[2]
+            counts[topic] = counts.get(topic, 0) + 1
+            if topic == "sim/truth" and first_truth is None:
+                first_truth = json.loads(message.data)["t"]
+    assert first_truth == 0.0
+    assert counts == published
