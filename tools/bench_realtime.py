@@ -17,6 +17,7 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
+from tools.scenario_table import lost_messages
 from tools.stack import Stack, published_counts
 
 
@@ -44,8 +45,6 @@ def main() -> None:
                 print(f"\r{rate:g} Hz: {end - time.time():5.0f} s left", end="", flush=True)
                 time.sleep(1.0)
         finally:
-            for process in reversed(stack.processes):  # the recorder last: it gets everything
-                process.stop()
             stack.close()
         if args.record:
             print(f"\r{rate:g} Hz: {_recording_check(tmp / 'bench.mcap', stack)}")
@@ -57,15 +56,20 @@ def main() -> None:
 
 
 def _recording_check(path: Path, stack: Stack) -> str:
-    """The recording's message count against what the two processes say they published."""
+    """The recording's count per topic against what the two processes say they published."""
     with open(path, "rb") as f:
-        counts = make_reader(f).get_summary().statistics.channel_message_counts
-    published = {}
+        summary = make_reader(f).get_summary()
+    logged = {
+        summary.channels[channel].topic.split("/", 2)[2]: n
+        for channel, n in summary.statistics.channel_message_counts.items()
+    }
+    published: dict[str, int] = {}
     for process in stack.processes[1:]:
-        published.update(published_counts(process.output()))
-    recorded = sum(counts.values())
-    sent = sum(published.values())
-    return f"recorded {recorded} messages of {sent} published ({sent - recorded} lost)"
+        published |= published_counts(process.output())
+    lost = lost_messages(published, logged)
+    return f"recorded {sum(logged.values())} messages of {sum(published.values())} published; " + (
+        "nothing lost" if not lost else f"LOST (topic, published, logged): {lost}"
+    )
 
 
 if __name__ == "__main__":

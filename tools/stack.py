@@ -230,6 +230,8 @@ class Stack:
             self._gcs = None
 
     def close(self) -> None:
-        for p in self.processes:
+        """Stop the processes, the last started first: a recorder started before the vehicle
+        stops after it and gets everything it published."""
+        for p in reversed(self.processes):
             p.stop()
         self.close_gcs()
