@@ -95,7 +95,11 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
     stack.set_mode(POSHOLD)
     assert stack.arm().result == 0
     junk = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    foreign = mavutil.mavlink.MAVLink(None, srcSystem=77, srcComponent=1)
+
+    def other_than_ours(sysid: int) -> int:  # the stack's sysid follows its instance
+        return sysid if sysid != stack.sysid else sysid + 1
+
+    foreign = mavutil.mavlink.MAVLink(None, srcSystem=other_than_ours(77), srcComponent=1)
     bad_fix = mavutil.mavlink.MAVLink_odometry_message(
         1, 1, 12, float("nan"), 0, 0, [1, 0, 0, 0], *[0.0] * 6, [0.0] * 21, [0.0] * 21
     ).pack(foreign)
@@ -105,7 +109,9 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
         b"\xfd" + b"\xff" * 40,
         b"garbage" * 20,
         bad_fix,
-        foreign.command_long_encode(99, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0).pack(foreign),
+        foreign.command_long_encode(other_than_ours(99), 1, 400, 0, 1, 0, 0, 0, 0, 0, 0).pack(
+            foreign
+        ),
     ]
     autopilot_gcs_socket = next(iter(stack.gcs().clients))  # where its telemetry comes from
     for _ in range(50):
