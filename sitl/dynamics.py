@@ -63,6 +63,8 @@ class VehicleModel:
             raise ValueError("a parameter change cannot add or remove thrusters")
         self.params = params
         self._cols = [t.generalised_force() for t in params.thrusters]
+        self._limits = [t.max_thrust for t in params.thrusters]
+        self._fold_efficiency()
         tau = params.thruster_time_constant
         self._lag = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
         self._derivative = _rigid_body_derivative(params)
@@ -89,10 +91,10 @@ class VehicleModel:
         """Set each thruster's commanded thrust (N), clamped to its limit."""
         if len(newtons) != len(self.thrust_command):
             raise ValueError(f"expected {len(self.thrust_command)} thrust values")
-        cmd = self.thrust_command
-        for i, (t, f) in enumerate(zip(self.params.thrusters, newtons, strict=True)):
-            m = t.max_thrust
-            cmd[i] = m if f > m else (-m if f < -m else f)
+        self.thrust_command[:] = cmd = [
+            m if f > m else (-m if f < -m else f)
+            for f, m in zip(newtons, self._limits)  # noqa: B905 - length checked above
+        ]
         self._tau_cmd = self._force_of(cmd)
 
     def set_efficiency(self, efficiency: list[float]) -> None:
@@ -100,12 +102,19 @@ class VehicleModel:
         if len(efficiency) != len(self.efficiency):
             raise ValueError(f"expected {len(self.efficiency)} efficiency values")
         self.efficiency = list(efficiency)
+        self._fold_efficiency()
         self._tau_cmd = self._force_of(self.thrust_command)
+
+    def _fold_efficiency(self) -> None:
+        """The force each newton of command gives, efficiency included (read every tick)."""
+        self._effective = [
+            (cx * e, cy * e, cz * e, cn * e)
+            for (cx, cy, cz, cn), e in zip(self._cols, self.efficiency, strict=True)
+        ]
 
     def _force_of(self, thrust: list[float]) -> tuple[float, float, float, float]:
         X = Y = Z = N = 0.0
-        for (cx, cy, cz, cn), f, e in zip(self._cols, thrust, self.efficiency, strict=True):
-            f *= e
+        for (cx, cy, cz, cn), f in zip(self._effective, thrust):  # noqa: B905 - one per thruster
             X += cx * f
             Y += cy * f
             Z += cz * f
@@ -142,6 +151,8 @@ class VehicleModel:
         x, y, z, p, u, v, w, r = self._s
         f = self._derivative
         cur = self.current
+        if cur == (0.0, 0.0, 0.0):
+            cur = None
         for _ in range(n):
             X += lag * (cX - X)
             Y += lag * (cY - Y)
@@ -193,11 +204,17 @@ def _rigid_body_derivative(P: VehicleParams):
     i11, i22, i33, i44 = 1.0 / m11, 1.0 / m22, 1.0 / m33, 1.0 / m44
 
     def derivative(p, u, v, w, r, X, Y, Z, N, current):
+        """``current`` (north, east, down) or None in still water: the common case skips
+        its terms (~4 % of a closed-loop run)."""
         c, s = cos(p), sin(p)
-        cx, cy, cz = current
-        uc = c * cx + s * cy
-        vc = c * cy - s * cx
-        ur, vr, wr = u - uc, v - vc, w - cz
+        if current is None:
+            uc = vc = 0.0
+            ur, vr, wr = u, v, w
+        else:
+            cx, cy, cz = current
+            uc = c * cx + s * cy
+            vc = c * cy - s * cx
+            ur, vr, wr = u - uc, v - vc, w - cz
         return (
             u * c - v * s,
             u * s + v * c,

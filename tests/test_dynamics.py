@@ -69,6 +69,33 @@ def test_vehicle_without_thrust_drifts_with_the_current():
     assert (north, east, s.w) == pytest.approx((0.2, -0.1, 0.05), abs=1e-6)
 
 
+def test_still_water_takes_the_same_physics_as_a_vanishing_current():
+    """Still water skips the current's terms (the common case, the hot path): it must be the
+    limit of the general form, not a different model."""
+    runs = []
+    for current in ((0.0, 0.0, 0.0), (1e-12, -1e-12, 1e-12)):
+        model = VehicleModel(AUV, MOVING)
+        model.current = current
+        model.command_thrust([80.0, -40.0, 60.0, 20.0, 30.0, -30.0, 10.0, 50.0])
+        model.advance(30.0)
+        s = model.state
+        runs.append([s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r])
+    assert runs[0] == pytest.approx(runs[1], abs=1e-9)
+    assert max(abs(v) for v in runs[0][4:]) > 0.05  # the vehicle moved: the check has teeth
+
+
+def test_a_weakened_thruster_scales_its_force_and_its_command_stays():
+    model = VehicleModel(replace(AUV, thruster_time_constant=0.0))
+    command = [100.0, 100.0, 100.0, 100.0, 0, 0, 0, 0]
+    model.command_thrust(command)
+    model.step()
+    full = model.thruster_force()[0]
+    model.set_efficiency([0.5, 0.5, 0.5, 0.5, 1, 1, 1, 1])
+    model.step()
+    assert model.thruster_force()[0] == pytest.approx(0.5 * full)
+    assert model.thrust_command == command
+
+
 def test_thrust_follows_its_command_with_the_vehicle_time_constant():
     model = VehicleModel(AUV)
     tau = AUV.thruster_time_constant
