@@ -414,7 +414,9 @@ class Autopilot:
         pub(ControlDisturbance(t, *out.disturbance))
         X, Y, Z, N = out.force_body
         pub(ControlCommand(t, X, Y, Z, N, tuple(self._controls), out.saturated))
-        if ref is not None:
+        if ref is None:
+            pub(ControlSetpoint.untracked(t))
+        else:
             pub(ControlSetpoint(t, *ref.pos, *ref.vel, *ref.acc))
         c, stats = self.commander, self._stats
         seq = c.mission_seq if len(c.mission) else -1

@@ -155,6 +155,14 @@ class ControlSetpoint(Record):
     az: float = _doc("down acceleration reference, m/s^2")
     r_dot: float = _doc("yaw acceleration reference, rad/s^2")
 
+    @classmethod
+    def untracked(cls, t: float) -> ControlSetpoint:
+        """No reference at ``t`` (disarmed, MANUAL, a latched navigation failsafe): every axis
+        NaN (null on the bus), as PX4's setpoints mark what is not controlled, so the topic
+        is there whatever the vehicle does."""
+        nan = math.nan
+        return cls(t, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan)
+
 
 @dataclass(slots=True)
 class ControlDisturbance(Record):

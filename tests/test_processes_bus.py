@@ -69,6 +69,36 @@ def test_an_outside_session_sees_every_topic(stack, order):
     assert expected <= set(seen), f"missing {expected - set(seen)}"
 
 
+def test_every_topic_flows_before_arming_and_the_setpoint_says_nothing_is_tracked(stack):
+    """A recorder started on an idle vehicle gets every topic: the setpoint of a disarmed
+    vehicle comes with null axes rather than not at all."""
+    setpoints: list[dict] = []
+    seen: set[str] = set()
+
+    def on_sample(sample):
+        key = str(sample.key_expr)
+        seen.add(key)
+        if key.endswith("/control/setpoint"):
+            setpoints.append(json.loads(sample.payload.to_bytes()))
+
+    stack.sitl()
+    stack.autopilot()
+    session = outside_session(stack.zenoh)
+    sub = session.declare_subscriber("auv/**", on_sample)
+    try:
+        stack.wait_heartbeat()
+        expected = {f"auv/{stack.sysid}/{t}" for t in TOPICS}
+        deadline = time.time() + 10
+        while time.time() < deadline and not (expected <= seen and len(setpoints) > 10):
+            time.sleep(0.1)
+    finally:
+        sub.undeclare()
+        session.close()
+    assert expected <= seen, f"missing {expected - seen}"
+    assert setpoints and all(sp["x"] is None and sp["psi"] is None for sp in setpoints)
+    assert all(isinstance(sp["t"], float) for sp in setpoints)
+
+
 def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     path = tmp_path / "run.mcap"
     recorder = stack.recorder(path)
