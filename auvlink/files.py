@@ -1,4 +1,5 @@
-"""Files that must survive a crash mid-write: temp file in the same folder, fsync, rename."""
+"""Files: the user's text files read with one clear error, and files that must survive a crash
+mid-write (temp file in the same folder, fsync, rename)."""
 
 from __future__ import annotations
 
@@ -22,3 +23,14 @@ def atomic_write_json(path: Path, doc: object) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def read_user_text(path: Path, error: type[Exception] = ValueError) -> str:
+    """A text file the user named (vehicle, scenario, metadata), as UTF-8; ``error`` with one
+    line saying why it cannot be read (not text, no permission) instead of a traceback."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a UTF-8 text file (byte {exc.start} cannot be read)") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror}") from None

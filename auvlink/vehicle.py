@@ -12,6 +12,8 @@ from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 
+from auvlink.files import read_user_text
+
 
 class VehicleFileError(ValueError):
     """A vehicle file that cannot describe a vehicle; the message names the field."""
@@ -136,7 +138,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         raise VehicleFileError(
             f"no vehicle '{text_name}': not a bundled name ({', '.join(BUNDLED)}) nor a file"
         )
-    return parse_vehicle(path.read_text(), source=str(path))
+    return parse_vehicle(read_user_text(path, VehicleFileError), source=str(path))
 
 
 def parse_vehicle(text: str, source: str = "<string>") -> VehicleParams:

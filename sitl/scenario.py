@@ -52,6 +52,7 @@ from importlib import resources
 from pathlib import Path
 from typing import get_args
 
+from auvlink.files import read_user_text
 from auvlink.vehicle import VehicleParams
 from sitl.events import (
     CurrentGust,
@@ -110,7 +111,7 @@ def load_scenario(name_or_path: str | Path, vehicle: VehicleParams | None = None
         raise ScenarioError(
             f"no scenario '{text_name}': not a bundled name ({', '.join(bundled)}) nor a file"
         )
-    return parse_scenario(path.read_text(), str(path), vehicle)
+    return parse_scenario(read_user_text(path, ScenarioError), str(path), vehicle)
 
 
 def parse_scenario(

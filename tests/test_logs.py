@@ -188,11 +188,16 @@ def test_recovering_a_finished_file_keeps_everything(synthetic, tmp_path):
         ("plot", b"hello, not mcap", "not an MCAP file"),
         ("export", b"", "empty file"),
         ("recover", b"hello, not mcap", "not an MCAP file"),
+        ("recover", None, "No such file"),
+        ("recover", "directory", "Is a directory"),
+        ("summary", "directory", "Is a directory"),
     ],
 )
 def test_unreadable_files_give_one_line_and_status_2(tmp_path, content, needle, command):
     path = tmp_path / "input.mcap"
-    if content is not None:
+    if content == "directory":
+        path.mkdir()
+    elif content is not None:
         path.write_bytes(content)
     extra = ["-o", tmp_path / "out"] if command == "plot" else []
     done = groundstation("log", command, path, *extra)
@@ -200,6 +205,67 @@ def test_unreadable_files_give_one_line_and_status_2(tmp_path, content, needle, 
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and needle.lower() in lines[0].lower(), lines
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ("plot", "{log}", "-o", "/proc/no-such-dir/figures"),
+        ("export", "{log}", "-o", "/proc/no-such-dir/csv"),
+        ("compare", "{log}", "{log}", "-o", "/proc/no-such-dir/cmp"),
+        ("recover", "{log}", "-o", "/proc/no-such-dir/out.mcap"),
+    ],
+)
+def test_an_output_that_cannot_be_written_is_one_line_and_status_2(synthetic, command):
+    done = groundstation("log", *(a.format(log=synthetic) for a in command))
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot write /proc/no-such-dir" in lines[0], lines
+
+
+def test_a_recording_cut_right_after_its_magic_recovers_to_an_empty_whole_file(tmp_path):
+    cut = tmp_path / "cut.mcap"
+    with open(cut, "wb") as f:
+        Writer(f).start()
+    cut.write_bytes(cut.read_bytes()[:8])
+    done = groundstation("log", "recover", cut)
+    assert done.returncode == 0, done.stderr
+    assert "ends before its first record" in done.stdout
+    with open(tmp_path / "cut.recovered.mcap", "rb") as f:
+        reader = make_reader(f)
+        assert reader.get_summary() is not None
+        assert list(reader.iter_messages()) == []
+    assert not list(tmp_path.glob("*.part"))
+
+
+def test_values_of_the_wrong_type_on_a_known_topic_are_missing_not_a_crash(tmp_path):
+    """Another writer's (or a hand-edited) file: a known topic whose numbers came as strings."""
+    path = tmp_path / "odd_types.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        channels = TopicChannels(w)
+        truth, setpoint, status = (
+            channels.channel_id(k)
+            for k in (SimTruth.key(1), ControlSetpoint.key(1), VehicleStatus.key(1))
+        )
+        for k in range(50):
+            t = 0.01 * k
+            ns = round(t * 1e9)
+            w.add_message(truth, ns, SimTruth(t, 0.1, 0, 0, 0, 0, 0, 0, 0).to_json().encode(), ns)
+            odd = {"t": t, "x": "0.0", "y": 0.0, "z": 0.0, "psi": 0.0}
+            w.add_message(setpoint, ns, json.dumps(odd).encode(), ns)
+            w.add_message(status, ns, json.dumps({"t": t, "mode": 3, "armed": "yes"}).encode(), ns)
+        w.finish()
+    log = read_log(path)
+    assert np.isnan(log.topic("control/setpoint").col("x")).all()
+    assert log.topic("control/setpoint").col("y").tolist() == [0.0] * 50
+    assert any("50 values of x" in p and "number" in p for p in log.problems), log.problems
+    assert any("values of mode" in p for p in log.problems), log.problems
+    for command in (("summary",), ("plot", "-o", tmp_path / "figures"), ("compare", path)):
+        done = groundstation("log", command[0], path, *command[1:])
+        assert done.returncode == 0, done.stderr
+        assert "Traceback" not in done.stderr and "values of x" in done.stderr
 
 
 def test_bad_payloads_are_skipped_and_reported(tmp_path):

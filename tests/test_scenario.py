@@ -229,3 +229,10 @@ def test_events_given_inline_are_named_by_number_alone():
 def test_text_that_is_not_toml_is_refused_with_tomllibs_line():
     with pytest.raises(ScenarioError, match=r"bad.toml: not valid TOML: .*line 2"):
         parse_scenario('name = "t"\nat = = 1\n', "bad.toml")
+
+
+def test_a_file_that_is_not_utf8_text_is_a_clear_error(tmp_path):
+    path = tmp_path / "binary.toml"
+    path.write_bytes(b'name = "t"\n\xff\xfe\x00 at = 1\n')
+    with pytest.raises(ScenarioError, match=r"binary.toml: not a UTF-8 text file \(byte 11"):
+        load_scenario(path)

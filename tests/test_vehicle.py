@@ -74,3 +74,10 @@ def test_unknown_vehicle_name_is_a_clear_error(tmp_path):
     path = tmp_path / "v.toml"
     path.write_text(GOOD)
     assert load_vehicle(path).name == "test"
+
+
+def test_a_file_that_is_not_utf8_text_is_a_clear_error(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(GOOD.replace('"test"', '"caf\xe9"').encode("latin-1"))
+    with pytest.raises(VehicleFileError, match=r"latin1.toml: not a UTF-8 text file \(byte \d+"):
+        load_vehicle(path)

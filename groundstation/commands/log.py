@@ -7,8 +7,10 @@ stderr, and whatever could be read is still summarised, plotted or exported.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 from auvlink.cli import UserError
@@ -87,14 +89,26 @@ def _directory(path: str) -> Path:
     return d
 
 
+@contextlib.contextmanager
+def _writing_into(directory: Path) -> Iterator[None]:
+    """An output that cannot be written (no such place, no permission, disk full) is one
+    line, not a traceback."""
+    try:
+        yield
+    except OSError as exc:
+        where = exc.filename or directory
+        raise UserError(f"cannot write {where}: {exc.strerror or exc}") from None
+
+
 def run_plot(args: argparse.Namespace) -> int:
     """Write the figures and list them."""
     from groundstation.logreview.plot import plot_log
 
     out = _directory(args.output)
     log = load(args.file)
-    for path in plot_log(log, out):
-        print(path)
+    with _writing_into(out):
+        for path in plot_log(log, out):
+            print(path)
     return 0
 
 
@@ -105,7 +119,9 @@ def run_export(args: argparse.Namespace) -> int:
     src = Path(args.file)
     out = _directory(args.output or str(src.with_name(src.stem + "_csv")))
     log = load(args.file)
-    for key, path in export_log(log, out).items():
+    with _writing_into(out):
+        files = export_log(log, out)
+    for key, path in files.items():
         print(f"{path}  ({len(log.series[key])} rows)")
     return 0
 
@@ -115,7 +131,9 @@ def run_compare(args: argparse.Namespace) -> int:
     from groundstation.logreview.compare import compare_logs
 
     out = _directory(args.output) if args.output else None
-    text, files = compare_logs(load(args.a), load(args.b), out)
+    a, b = load(args.a), load(args.b)
+    with _writing_into(out or Path(".")):
+        text, files = compare_logs(a, b, out)
     print(text)
     for path in files:
         print(path)

@@ -15,6 +15,7 @@ from typing import Any
 
 from auvlink.bus import BusConfig, BusError, add_bus_arguments, open_bus
 from auvlink.cli import UserError
+from auvlink.files import read_user_text
 from groundstation.recorder import Recorder, RecorderStats
 
 
@@ -58,10 +59,7 @@ def _pair(text: str, what: str) -> tuple[str, str]:
 def _read_table(path: str) -> dict[str, Any]:
     """A TOML or JSON file as a flat name -> value table (nested values stay JSON)."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise UserError(f"cannot read metadata file {path}: {exc.strerror}") from None
+    text = read_user_text(p, UserError)
     try:
         data = json.loads(text) if p.suffix == ".json" else tomllib.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as exc:

@@ -31,7 +31,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.records import Channel, Metadata
 
-from auvlink.topics import parse_key
+from auvlink.topics import parse_key, record_type_for_key
 
 try:  # optional: parses the float-heavy batches ~4x faster than json
     from orjson import loads as _fast_loads
@@ -237,6 +237,48 @@ def _decode(payloads: list[bytes]) -> tuple[list[dict], list[int]]:
             objects.append(o)
             keep.append(i)
     return objects, keep
+
+
+def _schema_kinds(key: str) -> dict[str, set[str]]:
+    """Field -> JSON types its schema allows, for a topic this version knows (else empty)."""
+    record_type = record_type_for_key(key)
+    if record_type is None:
+        return {}
+    properties = json.loads(record_type.schema_bytes()).get("properties", {})
+    kinds = {}
+    for name, prop in properties.items():
+        kind = prop.get("type")
+        kinds[name] = set(kind) if isinstance(kind, list) else {kind}
+    return kinds
+
+
+def _conform(series: Series) -> list[str]:
+    """Columns of a known topic in the types its schema gives, whatever another writer (or a
+    hand-edited file) put there: a number that came as a string is NaN, a mode that came as a
+    number is None. What had to be changed is reported, not raised downstream."""
+    problems = []
+    for name, kinds in _schema_kinds(series.key).items():
+        col = series.columns.get(name)
+        if col is None:
+            continue
+        if kinds & {"number", "integer", "boolean"} and (col.dtype == object or col.ndim != 1):
+            numbers = _numbers(col) if col.ndim == 1 else np.full(col.shape[0], np.nan)
+            wrong = int(np.sum(~np.isfinite(numbers))) - sum(v is None for v in col.tolist())
+            series.columns[name] = numbers
+        elif "string" in kinds and col.dtype != object:
+            wrong = int(np.sum(np.isfinite(col))) if col.ndim == 1 else len(col)
+            series.columns[name] = np.full(col.shape[0], None, dtype=object)
+        elif "array" in kinds and col.ndim != 2:
+            wrong = sum(v is not None for v in col.tolist())
+            series.columns[name] = np.full((col.shape[0], 0), np.nan)
+        else:
+            continue
+        if wrong > 0:
+            problems.append(
+                f"{series.key}: {wrong} values of {name} are not of the schema's type "
+                f"({'/'.join(sorted(k for k in kinds if k != 'null'))}); read as missing"
+            )
+    return problems
 
 
 def _merge(key: str, parts: list[_Part]) -> Series:
@@ -533,7 +575,8 @@ def read_log(path: str | Path, topics: Iterable[str] | None = None) -> LogData:
         if bad:
             problems.append(f"{bad} messages on {channel.topic} are not JSON objects; skipped")
         if any(pt.log_time.size for pt in plist):
-            series[channel.topic] = _merge(channel.topic, plist)
+            series[channel.topic] = merged = _merge(channel.topic, plist)
+            problems += _conform(merged)
     if orphans:
         problems.append(f"{orphans} messages on undeclared channels; skipped")
     return LogData(p, series, scan.metadata, problems, scan.finished)

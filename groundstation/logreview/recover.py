@@ -17,7 +17,7 @@ from mcap.records import Attachment, Channel, Chunk, Header, Message, Metadata, 
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
-from groundstation.logreview.reader import LogError
+from groundstation.logreview.reader import MAGIC, LogError
 from groundstation.mcap_writer import ChunkWriter
 
 
@@ -100,32 +100,50 @@ def recover(path: str | Path, output: str | Path | None = None) -> RecoverResult
     """
     src = Path(path)
     dst = Path(output) if output is not None else default_output(src)
-    if not src.is_file():
-        raise LogError(f"{src}: no such file")
-    if src.stat().st_size == 0:
-        raise LogError(f"{src}: empty file")
-    if dst.exists() and os.path.samefile(src, dst):
-        raise LogError("the output must be another file than the input")
-    result = RecoverResult(dst)
-    tmp = dst.with_name(dst.name + ".part")
-    with open(src, "rb") as f, open(tmp, "wb") as out:
-        reader = StreamReader(f, emit_chunks=True, record_size_limit=1 << 31)
-        records = reader.records
+    try:
+        f = open(src, "rb")  # noqa: SIM115 - closed below
+    except OSError as exc:
+        raise LogError(f"{src}: {exc.strerror}") from None
+    with f:
+        size = os.fstat(f.fileno()).st_size
+        if size == 0:
+            raise LogError(f"{src}: empty file")
+        if f.read(len(MAGIC)) != MAGIC:
+            raise LogError(f"{src}: not an MCAP file")
+        f.seek(0)
+        if dst.exists() and os.path.samefile(src, dst):
+            raise LogError("the output must be another file than the input")
+        tmp = dst.with_name(dst.name + ".part")
         try:
-            first = next(records)
-        except (McapError, ValueError, EOFError) as exc:
-            out.close()
-            tmp.unlink()
-            raise LogError(f"{src}: not an MCAP file ({exc})") from None
-        writer = ChunkWriter(out, compression=CompressionType.ZSTD)
-        header = first if isinstance(first, Header) else Header("", "")
-        writer.start(header.profile, header.library or "recovered")
-        rebuild = _Rebuilder(writer, result)
-        if not isinstance(first, Header):
-            rebuild.record(first)
-        _copy(records, rebuild, result)
+            with open(tmp, "wb") as out:
+                result = _rebuild(f, out, dst)
+            tmp.replace(dst)
+        except OSError as exc:
+            raise LogError(f"cannot write {dst}: {exc.strerror}") from None
+        finally:
+            tmp.unlink(missing_ok=True)  # a failure or an interruption leaves no .part behind
+    return result
+
+
+def _rebuild(f, out, dst: Path) -> RecoverResult:
+    """Copy the records of ``f`` (checked to start with the magic) into a new file ``out``."""
+    result = RecoverResult(dst)
+    records = StreamReader(f, emit_chunks=True, record_size_limit=1 << 31).records
+    writer = ChunkWriter(out, compression=CompressionType.ZSTD)
+    try:
+        first = next(records)
+    except (McapError, ValueError, EOFError, StopIteration):
+        writer.start("", "recovered")  # cut before its header: an empty, whole file
+        result.stopped = "the input ends before its first record"
         writer.finish()
-    tmp.replace(dst)
+        return result
+    header = first if isinstance(first, Header) else Header("", "")
+    writer.start(header.profile, header.library or "recovered")
+    rebuild = _Rebuilder(writer, result)
+    if not isinstance(first, Header):
+        rebuild.record(first)
+    _copy(records, rebuild, result)
+    writer.finish()
     return result
 
 
