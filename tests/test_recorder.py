@@ -182,7 +182,7 @@ def test_recorder_flushes_chunks_in_time_and_closes_cleanly(tmp_path):
     [
         (["--duration", "-1"], "--duration must be a positive"),
         (["--meta", "novalue"], "--meta must be NAME=VALUE"),
-        (["--meta-file", "x=/nonexistent.toml"], "cannot read metadata file"),
+        (["--meta-file", "x=/nonexistent.toml"], "metadata file /nonexistent.toml: cannot read"),
         (["--zenoh-endpoint", "nonsense"], "not a Zenoh endpoint"),
     ],
 )

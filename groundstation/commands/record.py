@@ -59,7 +59,10 @@ def _pair(text: str, what: str) -> tuple[str, str]:
 def _read_table(path: str) -> dict[str, Any]:
     """A TOML or JSON file as a flat name -> value table (nested values stay JSON)."""
     p = Path(path)
-    text = read_user_text(p, UserError)
+    try:
+        text = read_user_text(p)
+    except ValueError as exc:
+        raise UserError(f"metadata file {exc}") from None
     try:
         data = json.loads(text) if p.suffix == ".json" else tomllib.loads(text)
     except (ValueError, tomllib.TOMLDecodeError) as exc:
