@@ -81,15 +81,30 @@ def freeze_startup_objects() -> None:
     gc.freeze()
 
 
-def run_main(prog: str, body: Callable[[], int | None], argv: Sequence[str] | None = None) -> int:
-    """Run a command body; UserError and Stop become an exit status, not a traceback."""
+def run_main(
+    prog: str,
+    body: Callable[[], int | None],
+    argv: Sequence[str] | None = None,
+    runs_until_stopped: bool = True,
+) -> int:
+    """Run a command body; UserError and Stop become an exit status, not a traceback.
+
+    A process that ``runs_until_stopped`` (a simulator, an autopilot, a recorder) ends its
+    normal life on SIGINT or SIGTERM: status 0. A job with an end of its own (an export, a
+    mission run) that is stopped says so and exits 128 + the signal, as shells count, so a
+    script can tell an interrupted job from a finished one.
+    """
     try:
         return int(body() or 0)
     except UserError as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return exc.status
-    except Stop:
-        return 0
+    except Stop as stop:
+        if runs_until_stopped:
+            return 0
+        name = str(stop)
+        print(f"{prog}: interrupted by {name}", file=sys.stderr)
+        return 128 + signal.Signals[name].value if name in signal.Signals.__members__ else 130
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # `groundstation param list | head`: the reader left, not an error

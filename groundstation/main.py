@@ -29,7 +29,11 @@ def build_parser() -> Parser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     raise_stop_on_signals()
-    return run_main("groundstation", lambda: args.func(args))
+    return run_main(
+        "groundstation",
+        lambda: args.func(args),
+        runs_until_stopped=getattr(args, "runs_until_stopped", False),
+    )
 
 
 if __name__ == "__main__":

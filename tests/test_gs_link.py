@@ -8,6 +8,7 @@ The last tests run the ``groundstation`` console script as a real process.
 from __future__ import annotations
 
 import math
+import signal
 import subprocess
 import sys
 import time
@@ -241,3 +242,33 @@ def test_streaming_telemetry_does_not_hold_off_a_timeout(port):
             link.arm()
         assert time.monotonic() - started < 1.0
         assert vehicle.sent > 100
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupted_command_says_so_and_exits_128_plus_the_signal(sig, status):
+    """A job with an end of its own (here waiting for a vehicle that never comes) that is
+    stopped must not look finished to a script; the recorder, which runs until stopped, is
+    checked to exit 0 in test_recorder."""
+    port = free_udp_port()
+    gs = Path(sys.executable).with_name("groundstation")
+    proc = subprocess.Popen(
+        [gs, "--connect", f"udpin:127.0.0.1:{port}", "status"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 20
+    while not _catches(proc.pid, signal.SIGTERM) and time.monotonic() < deadline:
+        time.sleep(0.05)  # its own handlers are in (Python catches SIGINT from the start)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == status
+    assert err.strip().splitlines()[-1] == f"groundstation: interrupted by {sig.name}"
+
+
+def _catches(pid: int, sig: signal.Signals) -> bool:
+    """True once process ``pid`` has a handler for ``sig`` (its SigCgt mask in /proc)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("SigCgt:"):
+            return bool(int(line.split()[1], 16) >> (sig - 1) & 1)
+    return False

@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "metadata record NAME (repeatable)",
     )
     add_bus_arguments(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, runs_until_stopped=True)  # SIGINT/SIGTERM is how it ends
 
 
 def _pair(text: str, what: str) -> tuple[str, str]:
