@@ -221,6 +221,7 @@ def test_duration_stops_the_recording(tmp_path):
     assert time.monotonic() - started < 15
     summary, messages, metadata = read_mcap(out)
     assert messages == [] and "recording" in metadata
+    assert "warning: nothing was heard on the bus" in done.stderr  # nobody there: said so
 
 
 def test_a_recording_names_the_vehicle_file_scenario_and_parameters_the_processes_ran(

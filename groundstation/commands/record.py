@@ -133,6 +133,13 @@ def run(args: argparse.Namespace) -> int:
             f"wrote {out}: {stats.written} messages on {len(stats.topics)} topics",
             file=sys.stderr,
         )
+        if not stats.written and recorder.error is None:
+            where = ", ".join(config.connect) or config.config_file or config.endpoint
+            print(
+                f"groundstation: warning: nothing was heard on the bus ({where}): "
+                "are sitl and autopilot running, on the same Zenoh endpoint?",
+                file=sys.stderr,
+            )
     if recorder.error is not None:
         raise UserError(f"recording stopped early: {recorder.error}")
     return 0
