@@ -15,6 +15,7 @@ from mcap.writer import Writer
 
 import groundstation.logreview.reader as reader_module
 from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
+from groundstation.logreview.compare import align_at_arming
 from groundstation.logreview.export import csv_name
 from groundstation.logreview.reader import LogError, read_log
 from groundstation.logreview.recover import recover
@@ -360,6 +361,19 @@ def test_compare_side_by_side_and_overlaid(synthetic, tmp_path):
     assert "tracking (setpoint - truth) x RMS" in text
     figures = {p.name for p in (tmp_path / "cmp").iterdir()}
     assert figures >= {"path.png", "positions.png", "velocities.png", "errors.png", "forces.png"}
+
+
+def test_compare_lines_the_runs_up_at_arming(synthetic):
+    a = read_log(synthetic)
+    b = read_log(synthetic)
+    status_a, status = a.topic("status"), b.topic("status")
+    armed_a = status_a.t[np.flatnonzero(status_a.col("armed") > 0.5)[0]]
+    status.columns["armed"] = np.where(status.t < armed_a + 5.0, 0.0, 1.0)  # 5 s after A
+    aligned, shift = align_at_arming(a, b)
+    assert shift == pytest.approx(-5.0, abs=0.02)
+    for key, s in aligned.series.items():
+        assert s.t == pytest.approx(b.series[key].t + shift)
+    assert align_at_arming(a, a) == (a, 0.0)
 
 
 def test_topics_without_t_do_not_stretch_the_duration(tmp_path):

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+
+import numpy as np
 
 from groundstation.logreview.plot import Run, plot_runs
 from groundstation.logreview.reader import LogData
@@ -37,15 +39,16 @@ def compare_rows(a: LogSummary, b: LogSummary) -> list[Row]:
         if tb is None:
             continue
         for xa, xb in zip(ta.axes, tb.axes, strict=True):
-            rows.append(Row(f"{ta.name} {xa.axis} RMS", xa.rms, xb.rms))
-            rows.append(Row(f"{ta.name} {xa.axis} max", xa.max, xb.max))
-            rows.append(Row(f"{ta.name} {xa.axis} IAE", xa.iae, xb.iae))
+            unit = "rad" if xa.axis == "psi" else "m"
+            rows.append(Row(f"{ta.name} {xa.axis} RMS [{unit}]", xa.rms, xb.rms))
+            rows.append(Row(f"{ta.name} {xa.axis} max [{unit}]", xa.max, xb.max))
+            rows.append(Row(f"{ta.name} {xa.axis} IAE [{unit} s]", xa.iae, xb.iae))
             rows.append(Row(f"{ta.name} {xa.axis} settling [s]", xa.settling_s, xb.settling_s))
     if a.effort is not None and b.effort is not None:
         for name in a.effort.force_rms:
             rows.append(
                 Row(
-                    f"force {name} RMS",
+                    f"force {name} RMS [{'N m' if name == 'N' else 'N'}]",
                     a.effort.force_rms[name],
                     b.effort.force_rms.get(name, math.nan),
                 )
@@ -64,7 +67,7 @@ def _fmt(x: float) -> str:
 def format_comparison(a: LogSummary, b: LogSummary) -> str:
     """A table: figure, A, B, B - A."""
     width = 52
-    lines = [f"A: {a.path}", f"B: {b.path}", ""]
+    lines = [f"A: {a.path}{_controller(a)}", f"B: {b.path}{_controller(b)}", ""]
     lines.append(f"{'':{width}} {'A':>11} {'B':>11} {'B - A':>11}")
     for r in compare_rows(a, b):
         lines.append(f"{r.name:{width}} {_fmt(r.a):>11} {_fmt(r.b):>11} {_fmt(r.change):>11}")
@@ -73,10 +76,46 @@ def format_comparison(a: LogSummary, b: LogSummary) -> str:
     return "\n".join(lines)
 
 
+def _controller(s: LogSummary) -> str:
+    controller = s.metadata.get("autopilot", {}).get("controller")
+    return f" (controller {controller})" if controller else ""
+
+
+def run_label(label: str, log: LogData) -> str:
+    """``A: name (ladrc)``: which file and controller a curve is, in a plot's legend."""
+    controller = log.metadata.get("autopilot", {}).get("controller")
+    return f"{label}: {log.path.stem}" + (f" ({controller})" if controller else "")
+
+
+def _arming_time(log: LogData) -> float:
+    """Simulation time of the first armed status, NaN if the log never says."""
+    status = log.topic("status")
+    if status is None:
+        return math.nan
+    armed = np.flatnonzero(status.col("armed") > 0.5)
+    return float(status.t[armed[0]]) if armed.size else math.nan
+
+
+def align_at_arming(reference: LogData, other: LogData) -> tuple[LogData, float]:
+    """``other`` with its times moved so that it arms when ``reference`` does, and by how much
+    (0 when either never says): runs are armed after different idle times, and scenarios
+    count from arming, so overlays line up there."""
+    shift = _arming_time(reference) - _arming_time(other)
+    if not math.isfinite(shift) or shift == 0.0:
+        return other, 0.0
+    series = {key: replace(s, t=s.t + shift) for key, s in other.series.items()}
+    return replace(other, series=series), shift
+
+
 def compare_logs(
     a: LogData, b: LogData, out_dir: str | Path | None = None
 ) -> tuple[str, list[Path]]:
     """The comparison text, and overlaid figures in ``out_dir`` if given."""
     text = format_comparison(summarize_log(a), summarize_log(b))
-    files = plot_runs([Run("A", a), Run("B", b)], out_dir) if out_dir is not None else []
+    label_b = run_label("B", b)
+    b, shift = align_at_arming(a, b)
+    if shift:
+        label_b += f", shifted {shift:+.1f} s to arm with A"
+    runs = [Run(run_label("A", a), a), Run(label_b, b)]
+    files = plot_runs(runs, out_dir) if out_dir is not None else []
     return text, files

@@ -8,6 +8,7 @@ is recorded): a disarmed vehicle is not tracking anything.
 from __future__ import annotations
 
 import math
+import textwrap
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -317,14 +318,23 @@ def _num(x: float, digits: int = 3) -> str:
     return f"{x:.{digits}f}" if math.isfinite(x) else "-"
 
 
+METADATA_VALUE_CHARS = 60
+"""Longer metadata values (a vehicle file's text, a long command line) are shown as a length."""
+
+
 def format_summary(s: LogSummary, max_events: int = 40) -> str:
     """The summary as text for a terminal."""
     lines = [f"{s.path}: {s.messages} messages, {_num(s.duration_s, 1)} s of simulation time"]
     if not s.finished:
         lines.append("  (file not finished: damage is listed on stderr)")
     for name, data in s.metadata.items():
-        shown = ", ".join(f"{k}={v}" for k, v in list(data.items())[:6])
-        lines.append(f"  metadata {name}: {shown}")
+        shown = ", ".join(
+            f"{k}={v}" if len(str(v)) <= METADATA_VALUE_CHARS else f"{k}=({len(str(v))} chars)"
+            for k, v in data.items()
+        )
+        lines += textwrap.wrap(
+            f"metadata {name}: {shown}", 100, initial_indent="  ", subsequent_indent="      "
+        )
     lines.append("")
     lines.append(
         f"{'topic':32} {'count':>9} {'rate Hz':>9} {'first t':>9} {'last t':>9} "
@@ -338,7 +348,7 @@ def format_summary(s: LogSummary, max_events: int = 40) -> str:
         )
     for table in s.errors:
         lines.append("")
-        lines.append(f"{table.name} (armed samples; m, psi in rad)")
+        lines.append(f"{table.name} (armed samples; m, psi in rad; settle: s from arming)")
         lines.append(
             f"  {'axis':5} {'samples':>8} {'RMS':>9} {'max':>9} {'IAE':>10} "
             f"{'settle s':>9} {'RMS settled':>12}"
@@ -351,7 +361,7 @@ def format_summary(s: LogSummary, max_events: int = 40) -> str:
     if s.effort is not None:
         e = s.effort
         lines.append("")
-        lines.append("control effort")
+        lines.append("control effort (X, Y, Z in N, N in N m)")
         lines.append(
             "  force RMS " + "  ".join(f"{k}={_num(v, 1)}" for k, v in e.force_rms.items())
         )
