@@ -16,7 +16,7 @@ from mcap.writer import Writer
 import groundstation.logreview.reader as reader_module
 from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
 from groundstation.logreview.compare import align_at_arming
-from groundstation.logreview.export import csv_name
+from groundstation.logreview.export import csv_name, export_log
 from groundstation.logreview.reader import LogError, read_log
 from groundstation.logreview.recover import recover
 from groundstation.logreview.summary import summarize
@@ -374,6 +374,27 @@ def test_compare_lines_the_runs_up_at_arming(synthetic):
     for key, s in aligned.series.items():
         assert s.t == pytest.approx(b.series[key].t + shift)
     assert align_at_arming(a, a) == (a, 0.0)
+
+
+def test_status_exports_integers_booleans_and_failed_thrusters_as_written(tmp_path):
+    path = tmp_path / "failure.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        cid = TopicChannels(w).channel_id(VehicleStatus.key(1))
+        for k in range(20):
+            failed = ("T4",) if k >= 10 else ()
+            record = VehicleStatus(0.1 * k, "AUTO", 3, True, 2, "none", 10.0, 10.2, 0, failed)
+            w.add_message(cid, k, record.to_json().encode(), k)
+        w.finish()
+    log = read_log(path)
+    assert not log.problems
+    events = [e.text for e in summarize(path).events]
+    assert "thrusters found failed: T4" in events
+    (csv_path,) = export_log(log, tmp_path / "csv").values()
+    rows = list(csv.DictReader(csv_path.read_text().splitlines()))
+    assert (rows[0]["mode_number"], rows[0]["armed"], rows[0]["mission_seq"]) == ("3", "true", "2")
+    assert rows[0]["failed_thrusters"] == "" and rows[-1]["failed_thrusters"] == "T4"
 
 
 def test_topics_without_t_do_not_stretch_the_duration(tmp_path):

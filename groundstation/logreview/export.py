@@ -1,7 +1,9 @@
 """CSV per topic: one row per message, columns t, log_time and the record's fields.
 
-Arrays (the thruster commands) become numbered columns (thrust_0, thrust_1, ...), nested
-objects (the foxglove pose) JSON text; null and missing values are empty cells.
+Arrays of numbers (the thruster commands) become numbered columns (thrust_0, thrust_1, ...),
+lists of names (the failed thrusters) one comma-separated cell, nested objects (the foxglove
+pose) JSON text; integers and booleans of the known topics are written as such (19, true);
+null and missing values are empty cells.
 """
 
 from __future__ import annotations
@@ -11,9 +13,7 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
-
-from groundstation.logreview.reader import LogData, Series
+from groundstation.logreview.reader import LogData, Series, schema_kinds
 
 
 def csv_name(key: str) -> str:
@@ -21,17 +21,29 @@ def csv_name(key: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in key) + ".csv"
 
 
-def _columns(s: Series) -> tuple[list[str], list[np.ndarray]]:
-    names, cols = ["t", "log_time"], [s.t, s.log_time]
+def _columns(s: Series) -> tuple[list[str], list[list]]:
+    """Header and cell values: integers and booleans of a known topic's schema as such (the
+    reader holds every number as a float)."""
+    kinds = schema_kinds(s.key)
+    names, cols = ["t", "log_time"], [s.t.tolist(), s.log_time.tolist()]
     for name, values in s.columns.items():
         if values.ndim == 2:
             for j in range(values.shape[1]):
                 names.append(f"{name}_{j}")
-                cols.append(values[:, j])
+                cols.append(values[:, j].tolist())
+            continue
+        names.append(name)
+        kind = kinds.get(name, set())
+        if values.dtype != object and ("integer" in kind or "boolean" in kind):
+            as_type = _boolean if "boolean" in kind else int
+            cols.append([as_type(v) if math.isfinite(v) else None for v in values.tolist()])
         else:
-            names.append(name)
-            cols.append(values)
+            cols.append(values.tolist())
     return names, cols
+
+
+def _boolean(value: float) -> str:
+    return "true" if value > 0.5 else "false"
 
 
 def _cell(value: object) -> object:
@@ -49,11 +61,10 @@ def _cell(value: object) -> object:
 def export_series(s: Series, path: Path) -> int:
     """Write one topic; returns the row count."""
     names, cols = _columns(s)
-    as_lists = [c.tolist() for c in cols]
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(names)
-        for row in zip(*as_lists, strict=True):
+        for row in zip(*cols, strict=True):
             w.writerow([_cell(v) for v in row])
     return len(s)
 

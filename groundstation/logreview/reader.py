@@ -199,8 +199,12 @@ def _numbers(values: Iterable) -> np.ndarray:
 
 
 def _other_column(values: list) -> np.ndarray:
-    """Arrays of numbers become a 2-D float array (NaN-padded); anything else objects."""
-    if any(isinstance(v, list) for v in values):
+    """Arrays of numbers become a 2-D float array (NaN-padded), arrays of strings (the failed
+    thrusters' names) one comma-separated string; anything else objects."""
+    lists = [v for v in values if isinstance(v, list)]
+    if lists and all(isinstance(x, str) for v in lists for x in v) and any(lists):
+        values = [",".join(v) if isinstance(v, list) else v for v in values]
+    elif lists:
         try:
             out = np.array(values, dtype=float)
             if out.ndim == 2:
@@ -239,7 +243,7 @@ def _decode(payloads: list[bytes]) -> tuple[list[dict], list[int]]:
     return objects, keep
 
 
-def _schema_kinds(key: str) -> dict[str, set[str]]:
+def schema_kinds(key: str) -> dict[str, set[str]]:
     """Field -> JSON types its schema allows, for a topic this version knows (else empty)."""
     record_type = record_type_for_key(key)
     if record_type is None:
@@ -252,12 +256,16 @@ def _schema_kinds(key: str) -> dict[str, set[str]]:
     return kinds
 
 
+def _all_text(col: np.ndarray) -> bool:
+    return all(v is None or isinstance(v, str) for v in col.tolist())
+
+
 def _conform(series: Series) -> list[str]:
     """Columns of a known topic in the types its schema gives, whatever another writer (or a
     hand-edited file) put there: a number that came as a string is NaN, a mode that came as a
     number is None. What had to be changed is reported, not raised downstream."""
     problems = []
-    for name, kinds in _schema_kinds(series.key).items():
+    for name, kinds in schema_kinds(series.key).items():
         col = series.columns.get(name)
         if col is None:
             continue
@@ -268,7 +276,7 @@ def _conform(series: Series) -> list[str]:
         elif "string" in kinds and col.dtype != object:
             wrong = int(np.sum(np.isfinite(col))) if col.ndim == 1 else len(col)
             series.columns[name] = np.full(col.shape[0], None, dtype=object)
-        elif "array" in kinds and col.ndim != 2:
+        elif "array" in kinds and col.ndim != 2 and not _all_text(col):
             wrong = sum(v is not None for v in col.tolist())
             series.columns[name] = np.full((col.shape[0], 0), np.nan)
         else:
@@ -281,14 +289,23 @@ def _conform(series: Series) -> list[str]:
     return problems
 
 
+def _no_names(x: np.ndarray) -> np.ndarray:
+    out = np.empty(x.shape[0], dtype=object)
+    out[:] = [""] * x.shape[0]
+    return out
+
+
 def _merge(key: str, parts: list[_Part]) -> Series:
     """One Series from a channel's parts in file order, sorted by t."""
     n = [p.log_time.size for p in parts]
     names = list(dict.fromkeys(name for p in parts for name in p.columns))
     columns = {}
     for name in names:
-        like = next(p.columns[name] for p in parts if name in p.columns)
         pieces = [p.columns.get(name) for p in parts]
+        if any(x is not None and x.dtype == object for x in pieces):
+            # names in some parts, only empty lists (a 0-wide array) in others: empty names
+            pieces = [_no_names(x) if x is not None and x.ndim == 2 else x for x in pieces]
+        like = next(x for x in pieces if x is not None)
         if like.ndim == 2:
             width = max(x.shape[1] for x in pieces if x is not None)
             pieces = [_pad(x, k, width) for x, k in zip(pieces, n, strict=True)]

@@ -247,7 +247,7 @@ def status_events(status: Series | None) -> list[Event]:
 
     def changes(name: str, text) -> None:
         col = status.columns.get(name)
-        if col is None:
+        if col is None or col.ndim != 1:  # e.g. failed_thrusters with never a name in it
             return
         changed = np.flatnonzero(col[1:] != col[:-1]) + 1
         if col.dtype != object:
@@ -265,6 +265,10 @@ def status_events(status: Series | None) -> list[Event]:
     )
     changes(
         "failsafe", lambda v, old: f"failsafe {v}" if v else ("failsafe cleared" if old else "")
+    )
+    changes(
+        "failed_thrusters",
+        lambda v, old: f"thrusters found failed: {v}" if v else ("failures cleared" if old else ""),
     )
     return [Event(t, text) for t, _, text in sorted(events)]
 
