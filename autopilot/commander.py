@@ -106,6 +106,10 @@ class Commander:
             return Outcome(False, "Position target refused: x, y, z must be finite")
         if not -1.0 <= z <= self.limits.max_depth:
             return Outcome(False, f"Position target refused: depth {z:g} m out of range")
+        if max(abs(x), abs(y)) > self.limits.max_range:
+            return Outcome(
+                False, f"Position target refused: beyond the {self.limits.max_range:g} m range"
+            )
         target = Waypoint(
             0,
             (x, y, max(z, SURFACE_DEPTH)),

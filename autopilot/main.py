@@ -65,6 +65,7 @@ from auvlink.mavlink import (
     parse_host_port,
     parse_url,
     quaternion_yaw,
+    whole_number,
 )
 from auvlink.records import NavFix, RawMissionItem
 from auvlink.signing import load_signing_key, setup_signing
@@ -104,6 +105,8 @@ class Counters:
     resent_fixes: int = 0
     commands: int = 0
     refused_commands: int = 0
+    failed_messages: int = 0
+    """Ground-station messages whose handling failed (each said on stderr): a bug to report."""
 
 
 class Autopilot:
@@ -469,28 +472,40 @@ class Autopilot:
 
     def _serve_gcs(self, now: float) -> None:
         for msg in self.gcs.recv():
-            target = getattr(msg, "target_system", 0)
-            if target not in (0, self.sysid):
-                self.counters.foreign += 1
-                continue
-            kind = msg.get_type()
-            if kind == "HEARTBEAT":
-                if msg.type == mavlink.MAV_TYPE_GCS:
-                    self.failsafes.gcs_heard(now)
-            elif kind in ("COMMAND_LONG", "COMMAND_INT"):
-                self._on_command(msg)
-            elif kind == "SET_MODE":
-                outcome = self._set_mode(msg.base_mode, msg.custom_mode, 0)
-                self._ack(mavlink.MAVLINK_MSG_ID_SET_MODE, outcome, msg)
-            elif kind == "SET_POSITION_TARGET_LOCAL_NED":
-                self._on_position_target(msg)
-            elif kind.startswith("PARAM_"):
-                for out in self.params.handle(msg, now):
-                    self.gcs.send(out)
-            elif kind.startswith("MISSION_"):
-                for out in self.missions.handle(msg, now):
-                    self.gcs.send(out)
-                self._sync_mission_state()
+            try:
+                self._on_gcs_message(msg, now)
+            except Exception as exc:  # a message no check foresaw must not ground the vehicle
+                self.counters.failed_messages += 1
+                print(
+                    f"autopilot: error: {msg.get_type()} from {msg.get_srcSystem()}/"
+                    f"{msg.get_srcComponent()} dropped: {type(exc).__name__}: {exc}",
+                    file=sys.stderr,
+                    flush=True,
+                )
+
+    def _on_gcs_message(self, msg, now: float) -> None:
+        target = getattr(msg, "target_system", 0)
+        if target not in (0, self.sysid):
+            self.counters.foreign += 1
+            return
+        kind = msg.get_type()
+        if kind == "HEARTBEAT":
+            if msg.type == mavlink.MAV_TYPE_GCS:
+                self.failsafes.gcs_heard(now)
+        elif kind in ("COMMAND_LONG", "COMMAND_INT"):
+            self._on_command(msg)
+        elif kind == "SET_MODE":
+            outcome = self._set_mode(msg.base_mode, msg.custom_mode, 0)
+            self._ack(mavlink.MAVLINK_MSG_ID_SET_MODE, outcome, msg)
+        elif kind == "SET_POSITION_TARGET_LOCAL_NED":
+            self._on_position_target(msg)
+        elif kind.startswith("PARAM_"):
+            for out in self.params.handle(msg, now):
+                self.gcs.send(out)
+        elif kind.startswith("MISSION_"):
+            for out in self.missions.handle(msg, now):
+                self.gcs.send(out)
+            self._sync_mission_state()
 
     def _on_command(self, msg) -> None:
         self.counters.commands += 1
@@ -498,15 +513,22 @@ class Autopilot:
         c = self.commander
         if cmd == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
             was_armed = c.armed
-            outcome = c.arm() if msg.param1 >= 0.5 else c.disarm()
+            if msg.param1 == 1.0:
+                outcome = c.arm()
+            elif msg.param1 == 0.0:
+                outcome = c.disarm()
+            else:  # NaN or 0.7 must not disarm a vehicle in flight (ArduPilot refuses too)
+                outcome = Outcome(False, "Arm/disarm refused: param1 must be 1 or 0")
             if c.armed and not was_armed:
                 self._clear_thruster_failures()
         elif cmd == mavlink.MAV_CMD_DO_SET_MODE:
             outcome = self._set_mode(msg.param1, msg.param2, msg.param3)
         elif cmd == mavlink.MAV_CMD_MISSION_START:
-            outcome = c.start_mission(max(0, int(msg.param1)) if msg.param1 < len(c.mission) else 0)
+            first = whole_number(msg.param1)  # first item; 0 (the usual value) or junk: item 0
+            outcome = c.start_mission(first if first is not None and first < len(c.mission) else 0)
         elif cmd == mavlink.MAV_CMD_DO_SET_MISSION_CURRENT:
-            ok = self.missions.set_current(int(msg.param1))
+            seq = whole_number(msg.param1)
+            ok = seq is not None and self.missions.set_current(seq)
             outcome = Outcome(ok, "" if ok else "no such mission item")
         elif cmd in (
             mavlink.MAV_CMD_REQUEST_MESSAGE,
@@ -525,7 +547,8 @@ class Autopilot:
         elif cmd == mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
             name = "AUTOPILOT_VERSION"
         else:
-            entry = mavlink.mavlink_map.get(int(param1))
+            msgid = whole_number(param1)
+            entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
             name = entry.msgname if entry is not None else ""
         msg = self._telemetry(name) if name else None
         if msg is None:
@@ -730,7 +753,8 @@ class Autopilot:
             f"autopilot: {self.timer.stats().line()}; fixes {self.counters.fixes}, bad "
             f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, foreign "
             f"{self.counters.foreign}, bad datagrams sim {self.sim.bad_datagrams} gcs "
-            f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}; "
+            f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}, "
+            f"failed messages {self.counters.failed_messages}; "
             f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
             f"published {self.publisher.counts_line()}",
             file=sys.stderr,

@@ -11,6 +11,8 @@ from enum import IntEnum
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from auvlink.mavlink import whole_number
+
 
 class Mode(IntEnum):
     """ArduSub's mode numbers for the modes this autopilot flies."""
@@ -40,10 +42,12 @@ def mode_from_name(name: str) -> Mode:
 
 def decode_set_mode(base_mode: float, custom_mode: float, custom_sub_mode: float = 0.0) -> Mode:
     """The mode a DO_SET_MODE / SET_MODE asks for (param1/base_mode, param2, param3)."""
-    if not int(base_mode) & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
+    base, number, sub = (whole_number(v) for v in (base_mode, custom_mode, custom_sub_mode))
+    if base is None or number is None:
+        raise ModeRequestError("mode parameters must be whole numbers")
+    if not base & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
         raise ModeRequestError("only custom modes are supported (set MAV_MODE_FLAG_CUSTOM_MODE)")
-    number = int(custom_mode)
-    if number == PX4_MAIN_MODE_AUTO and int(custom_sub_mode) == PX4_SUB_MODE_AUTO_MISSION:
+    if number == PX4_MAIN_MODE_AUTO and sub == PX4_SUB_MODE_AUTO_MISSION:
         return Mode.AUTO
     try:
         return Mode(number)

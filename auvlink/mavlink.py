@@ -43,6 +43,15 @@ HOT_CODECS = {
 generic path (2.5x faster); every other message, and any signed link, goes through pymavlink."""
 
 
+def whole_number(value: float) -> int | None:
+    """A float parameter that must be a whole number (an item index, a mode, a message id):
+    the int, or None for NaN, infinities, fractions and negatives, which anyone on the link
+    can send."""
+    if not math.isfinite(value) or value < 0 or value != int(value):
+        return None
+    return int(value)
+
+
 class LinkError(ValueError):
     """A link URL or address that cannot be used; the message says why."""
 

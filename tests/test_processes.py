@@ -133,6 +133,41 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
     assert "foreign 0," not in ap.output()
 
 
+def test_commands_with_nan_or_infinite_parameters_are_refused_and_change_nothing(stack):
+    """Any sender on an unsigned link can put NaN in a float: each such command gets a DENIED
+    ack, and the vehicle keeps its mode, its arming and its process."""
+    sim = stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    stack.set_mode(POSHOLD)
+    assert stack.arm().result == 0
+    nan, inf = float("nan"), float("inf")
+    cmd = mavutil.mavlink
+    custom = cmd.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+    bad = [
+        (cmd.MAV_CMD_DO_SET_MODE, custom, nan),
+        (cmd.MAV_CMD_DO_SET_MODE, nan, 19),
+        (cmd.MAV_CMD_DO_SET_MODE, custom, inf),
+        (cmd.MAV_CMD_DO_SET_MODE, custom, 19.5),
+        (cmd.MAV_CMD_COMPONENT_ARM_DISARM, nan),
+        (cmd.MAV_CMD_COMPONENT_ARM_DISARM, 0.3),
+        (cmd.MAV_CMD_DO_SET_MISSION_CURRENT, nan),
+        (cmd.MAV_CMD_DO_SET_MISSION_CURRENT, -inf),
+        (cmd.MAV_CMD_REQUEST_MESSAGE, nan),
+        (cmd.MAV_CMD_REQUEST_MESSAGE, inf),
+    ]
+    for command, *params in bad:
+        ack = stack.command(command, *params)
+        assert ack.result == cmd.MAV_RESULT_DENIED, (command, params)
+    start = stack.command(cmd.MAV_CMD_MISSION_START, -inf)  # no mission: refused, alive
+    assert start.result == cmd.MAV_RESULT_DENIED
+    hb = stack.recv("HEARTBEAT", 3.0)
+    assert hb.custom_mode == POSHOLD and hb.base_mode & cmd.MAV_MODE_FLAG_SAFETY_ARMED
+    assert ap.alive()
+    assert (ap.stop(), sim.stop()) == (0, 0)
+    assert "failed messages 0;" in ap.output()
+
+
 def _param_set(stack, name: str, value: float):
     """PARAM_SET, resent until its PARAM_VALUE comes back (as ground stations do)."""
     m = stack.gcs()
