@@ -16,6 +16,7 @@ import math
 import os
 import select
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -121,7 +122,7 @@ class Autopilot:
         self.h = 1.0 / args.rate
         self.controller = make_controller(self.vehicle, args.controller, args.rate)
         self.allocator = self.controller.allocator
-        self.state_dir = Path(args.state_dir)
+        self.state_dir = _usable_state_dir(Path(args.state_dir))
         gains = {a: self.controller.axes[a].gains for a in AXES}
         self.params = ParamService(
             standard_parameters(gains), self.state_dir / "params.json", system_id=self.sysid
@@ -250,7 +251,13 @@ class Autopilot:
 
     def _mission_changed(self, items: tuple[RawMissionItem, ...]) -> None:
         self.commander.set_mission(interpret(list(items), self.origin, self.limits))
-        save_mission(self.state_dir / "mission.json", items)
+        path = self.state_dir / "mission.json"
+        try:
+            save_mission(path, items)
+        except OSError as exc:  # a full or read-only disk: the mission flies, unsaved
+            text = f"Mission not saved, lost on restart: cannot write {path} ({exc.strerror})"
+            print(f"autopilot: warning: {text}", file=sys.stderr, flush=True)
+            self._statustext(text)
 
     def _mission_set_current(self, seq: int) -> None:
         self.commander.mission_seq = seq
@@ -763,6 +770,18 @@ class Autopilot:
         self.sim.close()
         self.gcs.close()
         self.bus.close()
+
+
+def _usable_state_dir(path: Path) -> Path:
+    """``path``, created if need be, once a file can be written there: a state directory
+    that cannot hold the mission is said at start, not at the first upload."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise UserError(f"state directory {path}: {exc.strerror}") from None
+    return path
 
 
 def _default_state_dir(instance: int) -> str:

@@ -220,7 +220,10 @@ class ParamService:
                 callback(name, old)
             raise ParamRefused(f"{name}: {exc}") from None
         if self.path is not None:
-            self.save()
+            try:
+                self.save()
+            except OSError as exc:  # a full or read-only disk: the value flies, unsaved
+                self._warn(f"{name} set but not saved: cannot write {self.path} ({exc.strerror})")
         return new
 
     # --- persistence ------------------------------------------------------------------------

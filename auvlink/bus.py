@@ -96,12 +96,15 @@ class BusConfig:
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> BusConfig:
-        """The config given by ``add_bus_arguments`` options; ValueError on bad values."""
-        return cls(
-            endpoint=args.zenoh_endpoint,
-            connect=tuple(args.zenoh_connect or ()),
-            config_file=args.zenoh_config,
-        )
+        """The config given by ``add_bus_arguments`` options; BusError on bad values."""
+        try:
+            return cls(
+                endpoint=args.zenoh_endpoint,
+                connect=tuple(args.zenoh_connect or ()),
+                config_file=args.zenoh_config,
+            )
+        except ValueError as exc:
+            raise BusError(str(exc)) from None
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:

@@ -339,6 +339,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except ScenarioError as exc:
             raise UserError(str(exc)) from None
         port = args.port or 4560 + 10 * args.instance
+        if not 0 < port < 65536:
+            raise UserError(f"simulator link port {port} is not a UDP port (1-65535)")
         try:
             link = MavEndpoint(
                 LinkAddress("udpin", "127.0.0.1", port),

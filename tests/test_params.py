@@ -168,6 +168,15 @@ def test_values_persist_across_restart(tmp_path):
     assert ParamService(standard_parameters(), path).get("ADRC_PSI_W0") == 25.0
 
 
+def test_a_value_that_cannot_be_saved_still_takes_effect_with_a_warning(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    service = ParamService(standard_parameters(), blocker / "params.json")  # not a directory
+    assert service.set("ADRC_PSI_W0", 25.0) == 25.0
+    assert service.get("ADRC_PSI_W0") == 25.0
+    assert "ADRC_PSI_W0 set but not saved: cannot write" in service.warnings[-1]
+
+
 @pytest.mark.parametrize("content", ['{"version": 1, "params": {"ADRC_X', "[1, 2]", "\x00\xff"])
 def test_a_corrupt_file_gives_defaults_and_a_warning(tmp_path, caplog, content):
     path = tmp_path / "params.json"

@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"directory {out.parent} does not exist")
     try:
         config = BusConfig.from_args(args)
-    except ValueError as exc:
+    except BusError as exc:
         raise UserError(str(exc)) from None
     metadata = build_metadata(args, config)
     try:
