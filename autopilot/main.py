@@ -58,6 +58,7 @@ from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink import (
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
+    SIM_CLOCK_FLAG,
     SIM_COMPONENT,
     LinkAddress,
     LinkError,
@@ -165,6 +166,9 @@ class Autopilot:
         self.fix: NavFix | None = None
         self.out: ControlOutput | None = None
         self.lockstep = False
+        self.sim_clock = False
+        """Tick on simulation time, from the samples (lockstep, or a simulator run faster or
+        slower than the wall clock), instead of on the wall clock."""
         self.stop_signal = StopSignal()
         """Checked once per loop pass once installed (``run`` then stops where counts agree)."""
         self.sim_t = 0.0
@@ -286,6 +290,8 @@ class Autopilot:
             now = time.monotonic()
             if self.lockstep:
                 self._lockstep_slice(now + GCS_POLL)
+            elif self.sim_clock:  # the samples tick the loop (_on_sample), as they come
+                self._wait(now + GCS_POLL)
             else:
                 if now >= next_tick:
                     self._tick(self.sim_t, scheduled=next_tick)
@@ -341,6 +347,7 @@ class Autopilot:
             self._on_sample(msg.time_unix_usec)
         elif kind == "HEARTBEAT":
             self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
+            self.sim_clock = self.lockstep or bool(msg.custom_mode & SIM_CLOCK_FLAG)
             self.publisher.set_blocking(self.lockstep)
         else:
             self.counters.foreign += 1
@@ -368,7 +375,7 @@ class Autopilot:
             self.failsafes.fix_received(self._last_sim_wall)
         self.sim_t = t
         self._stamp = stamp
-        if self.lockstep:
+        if self.sim_clock:
             if t >= self._next_sim_tick - 1e-9 or t < self._next_sim_tick - 10 * self.h:
                 started = time.monotonic()
                 self._tick(t, scheduled=started)
@@ -381,7 +388,7 @@ class Autopilot:
         and never less than the wall-clock silence of the simulator (a dead simulator)."""
         if self.fix is None:
             return 0.0
-        if self.lockstep:
+        if self.sim_clock:
             return max(self.sim_t - self.fix.t, wall - self._last_sim_wall)
         return wall - self._fix_wall
 

@@ -24,6 +24,10 @@ SIM_COMPONENT = mavlink.MAV_COMP_ID_USER1
 
 LOCKSTEP_FLAG = 1
 """Bit of the simulator's HEARTBEAT custom_mode that says it waits for every answer."""
+SIM_CLOCK_FLAG = 2
+"""Bit of the simulator's HEARTBEAT custom_mode that says its time is not the wall clock's
+(lockstep, or ``--speedup`` other than 1): the autopilot then ticks on simulation time, so its
+control rate is a rate of the vehicle's time however fast that runs."""
 
 WAIT_SLICE = 0.005
 """Default longest wait of ``wait_recv``, so callers still look at their clocks."""

@@ -3,8 +3,9 @@
 The simulator listens on 127.0.0.1:4560 (+10 per instance) and answers whoever speaks to it.
 It sends what a real vehicle's sensors give: ODOMETRY with the position and heading (fields a
 navigation fix does not measure are NaN) stamped with simulation time, and a HEARTBEAT whose
-custom_mode carries the lockstep flag. It applies the HIL_ACTUATOR_CONTROLS it receives
-(normalised thrust per thruster, -1..1) through the thruster model.
+custom_mode carries the lockstep and simulation-clock flags. It applies the
+HIL_ACTUATOR_CONTROLS it receives (normalised thrust per thruster, -1..1) through the thruster
+model.
 
 Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
 sensor message the simulator waits for the autopilot's answer before integrating on, sends the
@@ -45,6 +46,7 @@ from auvlink.mavlink import (
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
     NAN21,
+    SIM_CLOCK_FLAG,
     SIM_COMPONENT,
     LinkAddress,
     LinkError,
@@ -278,7 +280,8 @@ class Simulator:
                 mavlink.MAV_TYPE_SUBMARINE,
                 mavlink.MAV_AUTOPILOT_INVALID,
                 mavlink.MAV_MODE_FLAG_HIL_ENABLED,
-                LOCKSTEP_FLAG if self.lockstep else 0,
+                (LOCKSTEP_FLAG if self.lockstep else 0)
+                | (SIM_CLOCK_FLAG if self.lockstep or self.speedup != 1.0 else 0),
                 mavlink.MAV_STATE_ACTIVE,
                 3,
             )

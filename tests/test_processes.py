@@ -8,7 +8,7 @@ import time
 import pytest
 from pymavlink import mavutil
 
-POSHOLD, MANUAL = 16, 19
+POSHOLD, MANUAL, GUIDED = 16, 19, 4
 CURRENT = "0.2,0,0"
 
 
@@ -86,6 +86,37 @@ def test_killing_the_autopilot_leaves_the_simulator_running(stack):
     assert hb is not None
     assert not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED
     assert _position(stack) is not None  # and it flies on the simulator that kept running
+
+
+def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(stack):
+    """--speedup 10 without lockstep: the autopilot ticks on the vehicle's clock (100 Hz of
+    simulation time, 1 kHz of wall time), so it flies as at 1x, only sooner. On the wall
+    clock it controlled at 10 Hz of simulation time and swung +-0.5 m around the target."""
+    sim = stack.sitl("--speedup", "10")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    assert stack.set_mode(GUIDED).result == 0
+    assert stack.arm().result == 0
+    gcs = stack.gcs()
+    start = _position(stack)
+    for _ in range(3):
+        gcs.mav.set_position_target_local_ned_send(
+            0, stack.sysid, 1, mavutil.mavlink.MAV_FRAME_LOCAL_NED, 0b110111111000,
+            3.0, 2.0, 5.0, 0, 0, 0, 0, 0, 0, 0, 0,
+        )  # fmt: skip
+        time.sleep(0.05)
+    settled = start.time_boot_ms + 60_000  # 60 s of simulation, ~6 s here
+    assert stack.recv("LOCAL_POSITION_NED", 30.0, lambda m: m.time_boot_ms >= settled)
+    worst = 0.0
+    for _ in range(30):
+        p = _position(stack, settled)
+        assert p is not None
+        worst = max(worst, abs(p.x - 3.0), abs(p.y - 2.0), abs(p.z - 5.0))
+    assert worst < 0.02
+    assert (ap.stop(), sim.stop()) == (0, 0)
+    ticks = int(ap.output().split("overruns ")[1].split("/")[1].split(";")[0])
+    sim_t = float(sim.output().split("stopped at t=")[1].split(" ")[0])
+    assert ticks == pytest.approx(100 * sim_t, rel=0.1)  # one tick per 10 ms of the vehicle
 
 
 def test_malformed_and_foreign_datagrams_are_dropped(stack):

@@ -87,7 +87,8 @@ def test_waypoints_and_a_helix_fly_accurately_in_lockstep(stack, tmp_path):
     assert flown.returncode == 0, flown.stderr[-2000:]
     topics = read_log(log)
     truth = by_time(topics["sim/truth"], "x", "y", "z", "psi")
-    setpoint = by_time(topics["control/setpoint"], "x", "y", "z", "psi")
+    tracked = [r for r in topics["control/setpoint"] if r["x"] is not None]  # null: disarmed
+    setpoint = by_time(tracked, "x", "y", "z", "psi")
     seq = by_time(topics["status"], "mission_seq")
     common = sorted(set(truth) & set(setpoint) & set(seq))
     assert len(common) > 2000

@@ -85,7 +85,8 @@ def test_a_thruster_failing_mid_mission_is_reported_and_flown_without(stack, tmp
     failed = [r["t"] - armed_at for r in status if r["failed_thrusters"] == ["front-right"]]
     assert failed and 60.0 < failed[0] < 64.0  # found within 4 s of the failure
     truth = by_time(topics["sim/truth"], "x", "y", "z")
-    setpoint = by_time(topics["control/setpoint"], "x", "y", "z")
+    tracked = [r for r in topics["control/setpoint"] if r["x"] is not None]  # null: disarmed
+    setpoint = by_time(tracked, "x", "y", "z")
     common = sorted(set(truth) & set(setpoint))
     err = np.array([np.subtract(setpoint[t], truth[t]) for t in common])
     after = np.array(common) - armed_at > 60.0
