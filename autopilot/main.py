@@ -706,7 +706,7 @@ class Autopilot:
                 round(self.origin.lat * 1e7),
                 round(self.origin.lon * 1e7),
                 0,
-                int(time.time() * 1e6),
+                int(self.sim_t * 1e6),  # message times are simulation time (INTERFACES)
             )
         if name == "HOME_POSITION":
             return mavlink.MAVLink_home_position_message(
@@ -723,7 +723,7 @@ class Autopilot:
                 int(self.sim_t * 1e6),
             )
         if name == "MISSION_CURRENT":
-            return self.missions.mission_current() if self.missions.items else None
+            return self.missions.mission_current()  # also with no mission: state NO_MISSION
         if out is None:
             return None
         x, y, z, psi = out.position

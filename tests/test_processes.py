@@ -119,6 +119,38 @@ def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(sta
     assert ticks == pytest.approx(100 * sim_t, rel=0.1)  # one tick per 10 ms of the vehicle
 
 
+def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
+    """INTERFACES' telemetry, without asking for it, in lockstep (simulation time far ahead
+    of the wall clock's boot time): MISSION_CURRENT too when there is no mission."""
+    sim = stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    stack.set_mode(POSHOLD)
+    assert stack.arm().result == 0
+    wanted = {
+        "SYS_STATUS", "ATTITUDE", "LOCAL_POSITION_NED", "POSITION_TARGET_LOCAL_NED",
+        "MISSION_CURRENT", "GPS_GLOBAL_ORIGIN", "HOME_POSITION", "GLOBAL_POSITION_INT",
+    }  # fmt: skip
+    got = {}
+    gcs = stack.gcs()
+    deadline = time.time() + 10
+    while time.time() < deadline and not wanted <= set(got):
+        msg = gcs.recv_match(type=list(wanted), blocking=True, timeout=0.5)
+        if msg is not None:
+            got[msg.get_type()] = msg
+    assert wanted <= set(got), wanted - set(got)
+    assert got["MISSION_CURRENT"].mission_state == mavutil.mavlink.MISSION_STATE_NO_MISSION
+    sim_s = stack.sim_time()
+    for name, stamp in (
+        ("GPS_GLOBAL_ORIGIN", got["GPS_GLOBAL_ORIGIN"].time_usec * 1e-6),
+        ("HOME_POSITION", got["HOME_POSITION"].time_usec * 1e-6),
+        ("ATTITUDE", got["ATTITUDE"].time_boot_ms * 1e-3),
+        ("GLOBAL_POSITION_INT", got["GLOBAL_POSITION_INT"].time_boot_ms * 1e-3),
+    ):
+        assert 0.0 < stamp <= sim_s, (name, stamp, sim_s)
+    assert (ap.stop(), sim.stop()) == (0, 0)
+
+
 def test_malformed_and_foreign_datagrams_are_dropped(stack):
     sim = stack.sitl("--lockstep")
     ap = stack.autopilot()
