@@ -41,6 +41,18 @@ SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
 
 MODES = {"MANUAL": 19, "POSHOLD": 16, "AUTO": 3, "GUIDED": 4, "SURFACE": 9}
 """ArduSub's custom_mode numbers, as the vehicle uses them."""
+
+
+def mode_number(name: str) -> int:
+    """The custom_mode of an ArduSub mode name (any case) or number; ValueError otherwise."""
+    key = name.strip().upper()
+    if key.isdigit():
+        return int(key)
+    if key in MODES:
+        return MODES[key]
+    raise ValueError(f"unknown mode {name!r}: one of {', '.join(MODES)}")
+
+
 FORCE_MAGIC = 21196.0
 """param2 of MAV_CMD_COMPONENT_ARM_DISARM that forces arming or disarming."""
 
@@ -483,16 +495,10 @@ class VehicleLink:
 
     def set_mode(self, mode: str | int) -> int:
         """Switch mode by ArduSub name (MANUAL, POSHOLD, AUTO, GUIDED, SURFACE) or number."""
-        if isinstance(mode, str):
-            key = mode.strip().upper()
-            if key.isdigit():
-                number = int(key)
-            elif key in MODES:
-                number = MODES[key]
-            else:
-                raise UserError(f"unknown mode {mode!r}: one of {', '.join(MODES)}")
-        else:
-            number = int(mode)
+        try:
+            number = mode_number(mode) if isinstance(mode, str) else int(mode)
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
         self.command(mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)
         return number
 

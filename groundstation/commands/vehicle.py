@@ -6,7 +6,7 @@ import argparse
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from groundstation.link import MODES, VehicleStatus, add_link_arguments, open_link
+from groundstation.link import MODES, VehicleStatus, add_link_arguments, mode_number, open_link
 
 
 def _arm(args: argparse.Namespace) -> int:
@@ -28,6 +28,15 @@ def _mode(args: argparse.Namespace) -> int:
         number = link.set_mode(args.name)
     print(f"mode {args.name.upper()} ({number})")
     return 0
+
+
+def _checked_mode(name: str) -> str:
+    """The name as given once it names a mode: a typo is said before any vehicle is sought."""
+    try:
+        mode_number(name)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return name
 
 
 def format_status(s: VehicleStatus) -> str:
@@ -69,7 +78,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         add_link_arguments(parser)
         parser.set_defaults(func=func)
     parser = subparsers.add_parser("mode", help="switch flight mode", description="switch mode")
-    parser.add_argument("name", metavar="NAME", help=f"one of {', '.join(MODES)}")
+    parser.add_argument(
+        "name", metavar="NAME", type=_checked_mode, help=f"one of {', '.join(MODES)}"
+    )
     add_link_arguments(parser)
     parser.set_defaults(func=_mode)
     parser = subparsers.add_parser(
