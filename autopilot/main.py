@@ -544,6 +544,10 @@ class Autopilot:
             seq = whole_number(msg.param1)
             ok = seq is not None and self.missions.set_current(seq)
             outcome = Outcome(ok, "" if ok else "no such mission item")
+        elif cmd == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
+            outcome = self._set_message_interval(msg.param1, msg.param2)
+        elif cmd == mavlink.MAV_CMD_GET_MESSAGE_INTERVAL:
+            outcome = self._message_interval(msg.param1)
         elif cmd in (
             mavlink.MAV_CMD_REQUEST_MESSAGE,
             mavlink.MAV_CMD_GET_HOME_POSITION,
@@ -554,6 +558,41 @@ class Autopilot:
             self._ack(cmd, None, msg)
             return
         self._ack(cmd, outcome, msg)
+
+    def _streamable(self, msgid_param: float) -> str | None:
+        """The name of the message a MESSAGE_INTERVAL command means, if this vehicle can send
+        it on its own (HEARTBEAT keeps its 1 Hz: ground stations time links out on it)."""
+        msgid = whole_number(msgid_param)
+        entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
+        name = entry.msgname if entry is not None else ""
+        if not name or name == "HEARTBEAT":
+            return None
+        if name not in self.streams.defaults and self._telemetry(name) is None:
+            return None
+        return name
+
+    def _set_message_interval(self, msgid: float, interval_us: float) -> Outcome:
+        name = self._streamable(msgid)
+        if name is None:
+            return Outcome(False, f"message {msgid:g} cannot be streamed")
+        if interval_us == -1.0:
+            self.streams.set_rate(name, 0.0)
+        elif interval_us == 0.0:
+            self.streams.set_rate(name, None)
+        elif math.isfinite(interval_us) and interval_us > 0.0:
+            self.streams.set_rate(name, 1e6 / interval_us)
+        else:
+            return Outcome(False, f"interval {interval_us:g} us is not an interval")
+        return Outcome(True)
+
+    def _message_interval(self, msgid: float) -> Outcome:
+        name = self._streamable(msgid)
+        if name is None:
+            return Outcome(False, f"message {msgid:g} cannot be streamed")
+        self.gcs.send(
+            mavlink.MAVLink_message_interval_message(int(msgid), self.streams.interval_us(name))
+        )
+        return Outcome(True)
 
     def _request_message(self, cmd: int, param1: float) -> Outcome:
         if cmd == mavlink.MAV_CMD_GET_HOME_POSITION:

@@ -42,10 +42,32 @@ class StreamScheduler:
     """
 
     def __init__(self, streams: tuple[Stream, ...] = DEFAULT_STREAMS) -> None:
+        self.defaults = {s.name: s for s in streams}
         self.streams = streams
         self._next_sim = {s.name: -math.inf for s in streams}
         self._next_nominal = {s.name: -math.inf for s in streams}
         self._next_cap = {s.name: -math.inf for s in streams}
+
+    def set_rate(self, name: str, rate: float | None) -> None:
+        """Stream ``name`` at ``rate`` Hz of simulation time, 0 to stop it, None for its
+        default (SET_MESSAGE_INTERVAL). The wall-clock cap stays: a ground station asking for
+        200 Hz at 100x still gets tens of messages a second."""
+        kept = [s for s in self.streams if s.name != name]
+        default = self.defaults.get(name)
+        if rate is None:
+            chosen = default
+        elif rate > 0:
+            chosen = Stream(name, rate, default.wall_cap if default else Stream(name, 1).wall_cap)
+        else:
+            chosen = None
+        self.streams = tuple(kept + ([chosen] if chosen is not None else []))
+        for table in (self._next_sim, self._next_nominal, self._next_cap):
+            table.setdefault(name, -math.inf)
+
+    def interval_us(self, name: str) -> int:
+        """MESSAGE_INTERVAL's figure for ``name``: microseconds, -1 when not streamed."""
+        rate = next((s.rate for s in self.streams if s.name == name), 0.0)
+        return round(1e6 / rate) if rate > 0 else -1
 
     def due(self, sim_t: float, wall: float) -> list[str]:
         names = []

@@ -151,6 +151,35 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
     assert (ap.stop(), sim.stop()) == (0, 0)
 
 
+def test_a_ground_station_sets_the_rate_of_a_stream(stack):
+    """SET_MESSAGE_INTERVAL, as MAVSDK's set_rate_* and QGroundControl send it."""
+    sim = stack.sitl()
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    cmd = mavutil.mavlink
+    attitude = cmd.MAVLINK_MSG_ID_ATTITUDE
+    assert stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, 500_000).result == 0
+    gcs = stack.gcs()
+    gcs.mav.command_long_send(
+        stack.sysid, 1, cmd.MAV_CMD_GET_MESSAGE_INTERVAL, 0, attitude, 0, 0, 0, 0, 0, 0
+    )
+    reply = stack.recv("MESSAGE_INTERVAL", 3.0, lambda m: m.message_id == attitude)
+    assert reply is not None and reply.interval_us == 500_000  # before its ACK, as ArduPilot
+    stack.recv("ATTITUDE", 2.0)
+    end, n = time.time() + 4.0, 0
+    while time.time() < end:
+        n += gcs.recv_match(type="ATTITUDE", blocking=True, timeout=0.2) is not None
+    assert 6 <= n <= 10  # 2 Hz (the default is 10 Hz)
+    heartbeat = cmd.MAVLINK_MSG_ID_HEARTBEAT
+    refused = stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, heartbeat, -1)
+    assert refused.result == cmd.MAV_RESULT_DENIED
+    assert stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, -1).result == 0
+    stack.recv("ATTITUDE", 1.0)  # one may already be on its way
+    assert stack.recv("ATTITUDE", 2.0) is None
+    assert stack.recv("HEARTBEAT", 2.0) is not None
+    assert (ap.stop(), sim.stop()) == (0, 0)
+
+
 def test_malformed_and_foreign_datagrams_are_dropped(stack):
     sim = stack.sitl("--lockstep")
     ap = stack.autopilot()
