@@ -1,4 +1,5 @@
-"""What every command shares: --version, one clear error line on stderr, clean exits on signals."""
+"""What every command shares: --version, one clear error line on stderr, clean exits on signals,
+a status line for long work."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import argparse
 import gc
 import signal
 import sys
+import threading
+import time
 from collections.abc import Callable, Sequence
 
 from autopilot import __version__
@@ -110,3 +113,36 @@ def run_main(
     except BrokenPipeError:  # `groundstation param list | head`: the reader left, not an error
         sys.stderr.close()
         return 0
+
+
+class StatusLine:
+    """What long work is doing and for how long, on one line of stderr rewritten twice a
+    second; only on a terminal (a pipe or a log file gets nothing). A context manager."""
+
+    def __init__(self, text: str, stream=None) -> None:
+        self.text = text
+        self._stream = stream or sys.stderr
+        self._started = time.monotonic()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def update(self, text: str) -> None:
+        """Say what the work does now."""
+        self.text = text
+
+    def _show(self) -> None:
+        while not self._stop.wait(0.5):
+            elapsed = time.monotonic() - self._started
+            print(f"\r\033[K{self.text} ({elapsed:.0f} s)", end="", file=self._stream, flush=True)
+
+    def __enter__(self) -> StatusLine:
+        if self._stream.isatty():
+            self._thread = threading.Thread(target=self._show, name="status-line", daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+            print("\r\033[K", end="", file=self._stream, flush=True)

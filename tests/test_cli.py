@@ -3,11 +3,15 @@ nothing started (INTERFACES.md: errors are one clear line and a non-zero exit)."
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
+
+from auvlink.cli import StatusLine
 
 BIN = Path(sys.executable).parent
 
@@ -40,3 +44,26 @@ def test_a_wrong_command_line_is_one_error_line_and_status_2(tmp_path, command, 
     assert "error: " in lines[0]
     assert needle in lines[0]
     assert not list(tmp_path.iterdir())  # nothing written
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_the_status_line_shows_on_a_terminal_what_long_work_does_and_clears_itself():
+    terminal = _Terminal()
+    with StatusLine("reading big.mcap", stream=terminal) as status:
+        time.sleep(1.2)
+        status.update("plotting")
+        time.sleep(0.7)
+    out = terminal.getvalue()
+    assert "reading big.mcap (1 s)" in out and "plotting (" in out
+    assert out.endswith("\r\033[K")  # the line is gone: what follows starts clean
+
+
+def test_the_status_line_says_nothing_into_a_pipe_or_a_file():
+    piped = io.StringIO()
+    with StatusLine("reading big.mcap", stream=piped):
+        time.sleep(0.7)
+    assert piped.getvalue() == ""

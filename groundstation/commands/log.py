@@ -13,7 +13,7 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
-from auvlink.cli import UserError
+from auvlink.cli import StatusLine, UserError
 from groundstation.logreview.reader import LogData, LogError, read_log
 from groundstation.logreview.recover import default_output, recover
 
@@ -60,7 +60,8 @@ def _warn(message: str) -> None:
 def load(path: str, topics: tuple[str, ...] | None = None) -> LogData:
     """Read a log for a command: LogError becomes a UserError, damage becomes warnings."""
     try:
-        log = read_log(path, topics)
+        with StatusLine(f"reading {path}"):
+            log = read_log(path, topics)
     except LogError as exc:
         raise UserError(str(exc)) from None
     for problem in log.problems:
@@ -106,9 +107,10 @@ def run_plot(args: argparse.Namespace) -> int:
 
     out = _directory(args.output)
     log = load(args.file)
-    with _writing_into(out):
-        for path in plot_log(log, out):
-            print(path)
+    with _writing_into(out), StatusLine(f"plotting into {out}"):
+        files = plot_log(log, out)
+    for path in files:
+        print(path)
     return 0
 
 
@@ -119,7 +121,7 @@ def run_export(args: argparse.Namespace) -> int:
     src = Path(args.file)
     out = _directory(args.output or str(src.with_name(src.stem + "_csv")))
     log = load(args.file)
-    with _writing_into(out):
+    with _writing_into(out), StatusLine(f"writing CSV files into {out}"):
         files = export_log(log, out)
     for key, path in files.items():
         print(f"{path}  ({len(log.series[key])} rows)")
@@ -132,7 +134,7 @@ def run_compare(args: argparse.Namespace) -> int:
 
     out = _directory(args.output) if args.output else None
     a, b = load(args.a), load(args.b)
-    with _writing_into(out or Path(".")):
+    with _writing_into(out or Path(".")), StatusLine("comparing"):
         text, files = compare_logs(a, b, out)
     print(text)
     for path in files:
@@ -147,7 +149,8 @@ def run_recover(args: argparse.Namespace) -> int:
     if dst.exists() and not args.force:
         raise UserError(f"{dst} exists (use --force to overwrite)")
     try:
-        result = recover(src, dst)
+        with StatusLine(f"recovering {src}"):
+            result = recover(src, dst)
     except LogError as exc:
         raise UserError(str(exc)) from None
     for problem in result.problems:
