@@ -79,7 +79,17 @@ def _shade(axes: Sequence[plt.Axes], status: Series | None) -> None:
             ax.axvspan(start, end, color=colour, alpha=0.6, lw=0, zorder=0)
     if colours:
         handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours.values()]
-        axes[0].figure.legend(handles, list(colours), loc="upper right", title="mode", fontsize=7)
+        axes[0].figure.legend(  # a row under the title, clear of the panels' own legends
+            handles,
+            list(colours),
+            loc="upper center",
+            bbox_to_anchor=(0.5, 0.97),
+            ncol=len(colours),
+            title="mode (shaded)",
+            fontsize=7,
+            title_fontsize=7,
+            frameon=False,
+        )
 
 
 def _time_figure(rows: int, title: str) -> tuple[plt.Figure, list[plt.Axes]]:
@@ -90,12 +100,13 @@ def _time_figure(rows: int, title: str) -> tuple[plt.Figure, list[plt.Axes]]:
     return fig, axes
 
 
-def _save(fig: plt.Figure, path: Path, out: list[Path]) -> None:
+def _save(fig: plt.Figure, path: Path, out: list[Path], tight: bool = True) -> None:
     for ax in fig.axes:
-        if ax.get_legend_handles_labels()[0]:
+        if ax.get_legend() is None and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="best")
         ax.grid(True, alpha=0.3)
-    fig.tight_layout()
+    if tight:
+        fig.tight_layout(rect=(0, 0, 1, 0.93) if fig.legends else (0, 0, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     out.append(path)
@@ -113,9 +124,13 @@ def _prefix(run: Run, many: bool) -> str:
 
 
 def _path_figure(runs: Sequence[Run], out_dir: Path, out: list[Path]) -> None:
-    fig = plt.figure(figsize=(14, 5))
-    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
-    axy, axz = fig.add_subplot(1, 3, 2), fig.add_subplot(1, 3, 3)
+    fig = plt.figure(figsize=(15, 5))
+    grid = fig.add_gridspec(
+        1, 3, width_ratios=(1.25, 1, 1), wspace=0.3, left=0.02, right=0.98, bottom=0.1, top=0.9
+    )
+    ax3 = fig.add_subplot(grid[0], projection="3d")
+    axy, axz = fig.add_subplot(grid[1]), fig.add_subplot(grid[2])
+    ax3.set_box_aspect(None, zoom=0.82)  # room for the depth label, clear of the plan view
     many = len(runs) > 1
     for k, run in enumerate(runs):
         colour = RUN_COLOURS[k % len(RUN_COLOURS)]
@@ -136,7 +151,7 @@ def _path_figure(runs: Sequence[Run], out_dir: Path, out: list[Path]) -> None:
     axy.set_aspect("equal", adjustable="datalim")
     axz.set(xlabel="x north [m]", ylabel="z depth [m]", title="XZ")
     axz.invert_yaxis()
-    _save(fig, out_dir / "path.png", out)
+    _save(fig, out_dir / "path.png", out, tight=False)  # tight_layout cannot place 3-D axes
 
 
 def _axes_figure(
@@ -244,6 +259,9 @@ def _thrusters_figure(run: Run, path: Path, out: list[Path]) -> None:
         ax.axvspan(s.t[a], s.t[min(b, len(s) - 1)], color="tab:red", alpha=0.15, lw=0)
     ax.set_ylabel("command [-1..1]")
     ax.set_ylim(-1.1, 1.1)
+    ax.set_xlim(float(s.t[0]), float(s.t[-1]))  # the whole run, as the other figures: the
+    # commands start at arming
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5), frameon=False)
     _save(fig, path, out)
 
 
