@@ -341,6 +341,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             scenario = load_scenario(args.scenario, vehicle) if args.scenario else None
         except ScenarioError as exc:
             raise UserError(str(exc)) from None
+        if scenario is not None and not scenario.events:
+            print(f"sitl: warning: scenario {args.scenario} has no events", file=sys.stderr)
         port = args.port or 4560 + 10 * args.instance
         if not 0 < port < 65536:
             raise UserError(f"simulator link port {port} is not a UDP port (1-65535)")

@@ -59,6 +59,17 @@ def test_a_scenario_file_with_a_mistake_is_refused_naming_the_line(tmp_path):
     assert f"{bad}:6" in run.stderr and "norht" in run.stderr
 
 
+def test_a_scenario_without_events_runs_but_says_so(stack, tmp_path):
+    empty = tmp_path / "empty.toml"
+    empty.write_text('name = "nothing"\n')
+    sim = stack.sitl("--scenario", str(empty))
+    stack.autopilot()
+    stack.wait_heartbeat()
+    assert sim.alive()
+    sim.stop()
+    assert f"sitl: warning: scenario {empty} has no events" in sim.output()
+
+
 def test_a_thruster_failing_mid_mission_is_reported_and_flown_without(stack, tmp_path):
     """thruster-failure kills front-right 60 s after arming, on a 1 m/s leg north (about 60 N
     per horizontal thruster). Kept in the allocation, the dead thruster drags the vehicle 3.2 m
