@@ -123,3 +123,5 @@ def test_processes_fly_a_mission_through_hostile_datagrams(stack, tmp_path):
     ap_bad = int(autopilot.output().split("bad datagrams sim 0 gcs ")[1].split(",")[0])
     sim_bad = int(sim.output().split("bad datagrams ")[1].split(",")[0])
     assert ap_bad > 500 and sim_bad > 500  # rejections were counted
+    assert "failed messages 0;" in autopilot.output()  # each refused by a check, none by luck
+    assert int(autopilot.output().split("refused commands ")[1].split(",")[0]) > 50

@@ -3,7 +3,8 @@
 While `groundstation run` flies a mission in lockstep, throws at the simulator's port and at
 the autopilot's ground-link socket a seeded mix of random bytes, truncated and bit-flipped
 frames, foreign system ids, HIL_ACTUATOR_CONTROLS and ODOMETRY with NaN or huge values, and
-from a second ground station PARAM_SETs of absurd values and impossible mission items. (A
+from a second ground station PARAM_SETs of absurd values, impossible mission items and
+commands with NaN, infinite or absurd parameters. (A
 spoofer using the flying ground station's own system and component id is indistinguishable
 from it without MAVLink signing: that is what --signing-key is for.) Passes when both
 processes survive, the mission completes, and the rejections were counted.
@@ -27,6 +28,8 @@ from tools.stack import BIN, Stack
 
 NAN = float("nan")
 ABSURD = (NAN, float("inf"), -float("inf"), 1e30, -1e30, 0.0, -1.0)
+NOT_ARM = (NAN, float("inf"), -float("inf"), 1e30, -1.0, 0.5)
+"""Arm/disarm param1 values that must be refused (0 would really disarm the flying vehicle)."""
 
 
 def hostile_datagrams(rng: random.Random, sysid: int):
@@ -45,6 +48,25 @@ def hostile_datagrams(rng: random.Random, sysid: int):
             foreign.command_long_encode(
                 (sysid % 250) + 1, 1, 400, 0, 0, 0, 0, 0, 0, 0, 0
             ),  # not us
+            other_gcs.command_long_encode(
+                sysid, 1, mavlink.MAV_CMD_DO_SET_MODE, 0, v, v, v, 0, 0, 0, 0
+            ),  # to us, and no mode: refused
+            other_gcs.command_long_encode(
+                sysid,
+                1,
+                mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+                0,
+                rng.choice(NOT_ARM),
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+            ),  # neither 1 (arm) nor 0 (disarm): refused
+            other_gcs.command_long_encode(
+                sysid, 1, mavlink.MAV_CMD_REQUEST_MESSAGE, 0, v, v, v, v, v, v, v
+            ),
             foreign.hil_actuator_controls_encode(1, [v] * 16, 128, 0),
             foreign.odometry_encode(1, 1, 12, v, v, v, [v] * 4, *[v] * 6, [v] * 21, [v] * 21),
         ]
