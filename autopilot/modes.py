@@ -2,7 +2,8 @@
 
 pymavlink and MAVProxy map mode names to numbers by vehicle type (`mode AUTO` sends 3 to a
 submarine), so the numbers are ArduSub's. MAVSDK treats a non-ArduPilot autopilot as PX4 and
-starts missions with DO_SET_MODE(1, 4, 4), PX4's AUTO/MISSION: that must enter AUTO too.
+starts missions with DO_SET_MODE(1, 4, 4), PX4's AUTO/MISSION: that must enter AUTO too, and
+holds with DO_SET_MODE(1, 4, 3), PX4's AUTO/LOITER: POSHOLD.
 """
 
 from __future__ import annotations
@@ -25,7 +26,14 @@ class Mode(IntEnum):
 
 
 PX4_MAIN_MODE_AUTO = 4
-PX4_SUB_MODE_AUTO_MISSION = 4
+PX4_AUTO_SUB_MODES = {
+    0: Mode.GUIDED,  # no sub-mode: ArduSub's GUIDED (4)
+    3: Mode.POSHOLD,  # PX4's AUTO_LOITER: MAVSDK's hold() and pause_mission()
+    4: Mode.AUTO,  # PX4's AUTO_MISSION: MAVSDK's start_mission()
+}
+"""DO_SET_MODE(1, 4, param3): what each PX4 AUTO sub-mode a client may send means here. The
+others (takeoff, RTL, land, ...) have no counterpart on this vehicle and are refused rather
+than taken for GUIDED: an RTL that silently held position would be worse than a refusal."""
 
 
 class ModeRequestError(ValueError):
@@ -47,8 +55,10 @@ def decode_set_mode(base_mode: float, custom_mode: float, custom_sub_mode: float
         raise ModeRequestError("mode parameters must be whole numbers")
     if not base & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
         raise ModeRequestError("only custom modes are supported (set MAV_MODE_FLAG_CUSTOM_MODE)")
-    if number == PX4_MAIN_MODE_AUTO and sub == PX4_SUB_MODE_AUTO_MISSION:
-        return Mode.AUTO
+    if number == PX4_MAIN_MODE_AUTO:
+        if sub not in PX4_AUTO_SUB_MODES:
+            raise ModeRequestError(f"PX4 auto sub-mode {custom_sub_mode:g} is not a mode here")
+        return PX4_AUTO_SUB_MODES[sub]
     try:
         return Mode(number)
     except ValueError:

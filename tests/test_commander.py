@@ -135,6 +135,7 @@ def test_gcs_loss_takes_the_configured_action(action, mode, armed):
         (CUSTOM, 3, 0, Mode.AUTO),
         (CUSTOM, 4, 4, Mode.AUTO),
         (CUSTOM, 4, 0, Mode.GUIDED),
+        (CUSTOM, 4, 3, Mode.POSHOLD),  # MAVSDK's hold(): PX4's AUTO/LOITER
         (CUSTOM, 16, 0, Mode.POSHOLD),
         (CUSTOM, 19, 0, Mode.MANUAL),
         (CUSTOM, 9, 0, Mode.SURFACE),
@@ -144,10 +145,15 @@ def test_set_mode_decodes_ardusub_numbers_and_mavsdk_auto(p1, p2, p3, mode):
     assert decode_set_mode(p1, p2, p3) is mode
 
 
-@pytest.mark.parametrize(("p1", "p2"), [(0, 16), (CUSTOM, 42)])
-def test_set_mode_refuses_what_is_no_mode(p1, p2):
+@pytest.mark.parametrize(
+    ("p1", "p2", "p3"),
+    [(0, 16, 0), (CUSTOM, 42, 0), (CUSTOM, 4, 5), (CUSTOM, 4, 6), (CUSTOM, 4, 2)],
+)
+def test_set_mode_refuses_what_is_no_mode(p1, p2, p3):
+    """(4, 5) and (4, 6) are MAVSDK's return_to_launch() and land(): no such mode here, so
+    refused, not taken for GUIDED (an RTL that held position in silence)."""
     with pytest.raises(ModeRequestError):
-        decode_set_mode(p1, p2)
+        decode_set_mode(p1, p2, p3)
 
 
 @pytest.mark.parametrize(("surface", "mode"), [(False, Mode.AUTO), (True, Mode.SURFACE)])
