@@ -42,6 +42,9 @@ class Commander:
         self.mission = Mission()
         self.mission_seq = 0
         self._source: Guidance | HoldPose | None = None
+        self._guided: tuple[Waypoint, Guidance | HoldPose | None] | None = None
+        """The GUIDED target being flown and the guidance flying it (a target sent again
+        while that guidance still flies must not restart the move from rest)."""
         self._last_ref: ReferenceSample | None = None
         self._pose: Axes = (0.0, 0.0, 0.0, 0.0)
         self._events: list[GuidanceEvent] = []
@@ -117,7 +120,11 @@ class Commander:
             self.limits.acceptance_radius,
             yaw if math.isfinite(yaw) else math.nan,
         )
+        flying = self._guided
+        if flying is not None and flying[1] is self._source and _same_target(flying[0], target):
+            return Outcome(True)  # re-sent, as scripts stream it at 1-20 Hz: the move goes on
         self._fly(Mission((target,)))
+        self._guided = (target, self._source)
         return Outcome(True)
 
     def failsafe(self, event: FailsafeEvent) -> None:
@@ -189,3 +196,12 @@ class Commander:
 
     def _fly(self, mission: Mission) -> None:
         self._source = Guidance(mission, self._start_pose(), self.limits)
+
+
+def _same_target(a: Waypoint, b: Waypoint) -> bool:
+    """The same GUIDED target, to a centimetre and a milliradian (NaN yaw equals NaN yaw)."""
+    if max(abs(p - q) for p, q in zip(a.position, b.position, strict=True)) > 0.01:
+        return False
+    if math.isnan(a.yaw) or math.isnan(b.yaw):
+        return math.isnan(a.yaw) and math.isnan(b.yaw)
+    return abs(a.yaw - b.yaw) <= 1e-3

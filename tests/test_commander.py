@@ -60,6 +60,26 @@ def test_guided_target_is_flown_smoothly_from_the_held_pose():
     assert 1.0 < later.pos[0] < 11.0 and later.vel[0] > 0.0
 
 
+def test_a_guided_target_sent_again_goes_on_with_the_move():
+    """Scripts stream the same target at 1-20 Hz: each copy restarted the leg from rest, and
+    the vehicle crawled 1 cm in 20 s. A copy changes nothing; a new target starts a leg."""
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.GUIDED)
+    assert c.guided_target(11.0, 2.0, 3.0, math.nan).accepted
+    t = 0.0
+    while t < 15.0:
+        c.reference(t, FIX)
+        assert c.guided_target(11.0, 2.0, 3.0, math.nan).accepted  # streamed at 10 Hz
+        t += 0.1
+    streamed = c.reference(15.0, FIX)
+    assert streamed.pos[0] > 4.0 and streamed.vel[0] > 0.1  # well on its way
+    assert c.guided_target(11.0, 5.0, 3.0, math.nan).accepted  # a new target: a new leg
+    turned = c.reference(15.0, FIX)
+    assert turned.pos[:3] == pytest.approx(streamed.pos[:3], abs=0.05)
+
+
 def test_guided_target_refused_outside_guided_or_out_of_range():
     c, fs = commander()
     fs.fix_received(0.0)
