@@ -15,6 +15,7 @@ import json
 import logging
 import math
 import os
+import struct
 import tempfile
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
@@ -220,10 +221,7 @@ class ParamService:
                 callback(name, old)
             raise ParamRefused(f"{name}: {exc}") from None
         if self.path is not None:
-            try:
-                self.save()
-            except OSError as exc:  # a full or read-only disk: the value flies, unsaved
-                self._warn(f"{name} set but not saved: cannot write {self.path} ({exc.strerror})")
+            self.save()  # OSError: the value is in force, unsaved (the protocol says so)
         return new
 
     # --- persistence ------------------------------------------------------------------------
@@ -311,15 +309,17 @@ class ParamService:
         """True while a list request is still being answered."""
         return bool(self._stream)
 
-    def value_message(self, index: int) -> mavlink.MAVLink_param_value_message:
-        """PARAM_VALUE of the parameter at ``index``."""
+    def value_message(
+        self, index: int, bytewise: bool = False
+    ) -> mavlink.MAVLink_param_value_message:
+        """PARAM_VALUE of the parameter at ``index``: C-cast, as this vehicle declares, or
+        ``bytewise`` (an integer's bits in the float) to answer a sender that set it so."""
         spec = self._specs[index]
+        value = float(self._values[index])
+        if bytewise and spec.type == INT32:
+            value = struct.unpack("<f", struct.pack("<i", int(value)))[0]
         return mavlink.MAVLink_param_value_message(
-            spec.name.encode("ascii"),
-            float(self._values[index]),
-            spec.type,
-            len(self._specs),
-            index,
+            spec.name.encode("ascii"), value, spec.type, len(self._specs), index
         )
 
     def _on_request_list(self, msg: mavlink.MAVLink_message) -> list:
@@ -341,11 +341,27 @@ class ParamService:
         i = self._index.get(name)
         if i is None:
             return statustext(f"Unknown parameter {name}")
+        value, bytewise = sent_value(self._specs[i], msg.param_value)
         try:
-            self.set(name, msg.param_value)
+            self.set(name, value)
         except ParamRefused as exc:
-            return [*statustext(f"Refused {exc}"), self.value_message(i)]
+            return [*statustext(f"Refused {exc}"), self.value_message(i, bytewise)]
         except OSError as exc:
             self._warn(f"could not save parameters to {self.path}: {exc}")
-            return [*statustext(f"{name} set but not saved: {exc.strerror}"), self.value_message(i)]
-        return [self.value_message(i)]
+            return [
+                *statustext(f"{name} set but not saved: {exc.strerror}"),
+                self.value_message(i, bytewise),
+            ]
+        return [self.value_message(i, bytewise)]
+
+
+def sent_value(spec: ParamSpec, value: float) -> tuple[float, bool]:
+    """A PARAM_SET's value as its sender meant it, and whether it came bytewise.
+
+    This vehicle declares C-cast encoding (ArduPilot's: pymavlink, MAVProxy, QGroundControl),
+    but MAVSDK takes any autopilot that is not ArduPilot for PX4 and puts an integer's bits
+    into the float: 3 arrives as 4.2e-45, a denormal that no parameter here can mean. For an
+    integer parameter such a value is read back as its bits."""
+    if spec.type == INT32 and value != 0.0 and abs(value) < 1e-30:
+        return float(struct.unpack("<i", struct.pack("<f", value))[0]), True
+    return value, False

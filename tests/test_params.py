@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import struct
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
@@ -98,6 +99,23 @@ def test_integer_parameter_takes_integers_only(service):
     assert answers[-1].param_type == INT32
 
 
+def _bits_as_float(n: int) -> float:
+    return struct.unpack("<f", struct.pack("<i", n))[0]
+
+
+def test_an_integer_set_bytewise_as_mavsdk_does_is_read_as_its_bits_and_answered_so(service):
+    """MAVSDK takes this vehicle for PX4 and sends an integer's bits in the float (3 is
+    4.2e-45): it could not set FS_GCS_ENABLE at all ("4.2039e-45 is not an integer")."""
+    wire = Wire()
+    answers = wire.ask(service, param_set("FS_GCS_ENABLE", _bits_as_float(3), kind=INT32))
+    assert service.get("FS_GCS_ENABLE") == 3
+    assert values(answers, "FS_GCS_ENABLE") == [pytest.approx(_bits_as_float(3), rel=1e-6)]
+    refused = wire.ask(service, param_set("FS_GCS_ENABLE", _bits_as_float(9), kind=INT32))
+    assert service.get("FS_GCS_ENABLE") == 3 and any("out of range" in t for t in texts(refused))
+    c_cast = wire.ask(service, param_set("FS_GCS_ENABLE", 2.0, kind=INT32))  # MAVProxy, QGC
+    assert service.get("FS_GCS_ENABLE") == 2 and values(c_cast, "FS_GCS_ENABLE") == [2.0]
+
+
 def test_unknown_name_and_foreign_target(service):
     wire = Wire()
     before = service.values()
@@ -172,9 +190,12 @@ def test_a_value_that_cannot_be_saved_still_takes_effect_with_a_warning(tmp_path
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     service = ParamService(standard_parameters(), blocker / "params.json")  # not a directory
-    assert service.set("ADRC_PSI_W0", 25.0) == 25.0
+    answers = Wire().ask(service, param_set("ADRC_PSI_W0", 25.0))
     assert service.get("ADRC_PSI_W0") == 25.0
-    assert "ADRC_PSI_W0 set but not saved: cannot write" in service.warnings[-1]
+    assert values(answers, "ADRC_PSI_W0") == [25.0]
+    texts = [m.text for m in answers if m.get_type() == "STATUSTEXT"]
+    assert any("ADRC_PSI_W0 set but not saved" in t for t in texts), texts
+    assert "could not save parameters" in service.warnings[-1]
 
 
 @pytest.mark.parametrize("content", ['{"version": 1, "params": {"ADRC_X', "[1, 2]", "\x00\xff"])
