@@ -97,6 +97,17 @@ CAPABILITIES = (
 )
 
 
+SENSORS_OF_THE_FIX = (
+    mavlink.MAV_SYS_STATUS_SENSOR_GPS  # the position fix
+    | mavlink.MAV_SYS_STATUS_SENSOR_3D_MAG  # its heading
+    | mavlink.MAV_SYS_STATUS_PREARM_CHECK  # arming needs a fresh fix (MAVSDK's is_armable)
+)
+"""SYS_STATUS bits that are healthy while fixes arrive. No gyro or accelerometer is claimed:
+the simulated vehicle gives position and heading only."""
+SENSORS_ALWAYS_HEALTHY = mavlink.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+SENSORS_PRESENT = SENSORS_OF_THE_FIX | SENSORS_ALWAYS_HEALTHY
+
+
 @dataclass
 class Counters:
     """What the autopilot drops or refuses, reported on exit and in SYS_STATUS."""
@@ -573,8 +584,8 @@ class Autopilot:
 
     def _set_message_interval(self, msgid: float, interval_us: float) -> Outcome:
         name = self._streamable(msgid)
-        if name is None:
-            return Outcome(False, f"message {msgid:g} cannot be streamed")
+        if name is None:  # the DENIED ack says it; clients ask for what PX4 has at each connect
+            return Outcome(False)
         if interval_us == -1.0:
             self.streams.set_rate(name, 0.0)
         elif interval_us == 0.0:
@@ -588,7 +599,7 @@ class Autopilot:
     def _message_interval(self, msgid: float) -> Outcome:
         name = self._streamable(msgid)
         if name is None:
-            return Outcome(False, f"message {msgid:g} cannot be streamed")
+            return Outcome(False)
         self.gcs.send(
             mavlink.MAVLink_message_interval_message(int(msgid), self.streams.interval_us(name))
         )
@@ -718,13 +729,14 @@ class Autopilot:
         if name == "HEARTBEAT":
             return self._heartbeat()
         if name == "SYS_STATUS":
-            sensors = mavlink.MAV_SYS_STATUS_SENSOR_GPS if self.failsafes.fix_fresh else 0
             stats = self.timer.stats()
             load = min(1000, int(1000 * stats.compute_p50 / (self.h * 1e3)))
+            fix = SENSORS_OF_THE_FIX if self.failsafes.fix_fresh else 0
+            healthy = SENSORS_ALWAYS_HEALTHY | fix
             return mavlink.MAVLink_sys_status_message(
-                sensors,
-                sensors,
-                sensors,
+                SENSORS_PRESENT,
+                SENSORS_PRESENT,
+                healthy,
                 load,
                 16000,
                 -1,
