@@ -97,6 +97,10 @@ CAPABILITIES = (
 )
 
 
+SIM_RESTART_S = 2.0
+"""A sample this much older than the newest comes from a restarted simulator (its clock begins
+again); a less old one is late, and is dropped rather than flown on as if it were fresh."""
+
 SENSORS_OF_THE_FIX = (
     mavlink.MAV_SYS_STATUS_SENSOR_GPS  # the position fix
     | mavlink.MAV_SYS_STATUS_SENSOR_3D_MAG  # its heading
@@ -116,6 +120,8 @@ class Counters:
     bad_fixes: int = 0
     foreign: int = 0
     resent_fixes: int = 0
+    late_samples: int = 0
+    """Samples older than the newest one (delayed or reordered on the link): dropped."""
     commands: int = 0
     refused_commands: int = 0
     failed_messages: int = 0
@@ -379,6 +385,9 @@ class Autopilot:
             self.sim.send(self._answer)
             return
         t = stamp * 1e-6
+        if self.sim_t - SIM_RESTART_S < t < self.sim_t:  # late, or overtaken on a bad link
+            self.counters.late_samples += 1
+            return
         if fix is not None:
             self.counters.fixes += 1
             self.fix = fix
@@ -816,7 +825,8 @@ class Autopilot:
         signing = self.gcs.mav.signing
         print(
             f"autopilot: {self.timer.stats().line()}; fixes {self.counters.fixes}, bad "
-            f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, foreign "
+            f"{self.counters.bad_fixes}, resent {self.counters.resent_fixes}, late "
+            f"{self.counters.late_samples}, foreign "
             f"{self.counters.foreign}, bad datagrams sim {self.sim.bad_datagrams} gcs "
             f"{self.gcs.bad_datagrams}, refused commands {self.counters.refused_commands}, "
             f"failed messages {self.counters.failed_messages}; "

@@ -2,6 +2,7 @@
 does not stop a mission, a thruster that dies mid-mission is found and flown without."""
 
 import subprocess
+import time
 
 import numpy as np
 from pymavlink import mavutil
@@ -57,6 +58,31 @@ def test_a_scenario_file_with_a_mistake_is_refused_naming_the_line(tmp_path):
     assert run.returncode == 2
     assert run.stderr.count("\n") == 1  # one clear line
     assert f"{bad}:6" in run.stderr and "norht" in run.stderr
+
+
+def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
+    """A delayed, duplicating, reordering simulator link in real time: a fix overtaken by a
+    newer one used to be flown on as fresh, and the estimate went back in time."""
+    bad_link = tmp_path / "bad-link.toml"
+    bad_link.write_text(
+        'name = "bad-link"\ntime_base = "simulation"\n[[event]]\nat = 0.0\ntype = "link"\n'
+        'delay = 0.02\nduplicate = 0.1\nreorder = 0.2\ndirection = "to-autopilot"\n'
+    )
+    log = tmp_path / "run.mcap"
+    recorder = stack.recorder(log)
+    stack.wait_bus()
+    sim = stack.sitl("--speedup", "4", "--scenario", str(bad_link))
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.arm().result == 0
+    time.sleep(4.0)
+    assert (ap.stop(), sim.stop(), recorder.stop()) == (0, 0, 0)
+    late = int(ap.output().split(" late ")[1].split(",")[0])
+    assert late > 20  # the link did overtake fixes
+    estimate = read_log(log)["nav/estimate"]
+    times = [r["t"] for r in estimate]
+    assert len(times) > 500 and all(b > a for a, b in zip(times, times[1:], strict=False))
 
 
 def test_a_scenario_without_events_runs_but_says_so(stack, tmp_path):
