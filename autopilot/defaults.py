@@ -54,6 +54,14 @@ FAULT_HOLD = 1.0
 """s: how long the same thruster must stay the best convincing candidate."""
 FAULT_WARMUP = 5.0
 """s: no verdict this soon after the loops start flying (the baseline is being learnt)."""
+FAULT_SETTLE = 20.0
+"""s: no verdict until this long after a planned turn or speed change. Through a cross-current
+the new speed shifts drag and the Munk moment (m22 - m11) u_r v_r together, a force-and-moment
+pair a thruster's signature resembles, and the 20 s baseline needs about this long to follow:
+the spiral mission, 0.2-0.3 m/s across its first leg, convicted a healthy thruster 8-16 s
+after arming with the 1.5 s window alone, and still once at 10 s (tests/test_thruster_monitor.py).
+The price: a thruster that fails this soon after a manoeuvre is taken into the baseline and
+not found."""
 FAULT_TURN_RATE = 0.02
 """rad/s: a reference turning faster is a planned turn; no verdict until the window is clear
 of it (the spiral and station keeping never turn)."""

@@ -18,7 +18,9 @@ a force and a yaw moment in a fixed ratio. The fit weighs force and moment so th
 of every signature: a pure force (a current, drag) or a pure moment explains at most half of
 it. Turning or changing speed through the water changes drag and yaw damping together, faster
 than any baseline follows, so no verdict is given while the reference does either (a planned
-manoeuvre), nor until the window is clear of it.
+manoeuvre), nor for a settling time after it (20 s: in a cross-current the new speed shifts
+drag and the Munk moment together, a pair that can pass for a thruster's signature until the
+baseline has followed).
 
 Thrusters whose column is parallel to another's (the four vertical ones of the bundled vehicle,
 which act alike in 4 DOF) cannot be told apart, nor their loss from a heave disturbance: they
@@ -51,6 +53,7 @@ from autopilot.defaults import (
     FAULT_MIN_THRUST,
     FAULT_PERIOD,
     FAULT_RESPONSE_TIME,
+    FAULT_SETTLE,
     FAULT_SMOOTHING,
     FAULT_TURN_RATE,
     FAULT_WARMUP,
@@ -77,6 +80,7 @@ class MonitorSettings:
     min_thrust: float = FAULT_MIN_THRUST
     hold: float = FAULT_HOLD
     warmup: float = FAULT_WARMUP
+    settle: float = FAULT_SETTLE
     turn_rate: float = FAULT_TURN_RATE
     acceleration: float = FAULT_ACCELERATION
 
@@ -130,6 +134,7 @@ class ThrusterMonitor:
         self._window_n = max(2, round(s.window / period))
         self._hold_n = max(1, round(s.hold / period))
         self._warmup_n = max(self._window_n, round(s.warmup / period))
+        self._settle_n = max(self._window_n, round(s.settle / period))
         self._baseline_n = max(1, round(s.baseline_time / period))
         self._g = _lag_gain(period, s.response_time)
         self._f = _lag_gain(period, s.smoothing)
@@ -312,7 +317,7 @@ class ThrusterMonitor:
             self._steady = 0
         else:
             self._steady += 1
-        if self._samples < self._warmup_n or self._steady < self._window_n:
+        if self._samples < self._warmup_n or self._steady < self._settle_n:
             self._candidate, self._held = -1, 0
             return None
         return self._judge(t)

@@ -13,9 +13,17 @@ import pytest
 from autopilot.allocation import ThrustAllocator
 from autopilot.controller import make_controller, thruster_geometry
 from autopilot.guidance import Guidance
-from autopilot.mission import ChangeSpeed, Mission, MissionLimits, Waypoint
+from autopilot.mission import (
+    ChangeSpeed,
+    Mission,
+    MissionLimits,
+    Waypoint,
+    interpret,
+    paper_spiral_mission,
+)
 from autopilot.thruster_monitor import MonitorSettings, ThrusterMonitor
 from autopilot.trajectory import HoldPose, PaperSpiral, ReferenceSample
+from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, GeoOrigin
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop
@@ -234,6 +242,24 @@ def test_no_false_alarm_on_the_spiral(name, plant, events, duration):
     assert log.thruster_failures == [], name
     if name == "robustness set":
         assert np.max(np.abs(log.tracking_error()[:, 2])) > 14.0  # the 15 m step happened
+
+
+@pytest.mark.parametrize(("speed", "towards_deg"), [(0.2, 90), (0.2, 135), (0.2, 180), (0.3, 180)])
+def test_no_false_alarm_on_the_spiral_mission_across_a_current(speed, towards_deg):
+    """`groundstation spiral`'s mission from the surface: its first leg starts across the
+    current, whose drag and Munk moment change together with the speed. With no verdict
+    until 1.5 s after the manoeuvre a healthy thruster was convicted 8-16 s in (process
+    review); FAULT_SETTLE waits for the baseline."""
+    limits = MissionLimits.for_vehicle(AUV)
+    origin = GeoOrigin(DEFAULT_LAT, DEFAULT_LON)
+    mission = interpret(paper_spiral_mission(depth=40.0), origin, limits)
+    a = math.radians(towards_deg)
+    north, east = speed * math.cos(a), speed * math.sin(a)
+    start = VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, north, east, 0.0, 0.0)  # drifting, disarmed
+    guidance = Guidance(mission, (0.0, 0.0, 0.0, 0.0), limits)
+    current = [OceanCurrent(0.0, north, east)]
+    log = run_closed_loop(AUV, make_controller(AUV), guidance, 40.0, start, current)
+    assert log.thruster_failures == []
 
 
 def test_no_false_alarm_under_thrust_saturation():
