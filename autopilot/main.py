@@ -523,6 +523,9 @@ class Autopilot:
             self.counters.foreign += 1
             return
         kind = msg.get_type()
+        if kind != "HEARTBEAT" and getattr(msg, "target_system", 0) == self.sysid:
+            self.failsafes.gcs_heard(now)  # a ground station talking to us is in contact too:
+            # an ARM after a silence must not be undone by the GCS failsafe the same instant
         if kind == "HEARTBEAT":
             if msg.type == mavlink.MAV_TYPE_GCS:
                 self.failsafes.gcs_heard(now)
@@ -708,7 +711,10 @@ class Autopilot:
             elif event.kind is EventKind.MISSION_FINISHED:
                 self.missions.state = mavlink.MISSION_STATE_COMPLETE
                 self.gcs.send(self.missions.mission_current())
-                self._statustext(event.text, mavlink.MAV_SEVERITY_INFO)
+                text = event.text
+                if self.commander.mode is Mode.SURFACE:  # MIS_END_ACTION 1: it did not hold
+                    text = text.replace("holding position", "surfacing (MIS_END_ACTION)")
+                self._statustext(text, mavlink.MAV_SEVERITY_INFO)
             else:
                 self._statustext(event.text, mavlink.MAV_SEVERITY_INFO)
 

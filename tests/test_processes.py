@@ -317,3 +317,28 @@ def test_losing_the_ground_station_takes_the_configured_action(stack):
     assert text is not None
     hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.custom_mode == 9)
     assert hb is not None  # SURFACE
+
+
+def test_an_arm_after_a_silence_is_contact_and_is_not_undone_by_the_gcs_failsafe(stack):
+    """FS_GCS_ENABLE 2 (disarm): a ground station silent for longer than the timeout arms
+    before its first heartbeat (a `groundstation arm` started later does); the ARM was
+    accepted and undone by the failsafe in the same instant."""
+    sim = stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    assert _param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
+    assert _param_set(stack, "FS_GCS_ENABLE", 2).param_value == 2
+    stack.set_mode(POSHOLD)
+    stack.send_gcs_heartbeat()  # heard once (a `groundstation param set` run), then
+    time.sleep(2.5)  # silence
+    assert stack.arm().result == 0
+    end, armed = time.time() + 2.5, []
+    while time.time() < end:
+        stack.send_gcs_heartbeat()  # the ground station keeps talking from now on
+        msg = stack.gcs().recv_match(type=["HEARTBEAT", "STATUSTEXT"], blocking=True, timeout=0.2)
+        if msg is not None and msg.get_type() == "STATUSTEXT":
+            assert "GCS lost" not in msg.text, msg.text
+        elif msg is not None:
+            armed.append(bool(msg.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED))
+    assert armed and all(armed)
+    assert (ap.stop(), sim.stop()) == (0, 0)
