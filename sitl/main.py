@@ -288,6 +288,18 @@ class Simulator:
         )
 
 
+def _link_report(sim: Simulator) -> str:
+    """What the scenario's link impairment did, each way (lost, duplicated, reordered)."""
+    parts = []
+    for way, link in (
+        ("to autopilot", sim.player.link_to_autopilot),
+        ("from autopilot", sim.player.link_from_autopilot),
+    ):
+        c = link.counters
+        parts.append(f" {way} lost {c.lost}, duplicated {c.duplicated}, reordered {c.reordered}")
+    return ";".join(parts)
+
+
 def _triple(text: str) -> tuple[float, float, float]:
     parts = text.split(",")
     try:
@@ -411,7 +423,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, dropped "
                 f"{c.dropped_fixes}, foreign {c.foreign}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
-                f"rejected commands {c.rejected_commands}; published "
+                f"rejected commands {c.rejected_commands}; link{_link_report(sim)}; published "
                 f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
                 file=sys.stderr,
             )

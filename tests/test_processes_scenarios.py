@@ -80,6 +80,9 @@ def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
     assert (ap.stop(), sim.stop(), recorder.stop()) == (0, 0, 0)
     late = int(ap.output().split(" late ")[1].split(",")[0])
     assert late > 20  # the link did overtake fixes
+    link = sim.output().split("link to autopilot ")[1].split(";")[0]  # the simulator says so
+    reordered = int(link.split("reordered ")[1])
+    assert link.startswith("lost 0,") and reordered > 20
     estimate = read_log(log)["nav/estimate"]
     times = [r["t"] for r in estimate]
     assert len(times) > 500 and all(b > a for a, b in zip(times, times[1:], strict=False))
