@@ -37,6 +37,21 @@ def test_a_dropout_longer_than_the_timeout_trips_the_failsafe_in_lockstep(stack,
     assert "dropped 400" in sim.output()  # 4 s at 100 Hz
 
 
+def test_a_recorded_mission_cut_by_a_failsafe_has_the_failsafe_in_its_log(stack, tmp_path):
+    scenario = tmp_path / "dropout.toml"
+    scenario.write_text('name = "dropout"\n[[event]]\nat = 5.0\ntype = "nav-dropout"\n')
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    stack.autopilot()
+    mission, log = tmp_path / "survey.plan", tmp_path / "cut.mcap"
+    survey_with_helix(mission)
+    flown = groundstation(
+        stack, "run", str(mission), "--record", str(log), "--zenoh-endpoint", stack.zenoh
+    )
+    assert flown.returncode == 2 and "mission interrupted" in flown.stderr
+    failsafes = {r["failsafe"] for r in read_log(log)["status"]}
+    assert "nav" in failsafes, failsafes  # the log goes on past the moment it was cut
+
+
 def test_a_mission_completes_over_a_lossy_simulator_link(stack, tmp_path):
     sim = stack.sitl("--lockstep", "--scenario", "lossy-link")
     stack.autopilot()

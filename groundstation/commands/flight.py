@@ -87,11 +87,20 @@ def recording(args: argparse.Namespace, mission: str) -> Iterator[None]:
         recorder = Recorder(bus, path, {"mission": {"source": mission}})
         try:
             yield
+        except UserError:  # the mission was interrupted: record what the vehicle does about it
+            time.sleep(LINGER_AFTER_INTERRUPTION_S)
+            raise
         finally:
             stats = recorder.close()
             tqdm.write(f"recorded {stats.written} messages to {path}")
     finally:
         bus.close()
+
+
+LINGER_AFTER_INTERRUPTION_S = 1.0
+"""Wall seconds the recording goes on after a mission is interrupted (a failsafe, a mode
+change): the bus records of that moment, batched up to 50 ms in lockstep, and the vehicle's
+reaction are then in the log, which would otherwise end just before them."""
 
 
 def _run(args: argparse.Namespace) -> int:
