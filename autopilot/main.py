@@ -727,8 +727,9 @@ class Autopilot:
     def _heartbeat(self) -> mavlink.MAVLink_heartbeat_message:
         c = self.commander
         state = mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY
-        if self.failsafes.nav_latched:
-            state = mavlink.MAV_STATE_CRITICAL
+        if self.failsafes.nav_latched or self.failsafes.gcs_lost:
+            state = mavlink.MAV_STATE_CRITICAL  # a failsafe in force (a failed thruster is not
+            # one: the mission flies on without it, STATUSTEXT and the bus say so)
         return mavlink.MAVLink_heartbeat_message(
             mavlink.MAV_TYPE_SUBMARINE,
             mavlink.MAV_AUTOPILOT_GENERIC,

@@ -317,6 +317,12 @@ def test_losing_the_ground_station_takes_the_configured_action(stack):
     assert text is not None
     hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.custom_mode == 9)
     assert hb is not None  # SURFACE
+    assert hb.system_status == mavutil.mavlink.MAV_STATE_CRITICAL  # while the link is lost
+    deadline, back = time.time() + 6.0, None
+    while back is None and time.time() < deadline:
+        stack.send_gcs_heartbeat()  # the link comes back, and stays
+        back = stack.recv("HEARTBEAT", 0.3, lambda m: m.system_status != 5)
+    assert back is not None and back.system_status == mavutil.mavlink.MAV_STATE_ACTIVE
 
 
 def test_an_arm_after_a_silence_is_contact_and_is_not_undone_by_the_gcs_failsafe(stack):
