@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 import select
+import struct
 import sys
 import tempfile
 import time
@@ -543,6 +544,8 @@ class Autopilot:
             for out in self.missions.handle(msg, now):
                 self.gcs.send(out)
             self._sync_mission_state()
+        elif kind == "FILE_TRANSFER_PROTOCOL":
+            self.gcs.send(ftp_refusal(msg))
 
     def _on_command(self, msg) -> None:
         self.counters.commands += 1
@@ -845,6 +848,24 @@ class Autopilot:
         self.sim.close()
         self.gcs.close()
         self.bus.close()
+
+
+FTP_NAK, FTP_UNKNOWN_COMMAND = 129, 7
+
+
+def ftp_refusal(request) -> mavlink.MAVLink_file_transfer_protocol_message:
+    """The MAVLink FTP answer of a vehicle without files: a NAK (unknown command) to whatever
+    is asked. MAVProxy tries FTP for the parameters at every connect and, unanswered, fell
+    back to PARAM_REQUEST_LIST only after ~11 s; a NAK sends it there at once."""
+    seq, session, opcode = struct.unpack_from("<HBB", bytes(request.payload[:4]))
+    header = struct.pack("<HBBBBBBI", (seq + 1) & 0xFFFF, session, FTP_NAK, 1, opcode, 0, 0, 0)
+    payload = header + bytes([FTP_UNKNOWN_COMMAND])
+    return mavlink.MAVLink_file_transfer_protocol_message(
+        0,
+        request.get_srcSystem(),
+        request.get_srcComponent(),
+        list(payload + bytes(251 - len(payload))),
+    )
 
 
 def _usable_state_dir(path: Path) -> Path:

@@ -191,3 +191,17 @@ def test_pymavlink_mission_tools_round_trip(stack, tmp_path):
         if msg is not None:
             reached.add(msg.seq)
     assert reached == {0, 1}
+
+
+def test_mavproxy_gets_the_parameters_at_once(stack, tmp_path):
+    """MAVProxy asks for the parameters over MAVLink FTP first: unanswered, it fell back to
+    PARAM_REQUEST_LIST after ~11 s at every connect; the vehicle's NAK sends it there at once."""
+    stack.sitl("--lockstep")
+    stack.autopilot()
+    mp = Typist(stack, tmp_path)
+    try:
+        assert mp.wait_for("Detected vehicle", 20)
+        assert mp.wait_for("Received 16 parameters", 5)  # measured 1.2 s (11.2 s before)
+        assert not any("FTP: request timed out" in line for line in mp.lines)
+    finally:
+        mp.close()
