@@ -111,6 +111,9 @@ SENSORS_OF_THE_FIX = (
 the simulated vehicle gives position and heading only."""
 SENSORS_ALWAYS_HEALTHY = mavlink.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
 SENSORS_PRESENT = SENSORS_OF_THE_FIX | SENSORS_ALWAYS_HEALTHY
+NO_FENCE_BREACH = mavlink.MAV_SYS_STATUS_GEOFENCE
+"""Healthy, never present: there is no fence, so none is breached (as ArduPilot reports it;
+without the bit MAVProxy announces a 'fence breach' at every connect)."""
 
 
 @dataclass
@@ -751,7 +754,7 @@ class Autopilot:
             stats = self.timer.stats()
             load = min(1000, int(1000 * stats.compute_p50 / (self.h * 1e3)))
             fix = SENSORS_OF_THE_FIX if self.failsafes.fix_fresh else 0
-            healthy = SENSORS_ALWAYS_HEALTHY | fix
+            healthy = SENSORS_ALWAYS_HEALTHY | NO_FENCE_BREACH | fix
             return mavlink.MAVLink_sys_status_message(
                 SENSORS_PRESENT,
                 SENSORS_PRESENT,

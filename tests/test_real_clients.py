@@ -203,5 +203,6 @@ def test_mavproxy_gets_the_parameters_at_once(stack, tmp_path):
         assert mp.wait_for("Detected vehicle", 20)
         assert mp.wait_for("Received 16 parameters", 5)  # measured 1.2 s (11.2 s before)
         assert not any("FTP: request timed out" in line for line in mp.lines)
+        assert not any("fence breach" in line for line in mp.lines)  # there is no fence
     finally:
         mp.close()
