@@ -439,7 +439,7 @@ class Guidance:
         st.traverses = [_at_rest((x, y, z), t)]
         st.heading = HeadingPlan.onto(FixedHeading(wrap_angle(psi)), psi, t, self.limits)
         if not len(self.mission):
-            self._finish(t, -1, "mission empty: holding position")
+            self._finish(t, -1, "mission empty")
             return
         self._begin(t)
 
@@ -447,7 +447,7 @@ class Guidance:
         while not self._finished and self._item_done(t, fix):
             item = self.mission.items[self._index]
             if self._index + 1 == len(self.mission):
-                self._finish(t, item.seq, f"mission complete at item {item.seq}: holding position")
+                self._finish(t, item.seq, f"mission complete at item {item.seq}")
                 return
             self._index += 1
             self._begin(t)

@@ -527,7 +527,7 @@ class Autopilot:
             self.counters.foreign += 1
             return
         kind = msg.get_type()
-        if kind != "HEARTBEAT" and getattr(msg, "target_system", 0) == self.sysid:
+        if kind != "HEARTBEAT" and target == self.sysid:
             self.failsafes.gcs_heard(now)  # a ground station talking to us is in contact too:
             # an ARM after a silence must not be undone by the GCS failsafe the same instant
         if kind == "HEARTBEAT":
@@ -591,9 +591,7 @@ class Autopilot:
     def _streamable(self, msgid_param: float) -> str | None:
         """The name of the message a MESSAGE_INTERVAL command means, if this vehicle can send
         it on its own (HEARTBEAT keeps its 1 Hz: ground stations time links out on it)."""
-        msgid = whole_number(msgid_param)
-        entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
-        name = entry.msgname if entry is not None else ""
+        name = _message_name(msgid_param)
         if not name or name == "HEARTBEAT":
             return None
         if name not in self.streams.defaults and self._telemetry(name) is None:
@@ -629,9 +627,7 @@ class Autopilot:
         elif cmd == mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
             name = "AUTOPILOT_VERSION"
         else:
-            msgid = whole_number(param1)
-            entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
-            name = entry.msgname if entry is not None else ""
+            name = _message_name(param1)
         msg = self._telemetry(name) if name else None
         if msg is None:
             return Outcome(False, f"cannot send message {param1:g}")
@@ -717,10 +713,9 @@ class Autopilot:
             elif event.kind is EventKind.MISSION_FINISHED:
                 self.missions.state = mavlink.MISSION_STATE_COMPLETE
                 self.gcs.send(self.missions.mission_current())
-                text = event.text
-                if self.commander.mode is Mode.SURFACE:  # MIS_END_ACTION 1: it did not hold
-                    text = text.replace("holding position", "surfacing (MIS_END_ACTION)")
-                self._statustext(text, mavlink.MAV_SEVERITY_INFO)
+                surfacing = self.commander.mode is Mode.SURFACE  # MIS_END_ACTION 1
+                action = "surfacing (MIS_END_ACTION 1)" if surfacing else "holding position"
+                self._statustext(f"{event.text}: {action}", mavlink.MAV_SEVERITY_INFO)
             else:
                 self._statustext(event.text, mavlink.MAV_SEVERITY_INFO)
 
@@ -851,6 +846,13 @@ class Autopilot:
         self.sim.close()
         self.gcs.close()
         self.bus.close()
+
+
+def _message_name(msgid_param: float) -> str:
+    """The name of the message a command's float parameter gives the id of ("" if none)."""
+    msgid = whole_number(msgid_param)
+    entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
+    return entry.msgname if entry is not None else ""
 
 
 FTP_NAK, FTP_UNKNOWN_COMMAND = 129, 7

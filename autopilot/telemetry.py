@@ -10,6 +10,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+WALL_CAP_HZ = 20.0
+"""Most messages a second of one stream, whatever the speedup (tens of Hz: INTERFACES)."""
+
 
 @dataclass(frozen=True)
 class Stream:
@@ -17,7 +20,7 @@ class Stream:
 
     name: str
     rate: float
-    wall_cap: float = 20.0
+    wall_cap: float = WALL_CAP_HZ
 
 
 DEFAULT_STREAMS = (
@@ -57,7 +60,7 @@ class StreamScheduler:
         if rate is None:
             chosen = default
         elif rate > 0:
-            chosen = Stream(name, rate, default.wall_cap if default else Stream(name, 1).wall_cap)
+            chosen = Stream(name, rate, default.wall_cap if default else WALL_CAP_HZ)
         else:
             chosen = None
         self.streams = tuple(kept + ([chosen] if chosen is not None else []))

@@ -105,9 +105,8 @@ def run_main(
     except Stop as stop:
         if runs_until_stopped:
             return 0
-        name = str(stop)
-        print(f"{prog}: interrupted by {name}", file=sys.stderr)
-        return 128 + signal.Signals[name].value if name in signal.Signals.__members__ else 130
+        print(f"{prog}: interrupted by {stop}", file=sys.stderr)
+        return 128 + signal.Signals[str(stop)].value  # Stop carries the signal's name
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # `groundstation param list | head`: the reader left, not an error

@@ -67,7 +67,11 @@ def _fmt(x: float) -> str:
 def format_comparison(a: LogSummary, b: LogSummary) -> str:
     """A table: figure, A, B, B - A."""
     width = 52
-    lines = [f"A: {a.path}{_controller(a)}", f"B: {b.path}{_controller(b)}", ""]
+    lines = [
+        f"{label}: {s.path}" + (f" (controller {c})" if (c := _controller(s.metadata)) else "")
+        for label, s in (("A", a), ("B", b))
+    ]
+    lines.append("")
     lines.append(f"{'':{width}} {'A':>11} {'B':>11} {'B - A':>11}")
     for r in compare_rows(a, b):
         lines.append(f"{r.name:{width}} {_fmt(r.a):>11} {_fmt(r.b):>11} {_fmt(r.change):>11}")
@@ -76,14 +80,14 @@ def format_comparison(a: LogSummary, b: LogSummary) -> str:
     return "\n".join(lines)
 
 
-def _controller(s: LogSummary) -> str:
-    controller = s.metadata.get("autopilot", {}).get("controller")
-    return f" (controller {controller})" if controller else ""
+def _controller(metadata: dict[str, dict[str, str]]) -> str:
+    """The controller the autopilot said it ran ("" if the log does not say)."""
+    return metadata.get("autopilot", {}).get("controller", "")
 
 
 def run_label(label: str, log: LogData) -> str:
     """``A: name (ladrc)``: which file and controller a curve is, in a plot's legend."""
-    controller = log.metadata.get("autopilot", {}).get("controller")
+    controller = _controller(log.metadata)
     return f"{label}: {log.path.stem}" + (f" ({controller})" if controller else "")
 
 

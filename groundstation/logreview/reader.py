@@ -21,6 +21,7 @@ from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
+from functools import cache
 from operator import itemgetter
 from pathlib import Path
 
@@ -243,6 +244,7 @@ def _decode(payloads: list[bytes]) -> tuple[list[dict], list[int]]:
     return objects, keep
 
 
+@cache
 def schema_kinds(key: str) -> dict[str, set[str]]:
     """Field -> JSON types its schema allows, for a topic this version knows (else empty)."""
     record_type = record_type_for_key(key)
