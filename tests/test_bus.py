@@ -308,8 +308,10 @@ def test_a_batching_publisher_holds_records_until_due_and_loses_none():
             outside.close()
 
 
-@pytest.mark.parametrize("hold", [0.0, 3.0])
+@pytest.mark.parametrize("hold", [0.0, 10.0])
 def test_a_holding_publisher_keeps_its_first_records_for_a_subscriber_that_comes_late(hold):
+    """The hold is long enough to outlast opening the outside session on a loaded machine
+    (3 s did not, once in CI); it ends as soon as the subscriber is matched."""
     inbox = Inbox()
     endpoint = free_endpoint()
     with open_bus(BusConfig(endpoint=endpoint)) as bus:
