@@ -1,3 +1,1 @@
-"""Autopilot: four LADRC loops, guidance, mission service and the MAVLink vehicle."""
-
-__version__ = "0.1.0"
+"""Autopilot: four LADRC loops behind an ArduSub-class MAVLink vehicle."""

@@ -23,20 +23,22 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from autopilot.commander import Commander, Outcome
-from autopilot.controller import ControlOutput, make_controller
-from autopilot.defaults import AXES, CONTROL_RATE_HZ
-from autopilot.failsafe import Failsafes
-from autopilot.guidance import EventKind
-from autopilot.ladrc import AxisGains
-from autopilot.mission import MissionError, MissionLimits, interpret
-from autopilot.mission_service import MissionService, statustext
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.core.commander import Commander, Outcome
+from autopilot.core.controller import ControlOutput, make_controller
+from autopilot.core.defaults import AXES, CONTROL_RATE_HZ
+from autopilot.core.failsafe import Failsafes
+from autopilot.core.guidance import EventKind
+from autopilot.core.ladrc import AxisGains
+from autopilot.core.mission import MissionError, MissionLimits, interpret
+from autopilot.core.trajectory import ReferenceSample
+from autopilot.mavlink.mission_service import MissionService
+from autopilot.mavlink.mode_requests import ModeRequestError, base_mode_flags, decode_set_mode
+from autopilot.mavlink.param_service import ParamService, standard_parameters
+from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mission_store import MissionFileError, load_mission, save_mission
-from autopilot.modes import Mode, ModeRequestError, base_mode_flags, decode_set_mode
-from autopilot.params import ParamService, standard_parameters
-from autopilot.telemetry import StreamScheduler
 from autopilot.timing import LoopTimer
-from autopilot.trajectory import ReferenceSample
 from auvlink.bus import (
     BATCH_WINDOW_S,
     STARTUP_HOLD_S,
@@ -56,22 +58,19 @@ from auvlink.cli import (
 )
 from auvlink.describe import config_key, encode, strings
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
-from auvlink.mavlink import (
+from auvlink.mavlink.endpoint import LinkAddress, LinkError, MavEndpoint, parse_host_port, parse_url
+from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.signing import load_signing_key, setup_signing
+from auvlink.mavlink.simlink import (
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
     SIM_CLOCK_FLAG,
     SIM_COMPONENT,
-    LinkAddress,
-    LinkError,
-    MavEndpoint,
-    mavlink,
-    parse_host_port,
-    parse_url,
     quaternion_yaw,
-    whole_number,
 )
+from auvlink.mavlink.statustext import statustext
+from auvlink.mavlink.values import whole_number
 from auvlink.records import NavFix, RawMissionItem
-from auvlink.signing import load_signing_key, setup_signing
 from auvlink.topics import (
     ControlCommand,
     ControlDisturbance,

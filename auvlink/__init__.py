@@ -1,1 +1,3 @@
-"""What crosses process boundaries: typed records, MAVLink helpers, the Zenoh bus."""
+"""What crosses module and process boundaries: records, the bus, MAVLink knowledge, CLI rules."""
+
+__version__ = "0.1.0"

@@ -11,7 +11,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 
-from autopilot import __version__
+from auvlink import __version__
 
 
 class UserError(Exception):

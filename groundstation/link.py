@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import struct
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
@@ -22,15 +21,13 @@ os.environ.setdefault("MAVLINK20", "1")  # mavutil picks the wire protocol from 
 from pymavlink import mavutil  # noqa: E402 - needs MAVLINK20 set first
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-from autopilot.mission_service import (  # noqa: E402
-    MISSION,
-    item_from_message,
-    item_to_message,
-    result_name,
-)
 from auvlink.cli import UserError  # noqa: E402
+from auvlink.mavlink.mission_items import MISSION, item_from_message, item_to_message, result_name
+from auvlink.mavlink.modes import UnknownMode, mode_name, mode_number  # noqa: E402
+from auvlink.mavlink.signing import load_signing_key  # noqa: E402
+from auvlink.mavlink.statustext import TextAssembler  # noqa: E402
+from auvlink.mavlink.values import float32  # noqa: E402
 from auvlink.records import RawMissionItem  # noqa: E402
-from auvlink.signing import load_signing_key  # noqa: E402
 
 DEFAULT_URL = "udpin:127.0.0.1:14550"
 HEARTBEAT_WAIT_S = 5.0
@@ -38,20 +35,6 @@ HEARTBEAT_WAIT_S = 5.0
 GCS_HEARTBEAT_S = 1.0
 SOURCE_SYSTEM = 255
 SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
-
-MODES = {"MANUAL": 19, "POSHOLD": 16, "AUTO": 3, "GUIDED": 4, "SURFACE": 9}
-"""ArduSub's custom_mode numbers, as the vehicle uses them."""
-
-
-def mode_number(name: str) -> int:
-    """The custom_mode of an ArduSub mode name (any case) or number; ValueError otherwise."""
-    key = name.strip().upper()
-    if key.isdigit():
-        return int(key)
-    if key in MODES:
-        return MODES[key]
-    raise ValueError(f"unknown mode {name!r}: one of {', '.join(MODES)}")
-
 
 FORCE_MAGIC = 21196.0
 """param2 of MAV_CMD_COMPONENT_ARM_DISARM that forces arming or disarming."""
@@ -115,18 +98,6 @@ class MissionEvent:
     text: str = ""
 
 
-def mode_name(custom_mode: int) -> str:
-    """ArduSub mode name of a custom_mode number."""
-    for name, number in MODES.items():
-        if number == custom_mode:
-            return name
-    return f"mode {custom_mode}"
-
-
-def _float32(value: float) -> float:
-    return struct.unpack("<f", struct.pack("<f", value))[0]
-
-
 def _enum_name(enum: str, value: int) -> str:
     entry = mavlink.enums[enum].get(value)
     return entry.name if entry is not None else f"{enum} {value}"
@@ -163,7 +134,7 @@ class VehicleLink:
         self._vehicle_signs = False
         self._next_heartbeat = 0.0
         self._texts: list[str] = []
-        self._chunks: dict[int, dict[int, str]] = {}
+        self._assembler = TextAssembler()
         try:
             self._find_vehicle(wait)
         except BaseException:
@@ -258,16 +229,9 @@ class VehicleLink:
             return msg
 
     def _collect_text(self, msg: mavlink.MAVLink_message) -> None:
-        if msg.id == 0:
-            self._texts.append(msg.text)
-            return
-        parts = self._chunks.setdefault(msg.id, {})
-        parts[msg.chunk_seq] = msg.text
-        if len(msg.text) < 50:
-            self._texts.append("".join(parts[k] for k in sorted(parts)))
-            del self._chunks[msg.id]
-        while len(self._chunks) > 8:
-            del self._chunks[next(iter(self._chunks))]
+        text = self._assembler.add(msg)
+        if text is not None:
+            self._texts.append(text)
 
     def _texts_since(self, mark: int, word: str = "") -> list[str]:
         """STATUSTEXTs received since ``mark`` (a length of ``_texts``) that mention ``word``."""
@@ -497,7 +461,7 @@ class VehicleLink:
         """Switch mode by ArduSub name (MANUAL, POSHOLD, AUTO, GUIDED, SURFACE) or number."""
         try:
             number = mode_number(mode) if isinstance(mode, str) else int(mode)
-        except ValueError as exc:
+        except UnknownMode as exc:
             raise UserError(str(exc)) from None
         self.command(mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number)
         return number
@@ -578,7 +542,7 @@ class VehicleLink:
             value_of,
             f"setting {name}",
         )
-        if new.value != _float32(float(value)):  # NaN is never equal: refused
+        if new.value != float32(float(value)):  # NaN is never equal: refused
             reasons = self._texts_since(mark, name)
             why = f": {reasons[-1]}" if reasons else ""
             raise UserError(f"vehicle refused {name} = {value:g} and kept {new.value:g}{why}")

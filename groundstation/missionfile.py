@@ -18,8 +18,8 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission_service import GLOBAL_FRAMES, xy_scale
 from auvlink.cli import UserError
+from auvlink.mavlink.mission_items import GLOBAL_FRAMES, xy_scale
 from auvlink.records import RawMissionItem
 
 WPL_HEADER = "QGC WPL 110"

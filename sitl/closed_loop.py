@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.controller import ControlOutput, MotionController
-from autopilot.thruster_monitor import ThrusterFailure
-from autopilot.trajectory import ReferenceSource, Trajectory, reference_of
+from autopilot.core.controller import ControlOutput, MotionController
+from autopilot.core.thruster_monitor import ThrusterFailure
+from autopilot.core.trajectory import ReferenceSource, Trajectory, reference_of
 from auvlink.records import NavFix
 from auvlink.vehicle import VehicleParams
 from sitl.dynamics import VehicleModel, VehicleState

@@ -23,6 +23,8 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pymavlink.dialects.v20 import common as mavlink
+
 from auvlink.bus import (
     BATCH_WINDOW_S,
     STARTUP_HOLD_S,
@@ -42,16 +44,13 @@ from auvlink.cli import (
     run_main,
 )
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
-from auvlink.mavlink import (
+from auvlink.mavlink.endpoint import LinkAddress, LinkError, MavEndpoint
+from auvlink.mavlink.simlink import (
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
     NAN21,
     SIM_CLOCK_FLAG,
     SIM_COMPONENT,
-    LinkAddress,
-    LinkError,
-    MavEndpoint,
-    mavlink,
     yaw_quaternion,
 )
 from auvlink.topics import SimTruth

@@ -18,10 +18,10 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission_service import MissionService
-from autopilot.params import ParamService, standard_parameters
+from autopilot.mavlink.mission_service import MissionService
+from autopilot.mavlink.param_service import ParamService, standard_parameters
+from auvlink.mavlink.signing import setup_signing
 from auvlink.records import RawMissionItem
-from auvlink.signing import setup_signing
 
 
 def free_udp_port() -> int:

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from autopilot.allocation import ThrustAllocator
-from autopilot.controller import thruster_geometry
+from autopilot.core.allocation import ThrustAllocator
+from autopilot.core.controller import thruster_geometry
 from auvlink.vehicle import load_vehicle
 
 GEOMETRY = thruster_geometry(load_vehicle("auv"))

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from autopilot.controller import make_controller
-from autopilot.trajectory import PaperSpiral
+from autopilot.core.controller import make_controller
+from autopilot.core.trajectory import PaperSpiral
 from auvlink.metrics import error_stats, settling_time
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop

@@ -5,10 +5,11 @@ import math
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.commander import Commander
-from autopilot.failsafe import Failsafes, GcsAction
-from autopilot.mission import Mission, MissionLimits, Waypoint
-from autopilot.modes import Mode, ModeRequestError, decode_set_mode
+from autopilot.core.commander import Commander
+from autopilot.core.failsafe import Failsafes, GcsAction
+from autopilot.core.mission import Mission, MissionLimits, Waypoint
+from autopilot.mavlink.mode_requests import ModeRequestError, decode_set_mode
+from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 CUSTOM = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED

@@ -6,8 +6,8 @@ import random
 import numpy as np
 import pytest
 
-from autopilot.controller import make_controller
-from autopilot.trajectory import HoldPose
+from autopilot.core.controller import make_controller
+from autopilot.core.trajectory import HoldPose
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleModel, VehicleState

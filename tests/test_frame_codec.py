@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from auvlink.frame_codec import FrameCodec
-from auvlink.mavlink import MavEndpoint, parse_url
-from auvlink.signing import setup_signing
+from auvlink.mavlink.endpoint import MavEndpoint, parse_url
+from auvlink.mavlink.frame_codec import FrameCodec
+from auvlink.mavlink.signing import setup_signing
 from tests.mav_harness import free_udp_port
 
 ODOMETRY = FrameCodec(mavlink.MAVLink_odometry_message)

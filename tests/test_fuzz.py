@@ -8,11 +8,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission import MissionLimits, interpret
-from autopilot.mission_service import MissionService
-from autopilot.params import ParamService, standard_parameters
+from autopilot.core.mission import MissionLimits, interpret
+from autopilot.mavlink.mission_service import MissionService
+from autopilot.mavlink.param_service import ParamService, standard_parameters
 from auvlink.geo import GeoOrigin
-from auvlink.mavlink import LinkAddress, MavEndpoint
+from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
 
 FAST = settings(
     max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]

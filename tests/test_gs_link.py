@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission_service import MissionItemRefused
+from autopilot.core.mission import MissionError
 from auvlink.cli import UserError
 from auvlink.records import RawMissionItem
 from groundstation.link import Timing, VehicleLink
@@ -47,9 +47,7 @@ def refuse_deep(items):
     """A validator like the autopilot's: items deeper than 100 m cannot be flown."""
     for it in items:
         if it.z > 100:
-            raise MissionItemRefused(
-                mavlink.MAV_MISSION_INVALID_PARAM7, it.seq, "deeper than 100 m"
-            )
+            raise MissionError(mavlink.MAV_MISSION_INVALID_PARAM7, it.seq, "deeper than 100 m")
 
 
 def eventually(condition, within: float = 1.0) -> bool:

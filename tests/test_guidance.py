@@ -16,14 +16,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from autopilot.controller import make_controller
-from autopilot.guidance import (
+from autopilot.core.controller import make_controller
+from autopilot.core.guidance import (
     EventKind,
     Guidance,
     GuidanceEvent,
     RestToRestProfile,
 )
-from autopilot.mission import (
+from autopilot.core.mission import (
     ChangeSpeed,
     ConditionYaw,
     LoiterTurns,
@@ -31,9 +31,9 @@ from autopilot.mission import (
     MissionLimits,
     Waypoint,
     interpret,
-    paper_spiral_mission,
 )
 from auvlink.geo import GeoOrigin
+from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop

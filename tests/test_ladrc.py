@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.ladrc import AxisGains, LadrcAxis
-from autopilot.observer import ObserverConfigError
+from autopilot.core.ladrc import AxisGains, LadrcAxis
+from autopilot.core.observer import ObserverConfigError
 
 H = 0.01
 

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission import (
+from autopilot.core.mission import (
     ChangeSpeed,
     ConditionYaw,
     LoiterTurns,
@@ -18,9 +18,9 @@ from autopilot.mission import (
     MissionLimits,
     Waypoint,
     interpret,
-    paper_spiral_mission,
 )
 from auvlink.geo import GeoOrigin
+from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import load_vehicle
 

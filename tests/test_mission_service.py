@@ -9,16 +9,10 @@ import math
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission_service import (
-    ITEM_RETRIES,
-    ITEM_TIMEOUT_S,
-    MISSION,
-    MissionItemRefused,
-    MissionService,
-    item_to_message,
-    statustext,
-    xy_scale,
-)
+from autopilot.core.mission import MissionError
+from autopilot.mavlink.mission_service import ITEM_RETRIES, ITEM_TIMEOUT_S, MissionService
+from auvlink.mavlink.mission_items import MISSION, item_to_message, xy_scale
+from auvlink.mavlink.statustext import statustext
 from auvlink.records import RawMissionItem
 
 FENCE = mavlink.MAV_MISSION_TYPE_FENCE
@@ -149,7 +143,7 @@ def test_a_refused_item_keeps_the_old_mission_and_says_which():
     def validate(items):
         for it in items:
             if it.frame == mavlink.MAV_FRAME_BODY_FRD:
-                raise MissionItemRefused(
+                raise MissionError(
                     mavlink.MAV_MISSION_UNSUPPORTED_FRAME, it.seq, f"frame {it.frame}"
                 )
 

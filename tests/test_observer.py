@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.observer import ExtendedStateObserver, ObserverConfigError
+from autopilot.core.observer import ExtendedStateObserver, ObserverConfigError
 
 H = 0.01
 

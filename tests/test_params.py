@@ -11,7 +11,7 @@ import struct
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.params import INT32, ParamService, declare, standard_parameters
+from autopilot.mavlink.param_service import INT32, ParamService, declare, standard_parameters
 
 
 class Wire:

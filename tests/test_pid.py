@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.ladrc import AxisGains
-from autopilot.pid import PidAxis
+from autopilot.core.ladrc import AxisGains
+from autopilot.core.pid import PidAxis
 
 H = 0.01
 

@@ -9,7 +9,7 @@ import pytest
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink2
 
-from auvlink.signing import write_signing_key
+from auvlink.mavlink.signing import write_signing_key
 from tools.stack import BIN, Stack
 
 M = mavutil.mavlink

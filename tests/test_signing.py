@@ -8,7 +8,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
 from auvlink.cli import UserError
-from auvlink.signing import load_signing_key, setup_signing, write_signing_key
+from auvlink.mavlink.signing import load_signing_key, setup_signing, write_signing_key
 from groundstation.link import Timing, VehicleLink
 from tests.mav_harness import VehicleHarness, free_udp_port
 

@@ -3,7 +3,7 @@ sets (SET_MESSAGE_INTERVAL)."""
 
 from __future__ import annotations
 
-from autopilot.telemetry import Stream, StreamScheduler
+from autopilot.mavlink.streams import Stream, StreamScheduler
 
 _clock: dict[int, float] = {}
 

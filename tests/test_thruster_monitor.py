@@ -10,20 +10,20 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.allocation import ThrustAllocator
-from autopilot.controller import make_controller, thruster_geometry
-from autopilot.guidance import Guidance
-from autopilot.mission import (
+from autopilot.core.allocation import ThrustAllocator
+from autopilot.core.controller import make_controller, thruster_geometry
+from autopilot.core.guidance import Guidance
+from autopilot.core.mission import (
     ChangeSpeed,
     Mission,
     MissionLimits,
     Waypoint,
     interpret,
-    paper_spiral_mission,
 )
-from autopilot.thruster_monitor import MonitorSettings, ThrusterMonitor
-from autopilot.trajectory import HoldPose, PaperSpiral, ReferenceSample
+from autopilot.core.thruster_monitor import MonitorSettings, ThrusterMonitor
+from autopilot.core.trajectory import HoldPose, PaperSpiral, ReferenceSample
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, GeoOrigin
+from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop

@@ -9,8 +9,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from autopilot.controller import make_controller
-from autopilot.trajectory import PaperSpiral
+from autopilot.core.controller import make_controller
+from autopilot.core.trajectory import PaperSpiral
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleState

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import zenoh
 
-from auvlink.mavlink import LOCKSTEP_SPIN
+from auvlink.mavlink.simlink import LOCKSTEP_SPIN
 from tools.stack import Stack
 
 FIX_BYTES, ANSWER_BYTES = 244, 93  # ODOMETRY and HIL_ACTUATOR_CONTROLS frames, MAVLink 2

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from autopilot.controller import make_controller
-from autopilot.trajectory import PaperSpiral
+from autopilot.core.controller import make_controller
+from autopilot.core.trajectory import PaperSpiral
 from auvlink.metrics import error_stats, settling_time
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import RunLog, run_closed_loop

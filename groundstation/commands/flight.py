@@ -17,9 +17,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from autopilot.mission import paper_spiral_mission
 from auvlink.bus import BusConfig, BusError, add_bus_arguments, open_bus
 from auvlink.cli import UserError
+from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import RawMissionItem
 from groundstation.link import VehicleLink, add_link_arguments, open_link
 from groundstation.missionfile import read_mission

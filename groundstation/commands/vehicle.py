@@ -6,7 +6,8 @@ import argparse
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from groundstation.link import MODES, VehicleStatus, add_link_arguments, mode_number, open_link
+from auvlink.mavlink.modes import Mode, UnknownMode, mode_number
+from groundstation.link import VehicleStatus, add_link_arguments, open_link
 
 
 def _arm(args: argparse.Namespace) -> int:
@@ -34,7 +35,7 @@ def _checked_mode(name: str) -> str:
     """The name as given once it names a mode: a typo is said before any vehicle is sought."""
     try:
         mode_number(name)
-    except ValueError as exc:
+    except UnknownMode as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return name
 
@@ -79,7 +80,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         parser.set_defaults(func=func)
     parser = subparsers.add_parser("mode", help="switch flight mode", description="switch mode")
     parser.add_argument(
-        "name", metavar="NAME", type=_checked_mode, help=f"one of {', '.join(MODES)}"
+        "name",
+        metavar="NAME",
+        type=_checked_mode,
+        help=f"an ArduSub mode; this vehicle flies {', '.join(m.name for m in Mode)}",
     )
     add_link_arguments(parser)
     parser.set_defaults(func=_mode)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 
-from autopilot.ladrc import AxisGains, check_closed_loop
+from autopilot.core.ladrc import AxisGains, check_closed_loop
 from auvlink.geo import wrap_angle
 
 

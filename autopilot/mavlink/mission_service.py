@@ -13,14 +13,14 @@ every item has arrived and the validator accepts the whole list; otherwise the o
 
 from __future__ import annotations
 
-import itertools
 import logging
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from auvlink.mavlink.mission_items import MISSION, item_from_message, item_to_message
+from auvlink.mavlink.statustext import statustext
 from auvlink.records import RawMissionItem
 
 log = logging.getLogger(__name__)
@@ -32,142 +32,9 @@ ITEM_RETRIES = 5
 MAX_ITEMS = 1000
 """Larger uploads are refused with MAV_MISSION_NO_SPACE."""
 
-MISSION = mavlink.MAV_MISSION_TYPE_MISSION
-
-GLOBAL_FRAMES = frozenset(
-    {
-        mavlink.MAV_FRAME_GLOBAL,
-        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-        mavlink.MAV_FRAME_GLOBAL_INT,
-        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-        mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
-        mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
-    }
-)
-"""Frames whose x/y are latitude/longitude: degrees * 1e7 in MISSION_ITEM_INT."""
-LOCAL_FRAMES = frozenset(
-    {
-        mavlink.MAV_FRAME_LOCAL_NED,
-        mavlink.MAV_FRAME_LOCAL_ENU,
-        mavlink.MAV_FRAME_LOCAL_OFFSET_NED,
-        mavlink.MAV_FRAME_BODY_NED,
-        mavlink.MAV_FRAME_BODY_OFFSET_NED,
-        mavlink.MAV_FRAME_BODY_FRD,
-        mavlink.MAV_FRAME_LOCAL_FRD,
-        mavlink.MAV_FRAME_LOCAL_FLU,
-    }
-)
-"""Frames whose x/y are metres: metres * 1e4 in MISSION_ITEM_INT."""
-
-_INT32 = (-(2**31), 2**31 - 1)
-STATUSTEXT_CHUNK = 50
-
-
-class MissionItemRefused(Exception):  # noqa: N818 - reads as what happened to the item
-    """What a validator raises: ``code`` is the MAV_MISSION_* result, ``seq`` the item."""
-
-    def __init__(self, code: int, seq: int, reason: str) -> None:
-        super().__init__(reason)
-        self.code = code
-        self.seq = seq
-
-
 Validator = Callable[[list[RawMissionItem]], None]
-
-
-def xy_scale(frame: int) -> float:
-    """How MISSION_ITEM_INT scales x/y against the float MISSION_ITEM for this frame."""
-    if frame in GLOBAL_FRAMES:
-        return 1e7
-    if frame in LOCAL_FRAMES:
-        return 1e4
-    return 1.0
-
-
-def result_name(code: int) -> str:
-    """MAV_MISSION_* name of a mission result code (the number if unknown)."""
-    entry = mavlink.enums["MAV_MISSION_RESULT"].get(code)
-    return entry.name if entry is not None else f"MAV_MISSION_RESULT {code}"
-
-
-def item_from_message(msg: mavlink.MAVLink_message) -> RawMissionItem:
-    """A received MISSION_ITEM_INT or MISSION_ITEM as it came (no rescaling)."""
-    return RawMissionItem(
-        seq=msg.seq,
-        frame=msg.frame,
-        command=msg.command,
-        param1=msg.param1,
-        param2=msg.param2,
-        param3=msg.param3,
-        param4=msg.param4,
-        x=msg.x,
-        y=msg.y,
-        z=msg.z,
-        autocontinue=msg.autocontinue,
-        is_int=msg.get_type() == "MISSION_ITEM_INT",
-    )
-
-
-def _to_int(value: float) -> int:
-    if not math.isfinite(value):
-        return 0
-    return min(max(round(value), _INT32[0]), _INT32[1])
-
-
-def item_to_message(
-    item: RawMissionItem,
-    target_system: int,
-    target_component: int,
-    *,
-    as_int: bool = True,
-    current: bool = False,
-) -> mavlink.MAVLink_message:
-    """MISSION_ITEM_INT (``as_int``) or MISSION_ITEM for an item, rescaling x/y if needed."""
-    scale = xy_scale(item.frame)
-    if as_int:
-        x, y = (item.x, item.y) if item.is_int else (item.x * scale, item.y * scale)
-        cls = mavlink.MAVLink_mission_item_int_message
-        x, y = _to_int(x), _to_int(y)
-    else:
-        x, y = (item.x / scale, item.y / scale) if item.is_int else (item.x, item.y)
-        cls = mavlink.MAVLink_mission_item_message
-    return cls(
-        target_system,
-        target_component,
-        item.seq,
-        item.frame,
-        item.command,
-        int(current),
-        item.autocontinue,
-        item.param1,
-        item.param2,
-        item.param3,
-        item.param4,
-        x,
-        y,
-        item.z,
-        MISSION,
-    )
-
-
-_text_ids = itertools.count(1)
-
-
-def statustext(
-    text: str, severity: int = mavlink.MAV_SEVERITY_WARNING
-) -> list[mavlink.MAVLink_statustext_message]:
-    """STATUSTEXT messages for a text, split into MAVLink 2 chunks when over 50 characters."""
-    if len(text) <= STATUSTEXT_CHUNK:
-        return [mavlink.MAVLink_statustext_message(severity, text.encode(), 0, 0)]
-    text_id = next(_text_ids) % 65535 + 1
-    raw = text.encode()
-    parts = [raw[i : i + STATUSTEXT_CHUNK] for i in range(0, len(raw), STATUSTEXT_CHUNK)]
-    if len(parts[-1]) == STATUSTEXT_CHUNK:
-        parts.append(b"")  # the receiver ends a text at the first chunk shorter than 50
-    return [
-        mavlink.MAVLink_statustext_message(severity, part, text_id, n)
-        for n, part in enumerate(parts[:256])
-    ]
+"""Checks a whole uploaded mission; raises to refuse it, with ``code`` (the MAV_MISSION_*
+result) and ``seq`` (the item at fault) when it can say which (the core's MissionError)."""
 
 
 @dataclass

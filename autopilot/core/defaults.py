@@ -8,7 +8,7 @@ of a 2 cm position noise. b0 = 1/m from the paper's Table 2.
 
 from __future__ import annotations
 
-from autopilot.ladrc import AxisGains
+from autopilot.core.ladrc import AxisGains
 from auvlink.vehicle import VehicleParams
 
 AXES = ("x", "y", "z", "psi")

@@ -7,8 +7,7 @@ fly. A refused upload raises before anything is built, so the mission in force s
 
 Speed is always the speed along the path, in three dimensions: on a straight leg it is the
 speed along the segment, on a helix the speed along the helix (horizontal and vertical motion
-together). The paper's spiral (eq. 36) moves at 0.1 m/s around its circle and 1 m/s down, so
-``paper_spiral_mission`` asks for sqrt(0.1^2 + 1^2) = 1.005 m/s.
+together).
 """
 
 from __future__ import annotations
@@ -19,14 +18,14 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mission_service import xy_scale
 from auvlink.geo import GeoOrigin, wrap_angle
+from auvlink.mavlink.mission_items import command_name, frame_name, xy_scale
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import VehicleParams
 
 Vec3 = tuple[float, float, float]
 
-GLOBAL_FRAMES = frozenset(
+FLOWN_GLOBAL_FRAMES = frozenset(
     {
         mavlink.MAV_FRAME_GLOBAL,
         mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
@@ -34,7 +33,7 @@ GLOBAL_FRAMES = frozenset(
         mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     }
 )
-SUPPORTED_FRAMES = GLOBAL_FRAMES | {mavlink.MAV_FRAME_LOCAL_NED}
+SUPPORTED_FRAMES = FLOWN_GLOBAL_FRAMES | {mavlink.MAV_FRAME_LOCAL_NED}
 
 # MAVLink's DO_CHANGE_SPEED conventions for param2.
 SPEED_NO_CHANGE = -1.0
@@ -188,7 +187,7 @@ def interpret(items: list[RawMissionItem], origin: GeoOrigin, limits: MissionLim
             raise MissionError(
                 mavlink.MAV_MISSION_UNSUPPORTED,
                 raw.seq,
-                f"item {raw.seq} ({_command_name(raw.command)}): command is not supported "
+                f"item {raw.seq} ({command_name(raw.command)}): command is not supported "
                 "(supported: NAV_WAYPOINT, NAV_LOITER_TURNS, DO_CHANGE_SPEED, CONDITION_YAW)",
             )
         parsed.append(parser(_ItemReader(raw, origin, limits)))
@@ -202,7 +201,7 @@ class _ItemReader:
         self.raw = raw
         self.origin = origin
         self.limits = limits
-        self.where = f"item {raw.seq} ({_command_name(raw.command)})"
+        self.where = f"item {raw.seq} ({command_name(raw.command)})"
 
     def fail(self, code: int, field: str, problem: str) -> MissionError:
         return MissionError(code, self.raw.seq, f"{self.where}: {field} {problem}")
@@ -227,7 +226,7 @@ class _ItemReader:
             raise MissionError(
                 mavlink.MAV_MISSION_UNSUPPORTED_FRAME,
                 raw.seq,
-                f"{self.where}: frame {_frame_name(raw.frame)} is not supported "
+                f"{self.where}: frame {frame_name(raw.frame)} is not supported "
                 "(use LOCAL_NED, GLOBAL or GLOBAL_RELATIVE_ALT, or their _INT forms)",
             )
         x_field, y_field = self._coordinate(5, "x"), self._coordinate(6, "y")
@@ -235,7 +234,7 @@ class _ItemReader:
         if not math.isfinite(z):
             raise self.fail(mavlink.MAV_MISSION_INVALID_PARAM7, "z", f"must be a number, got {z}")
         scale = xy_scale(raw.frame) if raw.is_int else 1.0
-        if raw.frame in GLOBAL_FRAMES:
+        if raw.frame in FLOWN_GLOBAL_FRAMES:
             lat, lon = x_field / scale, y_field / scale
             if abs(lat) > 90.0:
                 raise self.fail(
@@ -352,63 +351,3 @@ _PARSERS: dict[int, Callable[[_ItemReader], MissionItem]] = {
     mavlink.MAV_CMD_DO_CHANGE_SPEED: _change_speed,
     mavlink.MAV_CMD_CONDITION_YAW: _condition_yaw,
 }
-
-
-def _command_name(command: int) -> str:
-    entry = mavlink.enums["MAV_CMD"].get(command)
-    return entry.name.removeprefix("MAV_CMD_") if entry is not None else f"command {command}"
-
-
-def _frame_name(frame: int) -> str:
-    entry = mavlink.enums["MAV_FRAME"].get(frame)
-    return entry.name.removeprefix("MAV_FRAME_") if entry is not None else f"{frame}"
-
-
-def paper_spiral_mission(
-    depth: float = 1000.0,
-    radius: float = 10.0,
-    omega: float = 0.01,
-    descent_rate: float = 1.0,
-    heading_deg: float = 60.0,
-    start_depth: float = 0.0,
-) -> list[RawMissionItem]:
-    """The paper's spiral (eq. 36) as MISSION_ITEM_INT records in MAV_FRAME_LOCAL_NED.
-
-    Eq. 36 starts at (0, R, 0), bearing 90 deg from the centre, and its bearing then decreases
-    (counter-clockwise seen from above, hence a negative LOITER_TURNS radius). The items: hold
-    heading ``heading_deg``; a waypoint at eq. 36's start point (at the default cruise speed);
-    the speed along the path of eq. 36, sqrt((R omega)^2 + descent_rate^2); and the helix of
-    ``depth / descent_rate * omega / (2 pi)`` turns down to ``start_depth + depth``.
-    """
-    if min(depth, radius, omega, descent_rate) <= 0.0:
-        raise ValueError("depth, radius, omega and descent_rate must be positive")
-    speed = math.hypot(radius * omega, descent_rate)
-    turns = depth / descent_rate * omega / (2.0 * math.pi)
-    end_depth = start_depth + depth
-    scale = xy_scale(mavlink.MAV_FRAME_LOCAL_NED)
-
-    def item(seq: int, command: int, frame: int, params: tuple, xyz: Vec3) -> RawMissionItem:
-        x, y, z = xyz
-        return RawMissionItem(
-            seq, frame, command, *params, float(round(x * scale)), float(round(y * scale)), z
-        )
-
-    local, none = mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_MISSION
-    return [
-        item(0, mavlink.MAV_CMD_CONDITION_YAW, none, (heading_deg, 0.0, 0.0, 0.0), (0, 0, 0)),
-        item(
-            1,
-            mavlink.MAV_CMD_NAV_WAYPOINT,
-            local,
-            (0.0, 0.0, 0.0, math.nan),
-            (0, radius, start_depth),
-        ),
-        item(2, mavlink.MAV_CMD_DO_CHANGE_SPEED, none, (1.0, speed, -1.0, 0.0), (0, 0, 0)),
-        item(
-            3,
-            mavlink.MAV_CMD_NAV_LOITER_TURNS,
-            local,
-            (turns, 0.0, -radius, math.nan),
-            (0, 0, end_depth),
-        ),
-    ]

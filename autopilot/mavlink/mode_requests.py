@@ -1,29 +1,16 @@
-"""Flight modes with ArduSub's custom_mode numbers, and how mode requests are decoded.
+"""How the vehicle reads mode requests, and what its HEARTBEAT says of the mode it is in.
 
-pymavlink and MAVProxy map mode names to numbers by vehicle type (`mode AUTO` sends 3 to a
-submarine), so the numbers are ArduSub's. MAVSDK treats a non-ArduPilot autopilot as PX4 and
-starts missions with DO_SET_MODE(1, 4, 4), PX4's AUTO/MISSION: that must enter AUTO too, and
-holds with DO_SET_MODE(1, 4, 3), PX4's AUTO/LOITER: POSHOLD.
+The numbers are ArduSub's (``auvlink.mavlink.modes``). MAVSDK treats a non-ArduPilot
+autopilot as PX4 and starts missions with DO_SET_MODE(1, 4, 4), PX4's AUTO/MISSION: that must
+enter AUTO too, and holds with DO_SET_MODE(1, 4, 3), PX4's AUTO/LOITER: POSHOLD.
 """
 
 from __future__ import annotations
 
-from enum import IntEnum
-
 from pymavlink.dialects.v20 import common as mavlink
 
-from auvlink.mavlink import whole_number
-
-
-class Mode(IntEnum):
-    """ArduSub's mode numbers for the modes this autopilot flies."""
-
-    AUTO = 3
-    GUIDED = 4
-    SURFACE = 9
-    POSHOLD = 16
-    MANUAL = 19
-
+from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.values import whole_number
 
 PX4_MAIN_MODE_AUTO = 4
 PX4_AUTO_SUB_MODES = {
@@ -38,14 +25,6 @@ than taken for GUIDED: an RTL that silently held position would be worse than a 
 
 class ModeRequestError(ValueError):
     """A mode request that names no mode this vehicle has."""
-
-
-def mode_from_name(name: str) -> Mode:
-    try:
-        return Mode[name.strip().upper()]
-    except KeyError:
-        known = ", ".join(m.name for m in Mode)
-        raise ModeRequestError(f"unknown mode '{name}' (modes: {known})") from None
 
 
 def decode_set_mode(base_mode: float, custom_mode: float, custom_sub_mode: float = 0.0) -> Mode:

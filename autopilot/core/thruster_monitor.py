@@ -42,8 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.allocation import ThrusterGeometry
-from autopilot.defaults import (
+from autopilot.core.allocation import ThrusterGeometry
+from autopilot.core.defaults import (
     FAULT_ACCELERATION,
     FAULT_BASELINE_TIME,
     FAULT_EXPLAINED,
@@ -59,7 +59,7 @@ from autopilot.defaults import (
     FAULT_WARMUP,
     FAULT_WINDOW,
 )
-from autopilot.trajectory import ReferenceSample
+from autopilot.core.trajectory import ReferenceSample
 
 PARALLEL_COS = 0.999
 """Two columns at least this aligned (either sign) act alike: neither can be isolated."""

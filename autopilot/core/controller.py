@@ -18,12 +18,12 @@ import math
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
-from autopilot.allocation import ThrustAllocator, ThrusterGeometry
-from autopilot.defaults import AXES, nominal_gains
-from autopilot.ladrc import AxisGains, LadrcAxis
-from autopilot.pid import PidAxis
-from autopilot.thruster_monitor import MonitorSettings, ThrusterFailure, ThrusterMonitor
-from autopilot.trajectory import Axes, ReferenceSample
+from autopilot.core.allocation import ThrustAllocator, ThrusterGeometry
+from autopilot.core.defaults import AXES, nominal_gains
+from autopilot.core.ladrc import AxisGains, LadrcAxis
+from autopilot.core.pid import PidAxis
+from autopilot.core.thruster_monitor import MonitorSettings, ThrusterFailure, ThrusterMonitor
+from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.records import NavFix
 from auvlink.vehicle import VehicleParams
 

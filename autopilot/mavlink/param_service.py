@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.defaults import nominal_gains
-from autopilot.ladrc import AxisGains
-from autopilot.mission_service import statustext
+from autopilot.core.defaults import nominal_gains
+from autopilot.core.ladrc import AxisGains
+from auvlink.mavlink.statustext import statustext
 from auvlink.vehicle import load_vehicle
 
 log = logging.getLogger(__name__)

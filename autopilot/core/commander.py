@@ -13,11 +13,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.failsafe import FailsafeEvent, Failsafes, GcsAction
-from autopilot.guidance import EventKind, Guidance, GuidanceEvent
-from autopilot.mission import Mission, MissionLimits, Waypoint
-from autopilot.modes import Mode
-from autopilot.trajectory import Axes, HoldPose, ReferenceSample
+from autopilot.core.failsafe import FailsafeEvent, Failsafes, GcsAction
+from autopilot.core.guidance import EventKind, Guidance, GuidanceEvent
+from autopilot.core.mission import Mission, MissionLimits, Waypoint
+from autopilot.core.trajectory import Axes, HoldPose, ReferenceSample
+from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 SURFACE_DEPTH = 0.0

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol
 
-from autopilot.mission import (
+from autopilot.core.mission import (
     ChangeSpeed,
     ConditionYaw,
     LoiterTurns,
@@ -33,7 +33,7 @@ from autopilot.mission import (
     MissionLimits,
     Waypoint,
 )
-from autopilot.trajectory import Axes, ReferenceSample
+from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.geo import wrap_angle
 from auvlink.records import NavFix
 

@@ -8,7 +8,6 @@ parse, and messages from systems it does not talk to, without ever raising into 
 
 from __future__ import annotations
 
-import math
 import os
 import select
 import socket
@@ -17,25 +16,10 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from auvlink.frame_codec import FrameCodec
-
-SIM_COMPONENT = mavlink.MAV_COMP_ID_USER1
-"""Component id of the simulator on the simulator link (the autopilot is component 1)."""
-
-LOCKSTEP_FLAG = 1
-"""Bit of the simulator's HEARTBEAT custom_mode that says it waits for every answer."""
-SIM_CLOCK_FLAG = 2
-"""Bit of the simulator's HEARTBEAT custom_mode that says its time is not the wall clock's
-(lockstep, or ``--speedup`` other than 1): the autopilot then ticks on simulation time, so its
-control rate is a rate of the vehicle's time however fast that runs."""
+from auvlink.mavlink.frame_codec import FrameCodec
 
 WAIT_SLICE = 0.005
 """Default longest wait of ``wait_recv``, so callers still look at their clocks."""
-LOCKSTEP_SPIN = 0.002
-"""How long a lockstep peer polls for its partner's next datagram before sleeping: longer
-than one turn of the partner, so the pair never pays for waking up in the steady state."""
-
-
 HOT_CODECS = {
     codec.msgid: codec
     for codec in (
@@ -45,15 +29,6 @@ HOT_CODECS = {
 }
 """The simulator link's two messages of every lockstep turn, framed without pymavlink's
 generic path (2.5x faster); every other message, and any signed link, goes through pymavlink."""
-
-
-def whole_number(value: float) -> int | None:
-    """A float parameter that must be a whole number (an item index, a mode, a message id):
-    the int, or None for NaN, infinities, fractions and negatives, which anyone on the link
-    can send."""
-    if not math.isfinite(value) or value < 0 or value != int(value):
-        return None
-    return int(value)
 
 
 class LinkError(ValueError):
@@ -230,16 +205,3 @@ def _single_v2_frame(data: bytes) -> bool:
         return False
     signature = 13 if data[2] & 0x01 else 0
     return len(data) == 12 + data[1] + signature
-
-
-def yaw_quaternion(psi: float) -> tuple[float, float, float, float]:
-    """Quaternion (w, x, y, z) of a pure yaw rotation, as ODOMETRY and ATTITUDE_QUATERNION use."""
-    return (math.cos(psi / 2.0), 0.0, 0.0, math.sin(psi / 2.0))
-
-
-def quaternion_yaw(q) -> float:
-    w, x, y, z = q
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-NAN21 = [math.nan] * 21

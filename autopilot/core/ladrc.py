@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.observer import ExtendedStateObserver, ObserverConfigError
+from autopilot.core.observer import ExtendedStateObserver, ObserverConfigError
 from auvlink.geo import wrap_angle
 
 
