@@ -2,27 +2,33 @@
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PYTHON ?= python3
+PIP := $(VENV)/bin/pip install -q -c constraints.txt
 
-.PHONY: setup demo test lint bench paper
+.PHONY: setup demo test unit lint bench paper lock docs
 
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q -e '.[dev]'
+	$(PIP) -e '.[dev]'
 	# Real ground stations the tests fly against. MAVProxy without its GUI dependencies
 	# (about 1.4 GB of them): its own runtime needs are these three.
-	$(VENV)/bin/pip install -q --no-deps mavproxy==1.8.75 pyserial==3.5 pynmeagps==1.1.8 defusedxml==0.7.1
+	$(PIP) --no-deps mavproxy pyserial pynmeagps defusedxml
 	touch $@
 
 demo: setup
 	$(PY) -m tools.demo
 
-# pytest exits 5 when it collects no test; that is not a failure of the suite.
+# The whole suite: lint, then every layer (unit, process, clients). pytest exits 5 when it
+# collects no test; that is not a failure of the suite.
 test: setup
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
+
+# The fast layer alone (no processes, under a minute).
+unit: setup
+	$(VENV)/bin/pytest tests/unit
 
 lint: setup
 	$(VENV)/bin/ruff check .
@@ -35,3 +41,13 @@ bench: setup
 
 paper: setup
 	$(PY) -m tools.paper_results --markdown docs/paper-results.md
+
+docs: setup
+	$(PY) -m tools.parameter_docs > docs/parameters.md
+
+# Re-pin constraints.txt from a fresh venv of the newest releases the bounds allow.
+lock:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/pip install -q -e '.[dev]' && .venv-lock/bin/pip install -q --no-deps mavproxy pyserial pynmeagps defusedxml
+	{ head -2 constraints.txt; .venv-lock/bin/pip freeze --exclude-editable; } > constraints.new && mv constraints.new constraints.txt
+	rm -rf .venv-lock

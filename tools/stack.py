@@ -2,13 +2,13 @@
 
 Used by the tests, the benchmarks and the demo job.
 
-Each test takes its own ``--instance`` so that ports (4560 + 10 N, 14550 + 10 N) never
-collide between tests. Processes are started by PID and stopped by signal.
+Each stack claims its own ``--instance`` (auvlink/instances.py), so that ports, system ids and
+Zenoh endpoints never collide between tests, concurrent test runs and benchmarks. Processes
+are started by PID and stopped by signal.
 """
 
 from __future__ import annotations
 
-import itertools
 import os
 import re
 import signal
@@ -21,12 +21,9 @@ from pathlib import Path
 os.environ.setdefault("MAVLINK20", "1")
 from pymavlink import mavutil  # noqa: E402
 
+from auvlink import instances  # noqa: E402
+
 BIN = Path(sys.executable).parent
-_instances = itertools.count(20 + (os.getpid() % 40) * 3)
-
-
-def next_instance() -> int:
-    return next(_instances)
 
 
 def published_counts(output: str) -> dict[str, int]:
@@ -82,11 +79,12 @@ class Stack:
 
     def __init__(self, tmp: Path, instance: int | None = None) -> None:
         self.tmp = tmp
-        self.instance = next_instance() if instance is None else instance
-        self.sim_port = 4560 + 10 * self.instance
-        self.gcs_port = 14550 + 10 * self.instance
+        self._claim = instances.claim(instance)
+        self.instance = self._claim.instance
+        self.sim_port = instances.sim_port(self.instance)
+        self.gcs_port = instances.gcs_port(self.instance)
         self.state_dir = tmp / f"state-{self.instance}"
-        self.zenoh = f"tcp/127.0.0.1:{17000 + self.instance}"
+        self.zenoh = instances.zenoh_endpoint(self.instance)
         """Each stack its own Zenoh rendezvous, so stacks of parallel tests never mix."""
         self.processes: list[Process] = []
         self._gcs = None
@@ -235,3 +233,4 @@ class Stack:
         for p in reversed(self.processes):
             p.stop()
         self.close_gcs()
+        self._claim.release()

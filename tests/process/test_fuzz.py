@@ -110,7 +110,7 @@ def test_a_parameter_never_leaves_its_range(name, value):
 
 
 def test_processes_fly_a_mission_through_hostile_datagrams(stack, tmp_path):
-    from tests.test_processes_mission import survey_with_helix
+    from tests.process.test_missions import survey_with_helix
     from tools.fuzz_stack import fuzz_during_mission
 
     sim = stack.sitl("--lockstep")

@@ -23,7 +23,7 @@ from auvlink.bus import (
 )
 from auvlink.topics import RECORD_TYPES, SimTruth, VehicleStatus
 from tests.bus_harness import free_endpoint, outside_session, wait_for
-from tests.test_topics import sample
+from tests.unit.auvlink.test_topics import sample
 
 BUS_PROCESS = """
 import sys

@@ -118,7 +118,7 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
 
 def test_mavsdk_uploads_arms_and_starts_a_mission(stack):
     pytest.importorskip("mavsdk")
-    script = Path(__file__).parent / "clients" / "mavsdk_mission.py"
+    script = Path(__file__).parent / "mavsdk_mission.py"
     run = subprocess.run(
         [sys.executable, str(script), str(stack.gcs_port)],
         capture_output=True,

@@ -18,7 +18,7 @@ from auvlink.vehicle import load_vehicle
 from groundstation.recorder import PERMISSIVE_SCHEMA, Recorder, publish_time_ns
 from sitl.scenario import load_scenario
 from tests.bus_harness import GROUNDSTATION, free_endpoint, start_groundstation, stop, wait_for
-from tests.test_topics import sample
+from tests.unit.auvlink.test_topics import sample
 
 UNKNOWN_KEY = "auv/1/experiment/notes"
 MAGIC = b"\x89MCAP0\r\n"

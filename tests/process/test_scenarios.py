@@ -7,7 +7,7 @@ import time
 import numpy as np
 from pymavlink import mavutil
 
-from tests.test_processes_mission import by_time, groundstation, plan, read_log, survey_with_helix
+from tests.process.test_missions import by_time, groundstation, plan, read_log, survey_with_helix
 from tools.stack import BIN
 
 M = mavutil.mavlink
