@@ -19,9 +19,11 @@ from pathlib import Path
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.mavlink.mission_service import MissionService
-from autopilot.mavlink.param_service import ParamService, standard_parameters
+from autopilot.mavlink.onboard import Onboard
+from autopilot.state_dir import StateDir
 from auvlink.mavlink.signing import setup_signing
 from auvlink.records import RawMissionItem
+from auvlink.vehicle import load_vehicle
 
 
 def free_udp_port() -> int:
@@ -78,7 +80,9 @@ class VehicleHarness(threading.Thread):
         if key is not None:
             setup_signing(self.mav, key)
         self.mission = MissionService(validate)
-        self.params = ParamService(standard_parameters(), param_path)
+        self.state = StateDir(param_path.parent) if param_path is not None else None
+        keep = self.state.save_params if self.state is not None else None
+        self.params = Onboard.build(load_vehicle("auv"), on_params_stored=keep).params
         self.heartbeat_period = 1.0 / heartbeat_hz
         self.progress_step_s = progress_step_s
         self.armed = False
@@ -99,6 +103,8 @@ class VehicleHarness(threading.Thread):
         self._halt.set()
         self.join(timeout=2)
         self.sock.close()
+        if self.state is not None:
+            self.state.close()
 
     def run(self) -> None:
         next_heartbeat = 0.0

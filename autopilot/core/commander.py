@@ -13,14 +13,27 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.core.failsafe import FailsafeEvent, Failsafes, GcsAction
-from autopilot.core.guidance import EventKind, Guidance, GuidanceEvent
+from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction
+from autopilot.core.guidance import Guidance, MissionReport, ReportKind
 from autopilot.core.mission import Mission, MissionLimits, Waypoint
+from autopilot.core.parameters import ParamSpec, declare
 from autopilot.core.trajectory import Axes, HoldPose, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 SURFACE_DEPTH = 0.0
+
+PARAMETERS = (
+    declare(
+        "MIS_END_ACTION",
+        0,
+        0,
+        1,
+        "",
+        "what AUTO does once the mission is complete: 0 hold position, 1 surface",
+        integer=True,
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -47,9 +60,15 @@ class Commander:
         while that guidance still flies must not restart the move from rest)."""
         self._last_ref: ReferenceSample | None = None
         self._pose: Axes = (0.0, 0.0, 0.0, 0.0)
-        self._events: list[GuidanceEvent] = []
+        self._reports: list[MissionReport] = []
         self.surface_at_end = False
         """MIS_END_ACTION: what AUTO does once the mission is complete (hold, or surface)."""
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return PARAMETERS
+
+    def apply_parameter(self, name: str, value: float) -> None:
+        self.surface_at_end = value == 1
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -127,7 +146,7 @@ class Commander:
         self._guided = (target, self._source)
         return Outcome(True)
 
-    def failsafe(self, event: FailsafeEvent) -> None:
+    def failsafe(self, event: FailsafeChange) -> None:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS loss acts."""
         if not (event.tripped and event.kind == "gcs" and self.armed):
             return
@@ -147,11 +166,11 @@ class Commander:
             return None
         if isinstance(self._source, Guidance):
             ref = self._source.reference(t, fix)
-            events = self._source.pop_events()
+            reports = self._source.pop_reports()
             if self.mode is Mode.AUTO:
-                self._events.extend(events)
+                self._reports.extend(reports)
                 self.mission_seq = self._source.progress.current_seq
-                finished = any(e.kind is EventKind.MISSION_FINISHED for e in events)
+                finished = any(e.kind is ReportKind.MISSION_FINISHED for e in reports)
                 if finished and self.surface_at_end:
                     self.set_mode(Mode.SURFACE)
         else:
@@ -159,9 +178,9 @@ class Commander:
         self._last_ref = ref
         return ref
 
-    def pop_events(self) -> list[GuidanceEvent]:
-        events, self._events = self._events, []
-        return events
+    def pop_reports(self) -> list[MissionReport]:
+        reports, self._reports = self._reports, []
+        return reports
 
     @property
     def last_reference(self) -> ReferenceSample | None:

@@ -15,17 +15,20 @@ gives every thruster back.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Literal, Protocol
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Literal, Protocol
 
 from autopilot.core.allocation import ThrustAllocator, ThrusterGeometry
 from autopilot.core.defaults import AXES, nominal_gains
 from autopilot.core.ladrc import AxisGains, LadrcAxis
+from autopilot.core.parameters import ParamSpec, declare
 from autopilot.core.pid import PidAxis
 from autopilot.core.thruster_monitor import MonitorSettings, ThrusterFailure, ThrusterMonitor
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.records import NavFix
-from auvlink.vehicle import VehicleParams
+
+if TYPE_CHECKING:
+    from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
 
 
 class AxisLaw(Protocol):
@@ -58,6 +61,24 @@ class ControlOutput:
 
 ControllerKind = Literal["ladrc", "pid"]
 
+B0_UNITS = {"x": "1/kg", "y": "1/kg", "z": "1/kg", "psi": "1/(kg m^2)"}
+
+
+def gain_parameters(gains: dict[str, AxisGains]) -> tuple[ParamSpec, ...]:
+    """ADRC_<AXIS>_WC, _W0 and _B0 of each axis, defaulting to ``gains`` (the vehicle's).
+
+    The PID baseline reads the same three: it is tuned to the same bandwidth (pid.py).
+    """
+    specs: list[ParamSpec] = []
+    for axis in AXES:
+        g, tag = gains[axis], axis.upper()
+        specs += [
+            declare(f"ADRC_{tag}_WC", g.wc, 0.05, 50.0, "rad/s", f"{axis}: closed-loop bandwidth"),
+            declare(f"ADRC_{tag}_W0", g.w0, 0.1, 500.0, "rad/s", f"{axis}: observer bandwidth"),
+            declare(f"ADRC_{tag}_B0", g.b0, 1e-6, 10.0, B0_UNITS[axis], f"{axis}: input gain, 1/m"),
+        ]
+    return tuple(specs)
+
 
 class MotionController:
     """Four axis loops plus allocation: a NavFix and a reference in, thrust out."""
@@ -82,6 +103,18 @@ class MotionController:
         self._unreported: list[ThrusterFailure] = []
         self._flying = False
         self._countdown = monitor.ticks_per_sample if monitor is not None else 0
+        self._parameters = gain_parameters({a: axes[a].gains for a in AXES})
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return self._parameters
+
+    def apply_parameter(self, name: str, value: float) -> None:
+        """Retune one gain of one axis; an unstable or impossible gain raises ValueError."""
+        _, tag, which = name.split("_")
+        axis = tag.lower()
+        g = self.axes[axis].gains
+        changed = {"WC": "wc", "W0": "w0", "B0": "b0"}[which]
+        self.axes[axis].retune(replace(g, **{changed: value}))
 
     def reset(self, fix: NavFix) -> None:
         """Start every observer at the measured pose, at rest."""

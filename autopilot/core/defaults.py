@@ -8,8 +8,12 @@ of a 2 cm position noise. b0 = 1/m from the paper's Table 2.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from autopilot.core.ladrc import AxisGains
-from auvlink.vehicle import VehicleParams
+
+if TYPE_CHECKING:
+    from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
 
 AXES = ("x", "y", "z", "psi")
 CONTROL_RATE_HZ = 100.0

@@ -1,7 +1,10 @@
 """Failsafes in the manner of ArduSub: a lost navigation fix, a lost ground station.
 
-Pure: ``check(now, ...)`` with wall-clock seconds returns what tripped or cleared. Both are
-judged on the wall clock: a fix that stops arriving is lost however simulation time runs.
+Pure: ``check(now, armed, fix_age)`` returns what tripped or cleared. The ground station's
+silence is judged on the wall clock ``now`` (a ground station lives in wall time). The fix's
+age is the caller's: wall-clock time since the last fix in real time, simulation time in
+lockstep and at a speedup (never less than the simulator's wall-clock silence, so a dead
+simulator trips it however fast the run went).
 
 - Navigation: no fix for FS_NAV_TIMEOUT -> thrust to zero and a STATUSTEXT. The failsafe is
   latched: when the fix comes back the vehicle does not fly on by itself; a mode change or a
@@ -16,6 +19,25 @@ import math
 from dataclasses import dataclass
 from enum import IntEnum
 
+from autopilot.core.parameters import ParamSpec, declare
+
+PARAMETERS = (
+    declare(
+        "FS_NAV_TIMEOUT", 1.0, 0.1, 60.0, "s", "navigation fix lost after this long without one"
+    ),
+    declare("FS_GCS_TIMEOUT", 5.0, 0.5, 120.0, "s", "ground station lost after this long unheard"),
+    declare(
+        "FS_GCS_ENABLE",
+        1,
+        0,
+        4,
+        "",
+        "on ground-station loss: 0 off, 1 warn, 2 disarm, 3 hold position, 4 surface",
+        integer=True,
+    ),
+)
+_DEFAULT = {spec.name: spec.default for spec in PARAMETERS}
+
 
 class GcsAction(IntEnum):
     OFF = 0
@@ -26,8 +48,8 @@ class GcsAction(IntEnum):
 
 
 @dataclass(frozen=True)
-class FailsafeEvent:
-    """A change of failsafe state, for the commander to act on and announce."""
+class FailsafeChange:
+    """A failsafe tripped or cleared, for the commander to act on and announce."""
 
     kind: str
     tripped: bool
@@ -35,9 +57,14 @@ class FailsafeEvent:
 
 
 class Failsafes:
-    """The failsafe timers and latches."""
+    """The failsafe timers and latches, and their parameters."""
 
-    def __init__(self, nav_timeout: float, gcs_timeout: float, gcs_action: int) -> None:
+    def __init__(
+        self,
+        nav_timeout: float = _DEFAULT["FS_NAV_TIMEOUT"],
+        gcs_timeout: float = _DEFAULT["FS_GCS_TIMEOUT"],
+        gcs_action: int = int(_DEFAULT["FS_GCS_ENABLE"]),
+    ) -> None:
         self.nav_timeout = nav_timeout
         self.gcs_timeout = gcs_timeout
         self.gcs_action = GcsAction(gcs_action)
@@ -46,6 +73,17 @@ class Failsafes:
         self.nav_lost = False
         self.nav_latched = False
         self.gcs_lost = False
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return PARAMETERS
+
+    def apply_parameter(self, name: str, value: float) -> None:
+        if name == "FS_NAV_TIMEOUT":
+            self.nav_timeout = value
+        elif name == "FS_GCS_TIMEOUT":
+            self.gcs_timeout = value
+        else:
+            self.gcs_action = GcsAction(int(value))
 
     def fix_received(self, now: float) -> None:
         self.last_fix = now
@@ -67,25 +105,27 @@ class Failsafes:
         parts = [n for n, on in (("nav", self.nav_latched), ("gcs", self.gcs_lost)) if on]
         return "+".join(parts) if parts else "none"
 
-    def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeEvent]:
-        """Trip or clear on the clocks: ``fix_age`` (default ``now - last fix``) is how old the
-        navigation fix is, in whatever time the caller judges it (simulation time in lockstep)."""
+    def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeChange]:
+        """Trip or clear: ``now`` is wall-clock time; ``fix_age`` (default ``now - last fix``)
+        is how old the navigation fix is, in the time the caller judges it by."""
         events = []
         age = now - self.last_fix if fix_age is None else fix_age
         nav_lost = age > self.nav_timeout
         if nav_lost and not self.nav_lost and math.isfinite(self.last_fix):
             self.nav_lost = self.nav_latched = True
-            events.append(FailsafeEvent("nav", True, "Failsafe: navigation fix lost"))
+            events.append(FailsafeChange("nav", True, "Failsafe: navigation fix lost"))
         elif not nav_lost and self.nav_lost:
             self.nav_lost = False
-            events.append(FailsafeEvent("nav", False, "Navigation fix back: change mode to resume"))
+            events.append(
+                FailsafeChange("nav", False, "Navigation fix back: change mode to resume")
+            )
         gcs_lost = math.isfinite(self.last_gcs) and now - self.last_gcs > self.gcs_timeout
         if gcs_lost and not self.gcs_lost and armed and self.gcs_action is not GcsAction.OFF:
             self.gcs_lost = True
             events.append(
-                FailsafeEvent("gcs", True, f"Failsafe: GCS lost, action {self.gcs_action.name}")
+                FailsafeChange("gcs", True, f"Failsafe: GCS lost, action {self.gcs_action.name}")
             )
         elif not gcs_lost and self.gcs_lost:
             self.gcs_lost = False
-            events.append(FailsafeEvent("gcs", False, "GCS link back"))
+            events.append(FailsafeChange("gcs", False, "GCS link back"))
         return events

@@ -322,7 +322,7 @@ class HeadingPlan:
         )
 
 
-class EventKind(Enum):
+class ReportKind(Enum):
     """What happened; the autopilot maps each to a MAVLink message."""
 
     ITEM_STARTED = "item_started"  # MISSION_CURRENT(seq)
@@ -332,11 +332,11 @@ class EventKind(Enum):
 
 
 @dataclass(frozen=True)
-class GuidanceEvent:
+class MissionReport:
     """Something the ground station should hear of, at simulation time ``t``."""
 
     t: float
-    kind: EventKind
+    kind: ReportKind
     seq: int
     text: str
 
@@ -406,7 +406,7 @@ class Guidance:
         self._state = _State(limits.cruise_speed, None)
         for item in mission.items[:start_seq]:
             self._apply_setting(item)
-        self._events: list[GuidanceEvent] = []
+        self._reports: list[MissionReport] = []
         self._reached: list[ReachedItem] = []
         self._started = False
         self._finished = False
@@ -420,10 +420,10 @@ class Guidance:
     def finished(self) -> bool:
         return self._finished
 
-    def pop_events(self) -> list[GuidanceEvent]:
-        """The events since the last call, oldest first."""
-        events, self._events = self._events, []
-        return events
+    def pop_reports(self) -> list[MissionReport]:
+        """The reports since the last call, oldest first."""
+        reports, self._reports = self._reports, []
+        return reports
 
     def reference(self, t: float, fix: NavFix) -> ReferenceSample:
         """The reference at ``t`` (call with non-decreasing t); ``fix`` decides items reached."""
@@ -467,7 +467,7 @@ class Guidance:
 
     def _begin(self, t: float) -> None:
         item = self.mission.items[self._index]
-        self._emit(t, EventKind.ITEM_STARTED, item.seq, f"mission item {item.seq} started")
+        self._emit(t, ReportKind.ITEM_STARTED, item.seq, f"mission item {item.seq} started")
         st = self._state
         st.nav = None
         self._apply_setting(item)
@@ -524,7 +524,7 @@ class Guidance:
         if speed < self._state.speed:
             self._emit(
                 t,
-                EventKind.NOTICE,
+                ReportKind.NOTICE,
                 item.seq,
                 f"item {item.seq}: helix speed limited to {speed:.2f} m/s by its radius",
             )
@@ -545,14 +545,14 @@ class Guidance:
 
     def _reach(self, t: float, seq: int) -> None:
         self._reached.append(ReachedItem(seq, t))
-        self._emit(t, EventKind.ITEM_REACHED, seq, f"mission item {seq} reached")
+        self._emit(t, ReportKind.ITEM_REACHED, seq, f"mission item {seq} reached")
 
     def _finish(self, t: float, seq: int, text: str) -> None:
         self._finished = True
-        self._emit(t, EventKind.MISSION_FINISHED, seq, text)
+        self._emit(t, ReportKind.MISSION_FINISHED, seq, text)
 
-    def _emit(self, t: float, kind: EventKind, seq: int, text: str) -> None:
-        self._events.append(GuidanceEvent(t, kind, seq, text))
+    def _emit(self, t: float, kind: ReportKind, seq: int, text: str) -> None:
+        self._reports.append(MissionReport(t, kind, seq, text))
 
     def _sample(self, t: float) -> ReferenceSample:
         st = self._state

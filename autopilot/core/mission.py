@@ -15,13 +15,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
 from auvlink.geo import GeoOrigin, wrap_angle
 from auvlink.mavlink.mission_items import command_name, frame_name, xy_scale
 from auvlink.records import RawMissionItem
-from auvlink.vehicle import VehicleParams
+
+if TYPE_CHECKING:
+    from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
 
 Vec3 = tuple[float, float, float]
 

@@ -112,6 +112,11 @@ class MissionService:
         }
 
     @property
+    def messages(self) -> frozenset[str]:
+        """The message types this service answers."""
+        return frozenset(self._handlers)
+
+    @property
     def items(self) -> tuple[RawMissionItem, ...]:
         """The stored (accepted) mission."""
         return self._items

@@ -1,44 +1,35 @@
-"""The parameter service: a typed table, the MAVLink parameter protocol, and a file that keeps it.
+"""The parameter service: the table of values and the MAVLink parameter protocol.
 
-Pure like the mission service: ``handle(msg, now)`` answers PARAM_REQUEST_LIST,
-PARAM_REQUEST_READ and PARAM_SET, ``tick(now)`` paces the PARAM_VALUE stream of a list
-request (a few per call, so a 100 Hz loop is not flooded), and both return the messages to
-send. A PARAM_SET is always answered by PARAM_VALUE, with the old value when it is refused.
+The declarations come from their owners in the core (``autopilot.core.parameters``): the
+service keeps the values, hands each new value to its owner (which may refuse it) and answers
+the protocol. Pure like the mission service: ``handle(msg, now)`` answers PARAM_REQUEST_LIST,
+PARAM_REQUEST_READ and PARAM_SET, ``tick(now)`` paces the PARAM_VALUE stream of a list request
+(a few per call, so a 100 Hz loop is not flooded), and both return the messages to send. A
+PARAM_SET is always answered by PARAM_VALUE, with the old value when it is refused.
 
 Integer parameters travel C-cast in the float field, as ArduPilot (and pymavlink, MAVProxy)
-do. Values that differ from their default are saved, atomically, to a JSON file.
+do. Persistence is the caller's: ``on_stored_change`` gets the values that differ from their
+defaults after every change, and ``load`` takes such values back at start.
 """
 
 from __future__ import annotations
 
-import json
-import logging
 import math
-import os
-import struct
-import tempfile
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.defaults import nominal_gains
-from autopilot.core.ladrc import AxisGains
+from autopilot.core.parameters import ParamOwner, ParamSpec
 from auvlink.mavlink.statustext import statustext
-from auvlink.vehicle import load_vehicle
-
-log = logging.getLogger(__name__)
+from auvlink.mavlink.values import float_bits_as_int, int_bits_as_float, looks_bytewise
 
 REAL32 = mavlink.MAV_PARAM_TYPE_REAL32
 INT32 = mavlink.MAV_PARAM_TYPE_INT32
-NAME_MAX = 16
 STREAM_PER_TICK = 5
 """PARAM_VALUEs of a list request sent per ``tick``."""
 STREAM_INTERVAL_S = 0.02
 """Least time between two batches of the list stream: at most 250 PARAM_VALUE/s."""
-FILE_VERSION = 1
 
 ParamCallback = Callable[[str, float], None]
 
@@ -47,127 +38,58 @@ class ParamRefused(ValueError):  # noqa: N818 - reads as what happened to the va
     """A value the table does not take; the message says why."""
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One parameter: MAVLink name (<= 16 chars), MAV_PARAM_TYPE, default and bounds."""
-
-    name: str
-    default: float
-    min: float
-    max: float
-    description: str
-    type: int = REAL32
-
-    def coerce(self, value: float) -> float:
-        """The value as stored (float32-exact, or int), or ParamRefused saying why not."""
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ParamRefused(f"{self.name}: {value!r} is not a number")
-        if not math.isfinite(value):
-            raise ParamRefused(f"{self.name}: {value} is not a finite number")
-        if self.type == INT32:
-            if value != int(value):
-                raise ParamRefused(f"{self.name}: {value:g} is not an integer")
-            value = int(value)
-        elif self.min <= value <= self.max:
-            value = float(str(np.float32(value)))  # what PARAM_VALUE can carry, shortest form
-        if not self.min <= value <= self.max:
-            raise ParamRefused(
-                f"{self.name}: {value:g} is out of range [{self.min:g}, {self.max:g}]"
-            )
-        return value
+def mav_type(spec: ParamSpec) -> int:
+    """The MAV_PARAM_TYPE a parameter travels as."""
+    return INT32 if spec.integer else REAL32
 
 
-def declare(
-    name: str,
-    default: float,
-    min: float,
-    max: float,
-    description: str,
-    *,
-    type: int = REAL32,
-) -> ParamSpec:
-    """A checked ParamSpec: a bad declaration is a programming error, caught at start."""
-    if not 0 < len(name) <= NAME_MAX or not name.isascii() or not name.isprintable() or " " in name:
-        raise ValueError(f"parameter name {name!r}: 1..{NAME_MAX} printable ASCII, no spaces")
-    if type not in (REAL32, INT32):
-        raise ValueError(f"parameter {name}: type must be MAV_PARAM_TYPE_REAL32 or INT32")
-    if not (math.isfinite(min) and math.isfinite(max) and min <= max):
-        raise ValueError(f"parameter {name}: bounds [{min}, {max}] are not finite and ordered")
-    spec = ParamSpec(name, default, min, max, description, type)
-    try:
-        spec.coerce(default)
-    except ParamRefused as exc:
-        raise ValueError(f"parameter {name}: default {exc}") from None
-    return spec
-
-
-def standard_parameters(gains: Mapping[str, AxisGains] | None = None) -> list[ParamSpec]:
-    """The autopilot's parameters: LADRC bandwidths and b0 per axis, failsafes.
-
-    ``gains`` gives the defaults per axis; the bundled vehicle's nominal gains when omitted.
-    """
-    if gains is None:
-        gains = nominal_gains(load_vehicle("auv"))
-    specs = []
-    for axis, g in gains.items():
-        tag = axis.upper()
-        specs += [
-            declare(f"ADRC_{tag}_WC", g.wc, 0.05, 50.0, f"{axis}: closed-loop bandwidth, rad/s"),
-            declare(f"ADRC_{tag}_W0", g.w0, 0.1, 500.0, f"{axis}: observer bandwidth, rad/s"),
-            declare(f"ADRC_{tag}_B0", g.b0, 1e-6, 10.0, f"{axis}: input gain b0 = 1/m"),
-        ]
-    specs += [
-        declare("FS_NAV_TIMEOUT", 1.0, 0.1, 60.0, "navigation fix lost after this, s"),
-        declare("FS_GCS_TIMEOUT", 5.0, 0.5, 120.0, "ground station lost after this, s"),
-        declare(
-            "FS_GCS_ENABLE",
-            1,
-            0,
-            4,
-            "on GCS loss: 0 off, 1 warn, 2 disarm, 3 hold depth, 4 surface",
-            type=INT32,
-        ),
-        declare(
-            "MIS_END_ACTION",
-            0,
-            0,
-            1,
-            "end of an AUTO mission: 0 hold position, 1 surface",
-            type=INT32,
-        ),
-    ]
-    return specs
+def coerce(spec: ParamSpec, value: float) -> float:
+    """The value as stored (float32-exact, or int), or ParamRefused saying why not."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParamRefused(f"{spec.name}: {value!r} is not a number")
+    if not math.isfinite(value):
+        raise ParamRefused(f"{spec.name}: {value} is not a finite number")
+    if spec.integer:
+        if value != int(value):
+            raise ParamRefused(f"{spec.name}: {value:g} is not an integer")
+        value = int(value)
+    elif spec.min <= value <= spec.max:
+        value = float(str(np.float32(value)))  # what PARAM_VALUE can carry, shortest form
+    if not spec.min <= value <= spec.max:
+        raise ParamRefused(f"{spec.name}: {value:g} is out of range [{spec.min:g}, {spec.max:g}]")
+    return value
 
 
 class ParamService:
-    """The table of values, its protocol and its file.
+    """The table of values and its protocol.
 
-    ``on_change(name, callback)`` lets the control loop retune: the callback gets
+    ``on_change(name, callback)`` lets code react to a parameter: the callback gets
     ``(name, new_value)`` after a change and may raise ValueError to refuse the value.
+    ``for_owners`` builds the table of owners' declarations with each owner as the callback
+    of its own parameters.
     """
 
     def __init__(
         self,
         specs: Iterable[ParamSpec],
-        path: str | os.PathLike[str] | None = None,
         *,
         system_id: int = 1,
         component_id: int = 1,
         per_tick: int = STREAM_PER_TICK,
         interval: float = STREAM_INTERVAL_S,
+        on_stored_change: Callable[[dict[str, float]], None] | None = None,
     ) -> None:
         self._specs = list(specs)
         self._index = {spec.name: i for i, spec in enumerate(self._specs)}
         if len(self._index) != len(self._specs):
             raise ValueError("duplicate parameter names")
-        self._values: list[float] = [spec.default for spec in self._specs]
+        self._values: list[float] = [coerce(spec, spec.default) for spec in self._specs]
         self._callbacks: dict[str, list[ParamCallback]] = {}
-        self.path = Path(path) if path is not None else None
         self.system_id = system_id
         self.component_id = component_id
         self.per_tick = per_tick
         self.interval = interval
-        self.warnings: list[str] = []
+        self.on_stored_change = on_stored_change
         self._stream: list[int] = []
         self._stream_at = -math.inf
         self._handlers = {
@@ -175,10 +97,23 @@ class ParamService:
             "PARAM_REQUEST_READ": self._on_request_read,
             "PARAM_SET": self._on_set,
         }
-        if self.path is not None:
-            self._load(self.path)
+
+    @classmethod
+    def for_owners(cls, owners: Iterable[ParamOwner], **kwargs) -> ParamService:
+        """The parameters of every owner, each owner told of its own parameters' changes."""
+        owners = list(owners)
+        service = cls([spec for owner in owners for spec in owner.parameters()], **kwargs)
+        for owner in owners:
+            for spec in owner.parameters():
+                service.on_change(spec.name, owner.apply_parameter)
+        return service
 
     # --- the table --------------------------------------------------------------------------
+
+    @property
+    def messages(self) -> frozenset[str]:
+        """The message types this service answers."""
+        return frozenset(self._handlers)
 
     @property
     def specs(self) -> tuple[ParamSpec, ...]:
@@ -193,6 +128,14 @@ class ParamService:
         """A snapshot of every value by name."""
         return {spec.name: v for spec, v in zip(self._specs, self._values, strict=True)}
 
+    def stored_values(self) -> dict[str, float]:
+        """The values that differ from their defaults: what is worth keeping on disk."""
+        return {
+            spec.name: v
+            for spec, v in zip(self._specs, self._values, strict=True)
+            if v != coerce(spec, spec.default)
+        }
+
     def on_change(self, name: str, callback: ParamCallback) -> None:
         """Call ``callback(name, value)`` after each change of ``name``."""
         if name not in self._index:
@@ -200,15 +143,35 @@ class ParamService:
         self._callbacks.setdefault(name, []).append(callback)
 
     def set(self, name: str, value: float) -> float:
-        """Validate, store, notify and save; ParamRefused (old value kept) if it does not fit."""
+        """Validate, store and notify; ParamRefused (old value kept) if it does not fit."""
+        self._change(name, value)
+        if self.on_stored_change is not None:
+            self.on_stored_change(self.stored_values())
+        return self.get(name)
+
+    def load(self, stored: Mapping[str, object]) -> list[str]:
+        """Take values kept from an earlier run (e.g. a file); each one that is unknown or
+        refused keeps its default and is named in the warnings returned."""
+        warnings = []
+        for name, value in stored.items():
+            if name not in self._index:
+                warnings.append(f"ignoring unknown parameter {name}")
+                continue
+            try:
+                self._change(name, value)  # type: ignore[arg-type]
+            except ParamRefused as exc:
+                warnings.append(f"{exc}; using the default")
+        return warnings
+
+    def _change(self, name: str, value: float) -> None:
         try:
             i = self._index[name]
         except KeyError:
             raise ParamRefused(f"unknown parameter {name}") from None
-        new = self._specs[i].coerce(value)
+        new = coerce(self._specs[i], value)
         old = self._values[i]
         if new == old:
-            return new
+            return
         self._values[i] = new
         done: list[ParamCallback] = []
         try:
@@ -220,67 +183,6 @@ class ParamService:
             for callback in done:
                 callback(name, old)
             raise ParamRefused(f"{name}: {exc}") from None
-        if self.path is not None:
-            self.save()  # OSError: the value is in force, unsaved (the protocol says so)
-        return new
-
-    # --- persistence ------------------------------------------------------------------------
-
-    def save(self) -> None:
-        """Write the non-default values: temp file in the same folder, then rename.
-
-        Atomic against a crash of the process. Not fsynced: that took up to 150 ms here, a
-        stall of the control loop, and the file only has to survive the process, not the OS.
-        """
-        assert self.path is not None
-        changed = {
-            spec.name: v
-            for spec, v in zip(self._specs, self._values, strict=True)
-            if v != spec.default
-        }
-        doc = {"version": FILE_VERSION, "params": changed}
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                json.dump(doc, f, indent=1, sort_keys=True)
-                f.write("\n")
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-
-    def _warn(self, text: str) -> None:
-        log.warning("%s", text)
-        self.warnings.append(text)
-
-    def _load(self, path: Path) -> None:
-        try:
-            doc = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            return
-        except OSError as exc:
-            self._warn(f"cannot read parameter file {path} ({exc.strerror}); using defaults")
-            return
-        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-            self._warn(f"parameter file {path} is corrupt ({exc}); using defaults")
-            return
-        params = doc.get("params") if isinstance(doc, dict) else None
-        if not isinstance(params, dict) or doc.get("version") != FILE_VERSION:
-            self._warn(
-                f"parameter file {path} is corrupt (not a version {FILE_VERSION} parameter "
-                "file); using defaults"
-            )
-            return
-        for name, value in params.items():
-            i = self._index.get(name)
-            if i is None:
-                self._warn(f"parameter file {path}: ignoring unknown parameter {name}")
-                continue
-            try:
-                self._values[i] = self._specs[i].coerce(value)
-            except ParamRefused as exc:
-                self._warn(f"parameter file {path}: {exc}; using the default")
 
     # --- the protocol -----------------------------------------------------------------------
 
@@ -316,10 +218,10 @@ class ParamService:
         ``bytewise`` (an integer's bits in the float) to answer a sender that set it so."""
         spec = self._specs[index]
         value = float(self._values[index])
-        if bytewise and spec.type == INT32:
-            value = struct.unpack("<f", struct.pack("<i", int(value)))[0]
+        if bytewise and spec.integer:
+            value = int_bits_as_float(int(value))
         return mavlink.MAVLink_param_value_message(
-            spec.name.encode("ascii"), value, spec.type, len(self._specs), index
+            spec.name.encode("ascii"), value, mav_type(spec), len(self._specs), index
         )
 
     def _on_request_list(self, msg: mavlink.MAVLink_message) -> list:
@@ -346,12 +248,6 @@ class ParamService:
             self.set(name, value)
         except ParamRefused as exc:
             return [*statustext(f"Refused {exc}"), self.value_message(i, bytewise)]
-        except OSError as exc:
-            self._warn(f"could not save parameters to {self.path}: {exc}")
-            return [
-                *statustext(f"{name} set but not saved: {exc.strerror}"),
-                self.value_message(i, bytewise),
-            ]
         return [self.value_message(i, bytewise)]
 
 
@@ -362,6 +258,6 @@ def sent_value(spec: ParamSpec, value: float) -> tuple[float, bool]:
     but MAVSDK takes any autopilot that is not ArduPilot for PX4 and puts an integer's bits
     into the float: 3 arrives as 4.2e-45, a denormal that no parameter here can mean. For an
     integer parameter such a value is read back as its bits."""
-    if spec.type == INT32 and value != 0.0 and abs(value) < 1e-30:
-        return float(struct.unpack("<i", struct.pack("<f", value))[0]), True
+    if spec.integer and looks_bytewise(value):
+        return float(float_bits_as_int(value)), True
     return value, False

@@ -2,7 +2,8 @@
 
 Rates are in simulation time and capped in wall-clock time: at 100x in lockstep a 10 Hz
 stream would otherwise be 1000 messages a second, and MAVProxy, flooded, silently stops
-answering mission requests (REFERENCES.md).
+answering mission requests. Each message's default stream is declared beside its builder
+(``autopilot/mavlink/telemetry/``).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import math
 from dataclasses import dataclass
 
 WALL_CAP_HZ = 20.0
-"""Most messages a second of one stream, whatever the speedup (tens of Hz: INTERFACES)."""
+"""Most messages a second of one stream, whatever the speedup (tens of Hz)."""
 
 
 @dataclass(frozen=True)
@@ -23,19 +24,6 @@ class Stream:
     wall_cap: float = WALL_CAP_HZ
 
 
-DEFAULT_STREAMS = (
-    Stream("HEARTBEAT", 1.0, 1.0),
-    Stream("SYS_STATUS", 1.0, 2.0),
-    Stream("ATTITUDE", 10.0),
-    Stream("LOCAL_POSITION_NED", 10.0),
-    Stream("POSITION_TARGET_LOCAL_NED", 10.0),
-    Stream("GLOBAL_POSITION_INT", 5.0),
-    Stream("MISSION_CURRENT", 1.0, 2.0),
-    Stream("GPS_GLOBAL_ORIGIN", 0.2, 0.5),
-    Stream("HOME_POSITION", 0.2, 0.5),
-)
-
-
 class StreamScheduler:
     """Decides which streams are due at (simulation time, wall time).
 
@@ -44,7 +32,7 @@ class StreamScheduler:
     needs to hear the vehicle), and never faster than its wall-clock cap.
     """
 
-    def __init__(self, streams: tuple[Stream, ...] = DEFAULT_STREAMS) -> None:
+    def __init__(self, streams: tuple[Stream, ...]) -> None:
         self.defaults = {s.name: s for s in streams}
         self.streams = streams
         self._next_sim = {s.name: -math.inf for s in streams}

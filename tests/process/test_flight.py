@@ -148,10 +148,10 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
     assert status.onboard_control_sensors_health & fix_bits == fix_bits  # fixes arrive: armable
     sim_s = stack.sim_time()
     for name, stamp in (
-        ("GPS_GLOBAL_ORIGIN", got["GPS_GLOBAL_ORIGIN"].time_usec * 1e-6),
-        ("HOME_POSITION", got["HOME_POSITION"].time_usec * 1e-6),
-        ("ATTITUDE", got["ATTITUDE"].time_boot_ms * 1e-3),
-        ("GLOBAL_POSITION_INT", got["GLOBAL_POSITION_INT"].time_boot_ms * 1e-3),
+        ("GPS_GLOBAL_ORIGIN", got["GPS_GLOBAL_ORIGIN"].time_usec / 1e6),
+        ("HOME_POSITION", got["HOME_POSITION"].time_usec / 1e6),
+        ("ATTITUDE", got["ATTITUDE"].time_boot_ms / 1000.0),
+        ("GLOBAL_POSITION_INT", got["GLOBAL_POSITION_INT"].time_boot_ms / 1000.0),
     ):
         assert 0.0 < stamp <= sim_s, (name, stamp, sim_s)
     assert (ap.stop(), sim.stop()) == (0, 0)

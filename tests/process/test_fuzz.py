@@ -10,9 +10,11 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.mission import MissionLimits, interpret
 from autopilot.mavlink.mission_service import MissionService
-from autopilot.mavlink.param_service import ParamService, standard_parameters
+from autopilot.mavlink.onboard import Onboard
+from autopilot.mavlink.param_service import mav_type
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
+from auvlink.vehicle import load_vehicle
 
 FAST = settings(
     max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
@@ -93,14 +95,17 @@ def test_the_mission_service_survives_any_message_sequence(steps):
             interpret(list(service.items), GeoOrigin(), LIMITS)
 
 
+AUV = load_vehicle("auv")
+
+
 @FAST
-@given(st.sampled_from([s.name for s in standard_parameters()]), absurd)
+@given(st.sampled_from([s.name for s in Onboard.build(AUV).params.specs]), absurd)
 def test_a_parameter_never_leaves_its_range(name, value):
-    service = ParamService(standard_parameters())
+    service = Onboard.build(AUV).params
     spec = next(s for s in service.specs if s.name == name)
     old = service.get(name)
     reply = service.handle(
-        mavlink.MAVLink_param_set_message(1, 1, name.encode(), value, spec.type), 0.0
+        mavlink.MAVLink_param_set_message(1, 1, name.encode(), value, mav_type(spec)), 0.0
     )
     assert any(m.get_type() == "PARAM_VALUE" for m in reply)  # always answered
     new = service.get(name)

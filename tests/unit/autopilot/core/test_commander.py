@@ -111,7 +111,7 @@ def test_auto_needs_a_mission_and_then_flies_it():
     c.set_mission(Mission((Waypoint(0, (5.0, 2.0, 3.0), 0.0, 0.5),)))
     assert c.set_mode(Mode.AUTO).accepted
     c.reference(0.0, FIX)
-    assert c.pop_events()  # the item started
+    assert c.pop_reports()  # the item started
 
 
 def test_navigation_failsafe_zeroes_thrust_until_an_explicit_mode_change():

@@ -18,9 +18,9 @@ from hypothesis import strategies as st
 
 from autopilot.core.controller import make_controller
 from autopilot.core.guidance import (
-    EventKind,
     Guidance,
-    GuidanceEvent,
+    MissionReport,
+    ReportKind,
     RestToRestProfile,
 )
 from autopilot.core.mission import (
@@ -52,10 +52,10 @@ class Flight:
     pos: np.ndarray
     vel: np.ndarray
     acc: np.ndarray
-    events: list[GuidanceEvent]
+    events: list[MissionReport]
     guidance: Guidance
 
-    def times(self, kind: EventKind) -> dict[int, float]:
+    def times(self, kind: ReportKind) -> dict[int, float]:
         return {e.seq: e.t for e in self.events if e.kind is kind}
 
 
@@ -75,7 +75,7 @@ def fly_ideal(
         t = k * dt
         ref = guidance.reference(t, fix)
         rows.append((t, *ref.pos, *ref.vel, *ref.acc))
-        events += guidance.pop_events()
+        events += guidance.pop_reports()
         if guidance.finished and t_end == max_time:
             t_end = t + after
         fix = NavFix(t, *ref.pos)
@@ -140,31 +140,31 @@ def test_reference_is_consistent_and_within_limits(tour: Flight):
 
 
 def test_every_item_starts_and_is_reached_in_order(tour: Flight):
-    kinds = [(e.kind, e.seq) for e in tour.events if e.kind is not EventKind.NOTICE]
+    kinds = [(e.kind, e.seq) for e in tour.events if e.kind is not ReportKind.NOTICE]
     expected = []
     for seq in range(10):
-        expected += [(EventKind.ITEM_STARTED, seq), (EventKind.ITEM_REACHED, seq)]
-    assert kinds == [*expected, (EventKind.MISSION_FINISHED, 9)]
+        expected += [(ReportKind.ITEM_STARTED, seq), (ReportKind.ITEM_REACHED, seq)]
+    assert kinds == [*expected, (ReportKind.MISSION_FINISHED, 9)]
     progress = tour.guidance.progress
     assert progress.finished and progress.current_seq == 9
     assert [r.seq for r in progress.reached] == list(range(10))
 
 
 def test_waypoint_hold_delays_the_next_item(tour: Flight):
-    reached, started = tour.times(EventKind.ITEM_REACHED), tour.times(EventKind.ITEM_STARTED)
+    reached, started = tour.times(ReportKind.ITEM_REACHED), tour.times(ReportKind.ITEM_STARTED)
     assert started[1] >= reached[0] + 1.0
 
 
 def test_heading_turns_the_short_way_across_pi(tour: Flight):
     """From 170 deg to the first leg's -170.5 deg is 19.5 deg through 180, not 340.5."""
-    first_leg = tour.t < tour.times(EventKind.ITEM_REACHED)[0]
+    first_leg = tour.t < tour.times(ReportKind.ITEM_REACHED)[0]
     psi = tour.pos[first_leg, 3]
     assert np.all(np.abs(psi) >= 170.0 * DEG - 1e-9)
     assert psi[-1] == pytest.approx(math.atan2(-1.0, -6.0), abs=1e-9)
 
 
 def test_end_of_mission_holds_the_last_pose(tour: Flight):
-    done = tour.t > tour.times(EventKind.MISSION_FINISHED)[9]
+    done = tour.t > tour.times(ReportKind.MISSION_FINISHED)[9]
     assert np.ptp(tour.pos[done], axis=0) == pytest.approx([0, 0, 0, 0], abs=1e-12)
     assert tour.pos[-1, :3] == pytest.approx([3.0, 0.5, 4.0])
     assert tour.pos[-1, 3] == pytest.approx(-150.0 * DEG)
@@ -295,7 +295,7 @@ def test_paper_spiral_mission_flies_eq36():
 def test_tight_helix_is_slowed_to_stay_within_the_limits():
     mission = Mission((ChangeSpeed(0, 1.2), LoiterTurns(1, (0.0, 0.0), 1.0, 0.5, 2.0)))
     f = fly_ideal(mission, (0.5, 0.0, 1.0, 0.0))
-    notices = [e for e in f.events if e.kind is EventKind.NOTICE]
+    notices = [e for e in f.events if e.kind is ReportKind.NOTICE]
     assert len(notices) == 1 and notices[0].seq == 1 and "speed limited" in notices[0].text
     assert_consistent_and_limited(f, LIMITS, max_speed=1.2)
 
@@ -305,8 +305,8 @@ def test_empty_mission_holds_the_start_pose():
     ref = g.reference(10.0, NavFix(10.0, 0.0, 0.0, 0.0, 0.0))
     assert ref.pos == (1.0, 2.0, 3.0, 0.5) and ref.vel == (0.0,) * 4
     assert g.finished and g.progress.current_seq == -1
-    assert [e.kind for e in g.pop_events()] == [EventKind.MISSION_FINISHED]
-    assert g.pop_events() == []
+    assert [e.kind for e in g.pop_reports()] == [ReportKind.MISSION_FINISHED]
+    assert g.pop_reports() == []
 
 
 def test_resuming_keeps_the_speed_and_heading_set_before():
@@ -321,7 +321,7 @@ def test_resuming_keeps_the_speed_and_heading_set_before():
     refs = [f_guidance.reference(t, NavFix(t, 0, 0, 0, 1.0)) for t in np.arange(0.0, 60.0, 0.5)]
     assert max(math.hypot(*r.vel[:3]) for r in refs) == pytest.approx(0.3)
     assert all(r.pos[3] == pytest.approx(1.0) for r in refs)
-    assert f_guidance.pop_events()[0].seq == 2
+    assert f_guidance.pop_reports()[0].seq == 2
     with pytest.raises(ValueError, match="start_seq"):
         Guidance(mission, (0.0, 0.0, 0.0, 0.0), LIMITS, start_seq=3)
     with pytest.raises(ValueError, match="start_pose"):
@@ -337,7 +337,7 @@ def fly_closed_loop(mission: Mission, start: tuple[float, float, float, float], 
     guidance = Guidance(mission, start, MissionLimits.for_vehicle(VEHICLE))
     initial = VehicleState(0.0, *start, 0.0, 0.0, 0.0, 0.0)
     log = run_closed_loop(VEHICLE, make_controller(VEHICLE), guidance, duration, initial)
-    return log, guidance.pop_events(), guidance
+    return log, guidance.pop_reports(), guidance
 
 
 def distance_to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -356,8 +356,8 @@ def test_closed_loop_waypoints_are_flown_within_20_cm_and_reached():
     mission = Mission((ChangeSpeed(0, 0.8), *waypoints))
     log, events, guidance = fly_closed_loop(mission, (0.0, 0.0, 0.0, 0.0), 120.0)
     assert guidance.finished
-    started = {e.seq: e.t for e in events if e.kind is EventKind.ITEM_STARTED}
-    reached = {e.seq: e.t for e in events if e.kind is EventKind.ITEM_REACHED}
+    started = {e.seq: e.t for e in events if e.kind is ReportKind.ITEM_STARTED}
+    reached = {e.seq: e.t for e in events if e.kind is ReportKind.ITEM_REACHED}
     previous = np.zeros(3)
     worst = 0.0
     for wp in waypoints:

@@ -3,15 +3,15 @@ packs each request, the vehicle's parses it, and the answers travel back the sam
 
 from __future__ import annotations
 
-import json
-import logging
 import math
 import struct
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mavlink.param_service import INT32, ParamService, declare, standard_parameters
+from autopilot.mavlink.onboard import Onboard
+from autopilot.mavlink.param_service import INT32, ParamService
+from auvlink.vehicle import load_vehicle
 
 
 class Wire:
@@ -44,27 +44,67 @@ def texts(answers):
 
 
 @pytest.fixture
-def service():
-    return ParamService(standard_parameters())
+def onboard():
+    return Onboard.build(load_vehicle("auv"))
 
 
-def test_standard_parameters_are_valid_mavlink_names():
-    names = [s.name for s in standard_parameters()]
+@pytest.fixture
+def service(onboard):
+    return onboard.params
+
+
+def test_the_vehicle_has_its_gains_and_failsafes_as_parameters(service):
+    names = [s.name for s in service.specs]
     for axis in ("X", "Y", "Z", "PSI"):
         for gain in ("WC", "W0", "B0"):
             assert f"ADRC_{axis}_{gain}" in names
-    assert {"FS_NAV_TIMEOUT", "FS_GCS_TIMEOUT", "FS_GCS_ENABLE"} <= set(names)
-    assert all(len(n) <= 16 for n in names)
+    assert {"FS_NAV_TIMEOUT", "FS_GCS_TIMEOUT", "FS_GCS_ENABLE", "MIS_END_ACTION"} <= set(names)
     assert len(set(names)) == len(names)
 
 
-def test_declare_refuses_bad_declarations():
-    with pytest.raises(ValueError, match="1..16"):
-        declare("A_NAME_LONGER_THAN_16", 1.0, 0.0, 2.0, "")
-    with pytest.raises(ValueError, match="out of range"):
-        declare("P", 3.0, 0.0, 2.0, "")
-    with pytest.raises(ValueError, match="not an integer"):
-        declare("P", 0.5, 0, 2, "", type=INT32)
+def test_a_set_reaches_the_object_that_reads_the_parameter(onboard, service):
+    """Each parameter is its owner's: the gain retunes the axis, the action the failsafe."""
+    wire = Wire()
+    wire.ask(service, param_set("ADRC_Z_W0", 14.0))
+    assert onboard.controller.axes["z"].gains.w0 == 14.0
+    wire.ask(service, param_set("FS_GCS_ENABLE", 3, kind=INT32))
+    assert int(onboard.failsafes.gcs_action) == 3
+    wire.ask(service, param_set("MIS_END_ACTION", 1, kind=INT32))
+    assert onboard.commander.surface_at_end
+
+
+def slow_onboard():
+    """A vehicle controlled at 10 Hz, where a large wc makes the sampled loop unstable."""
+    return Onboard.build(load_vehicle("auv"), rate_hz=10.0)
+
+
+def test_a_gain_the_loop_cannot_fly_is_refused_by_the_axis():
+    """wc = 40 rad/s is within the declared range but unstable at 10 Hz: the axis says no."""
+    onboard = slow_onboard()
+    service = onboard.params
+    answers = Wire().ask(service, param_set("ADRC_X_WC", 40.0))
+    assert service.get("ADRC_X_WC") == 2.0 and onboard.controller.axes["x"].gains.wc == 2.0
+    assert any("unstable" in t for t in texts(answers))
+
+
+def test_stored_values_are_taken_one_by_one_and_refusals_keep_the_default():
+    onboard = slow_onboard()
+    service = onboard.params
+    warnings = service.load({"ADRC_X_WC": 3.0, "ADRC_Y_WC": 40.0, "GONE": 1.0, "FS_GCS_ENABLE": 9})
+    assert service.get("ADRC_X_WC") == 3.0 and onboard.controller.axes["x"].gains.wc == 3.0
+    assert service.get("ADRC_Y_WC") == 2.0 and service.get("FS_GCS_ENABLE") == 1
+    assert len(warnings) == 3 and any("GONE" in w for w in warnings)
+    assert service.stored_values() == {"ADRC_X_WC": 3.0}
+
+
+def test_every_change_hands_the_non_default_values_to_be_kept():
+    kept = []
+    service = Onboard.build(load_vehicle("auv"), on_params_stored=kept.append).params
+    service.set("ADRC_PSI_W0", 25.0)
+    service.set("FS_GCS_ENABLE", 3)
+    assert kept[-1] == {"ADRC_PSI_W0": 25.0, "FS_GCS_ENABLE": 3}
+    Wire().ask(service, param_set("ADRC_PSI_W0", math.nan))
+    assert len(kept) == 2  # a refused value changes nothing, so nothing new to keep
 
 
 def test_accepted_set_answers_new_value_and_retunes(service):
@@ -169,53 +209,3 @@ def test_list_is_streamed_a_few_per_tick(service):
     assert [m.param_index for m in got] == list(range(len(service.specs)))
     assert batches == math.ceil(len(service.specs) / service.per_tick)
     assert {m.param_count for m in got} == {len(service.specs)}
-
-
-def test_values_persist_across_restart(tmp_path):
-    path = tmp_path / "params.json"
-    first = ParamService(standard_parameters(), path)
-    first.set("ADRC_PSI_W0", 25.0)
-    first.set("FS_GCS_ENABLE", 3)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["params.json"]  # no temp file left
-    saved = json.loads(path.read_text())
-    assert saved["params"] == {"ADRC_PSI_W0": 25.0, "FS_GCS_ENABLE": 3}
-    again = ParamService(standard_parameters(), path)
-    assert again.get("ADRC_PSI_W0") == 25.0 and again.get("FS_GCS_ENABLE") == 3
-    assert again.warnings == []
-    Wire().ask(again, param_set("ADRC_PSI_W0", math.nan))
-    assert ParamService(standard_parameters(), path).get("ADRC_PSI_W0") == 25.0
-
-
-def test_a_value_that_cannot_be_saved_still_takes_effect_with_a_warning(tmp_path):
-    blocker = tmp_path / "a-file"
-    blocker.write_text("")
-    service = ParamService(standard_parameters(), blocker / "params.json")  # not a directory
-    answers = Wire().ask(service, param_set("ADRC_PSI_W0", 25.0))
-    assert service.get("ADRC_PSI_W0") == 25.0
-    assert values(answers, "ADRC_PSI_W0") == [25.0]
-    texts = [m.text for m in answers if m.get_type() == "STATUSTEXT"]
-    assert any("ADRC_PSI_W0 set but not saved" in t for t in texts), texts
-    assert "could not save parameters" in service.warnings[-1]
-
-
-@pytest.mark.parametrize("content", ['{"version": 1, "params": {"ADRC_X', "[1, 2]", "\x00\xff"])
-def test_a_corrupt_file_gives_defaults_and_a_warning(tmp_path, caplog, content):
-    path = tmp_path / "params.json"
-    path.write_bytes(content.encode("latin-1"))
-    defaults = ParamService(standard_parameters()).values()
-    with caplog.at_level(logging.WARNING):
-        service = ParamService(standard_parameters(), path)
-    assert service.values() == defaults
-    assert len(service.warnings) == 1 and "corrupt" in service.warnings[0]
-    assert str(path) in caplog.text and "using defaults" in caplog.text
-
-
-def test_bad_entries_in_a_good_file_are_skipped_one_by_one(tmp_path):
-    path = tmp_path / "params.json"
-    doc = {"version": 1, "params": {"ADRC_X_WC": 4.0, "ADRC_Y_WC": 1e9, "GONE": 1.0}}
-    path.write_text(json.dumps(doc))
-    service = ParamService(standard_parameters(), path)
-    assert service.get("ADRC_X_WC") == 4.0
-    assert service.get("ADRC_Y_WC") == ParamService(standard_parameters()).get("ADRC_Y_WC")
-    assert len(service.warnings) == 2
-    assert any("GONE" in w for w in service.warnings)

@@ -1,0 +1,95 @@
+"""Asking for messages: REQUEST_MESSAGE (and its older forms), SET_ and GET_MESSAGE_INTERVAL.
+
+Rates are in simulation time under each stream's wall-clock cap (``autopilot.mavlink.streams``).
+HEARTBEAT keeps its 1 Hz: ground stations time the link out on it. A message the vehicle
+cannot send is DENIED without a warning text: clients ask at each connect for what PX4 has.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.core.commander import Outcome
+from autopilot.mavlink import telemetry
+from autopilot.mavlink.command_service import Reply
+from auvlink.mavlink.values import whole_number
+
+if TYPE_CHECKING:
+    from autopilot.mavlink.onboard import Onboard
+
+REFUSED = Reply(False)
+
+
+def message_name(msgid_param: float) -> str:
+    """The name of the message a command's float parameter gives the id of ("" if none)."""
+    msgid = whole_number(msgid_param)
+    entry = mavlink.mavlink_map.get(msgid) if msgid is not None else None
+    return entry.msgname if entry is not None else ""
+
+
+def _streamable(v: Onboard, msgid_param: float) -> str | None:
+    """The message a MESSAGE_INTERVAL command means, if the vehicle can send it on its own."""
+    name = message_name(msgid_param)
+    if not name or name == "HEARTBEAT":
+        return None
+    if name not in v.streams.defaults and telemetry.build(name, v) is None:
+        return None
+    return name
+
+
+def set_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """param2: -1 stops the stream, 0 restores its default, > 0 is the interval in us."""
+    name = _streamable(v, msg.param1)
+    if name is None:
+        return REFUSED
+    interval_us = msg.param2
+    if interval_us == -1.0:
+        v.streams.set_rate(name, 0.0)
+    elif interval_us == 0.0:
+        v.streams.set_rate(name, None)
+    elif math.isfinite(interval_us) and interval_us > 0.0:
+        v.streams.set_rate(name, 1e6 / interval_us)
+    else:
+        return Reply.of(Outcome(False, f"interval {interval_us:g} us is not an interval"))
+    return Reply(True)
+
+
+def get_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    name = _streamable(v, msg.param1)
+    if name is None:
+        return REFUSED
+    interval = mavlink.MAVLink_message_interval_message(
+        int(msg.param1), v.streams.interval_us(name)
+    )
+    return Reply(True, messages=(interval,))
+
+
+def _send_message(v: Onboard, name: str, what: float) -> Reply:
+    built = telemetry.build(name, v) if name else None
+    if built is None:
+        return Reply.of(Outcome(False, f"cannot send message {what:g}"))
+    return Reply(True, messages=(built,))
+
+
+def request_message(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    return _send_message(v, message_name(msg.param1), msg.param1)
+
+
+def get_home_position(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    return _send_message(v, "HOME_POSITION", msg.param1)
+
+
+def request_autopilot_capabilities(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    return _send_message(v, "AUTOPILOT_VERSION", msg.param1)
+
+
+HANDLERS = {
+    mavlink.MAV_CMD_SET_MESSAGE_INTERVAL: set_message_interval,
+    mavlink.MAV_CMD_GET_MESSAGE_INTERVAL: get_message_interval,
+    mavlink.MAV_CMD_REQUEST_MESSAGE: request_message,
+    mavlink.MAV_CMD_GET_HOME_POSITION: get_home_position,
+    mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: request_autopilot_capabilities,
+}

@@ -1,0 +1,118 @@
+"""The vehicle as its MAVLink services see it: the core's objects and the latest state.
+
+``Onboard.build`` composes the pure core (controller, failsafes, commander) with the mission
+and parameter services, wiring each parameter to the object that reads it and each accepted
+mission to the commander. It does no I/O: the process shell adds the links, the clock and
+the files around it, and the tests build one on its own.
+
+The shell updates the live fields (simulation time, the last control output, the loop's
+load) as it runs; the telemetry builders and the command handlers read them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from autopilot.core.commander import Commander
+from autopilot.core.controller import (
+    ControllerKind,
+    ControlOutput,
+    MotionController,
+    make_controller,
+)
+from autopilot.core.failsafe import Failsafes
+from autopilot.core.mission import MissionLimits, interpret
+from autopilot.core.parameters import ParamSpec
+from autopilot.mavlink.mission_service import MissionService
+from autopilot.mavlink.param_service import ParamService
+from autopilot.mavlink.streams import StreamScheduler
+from autopilot.mavlink.telemetry import DEFAULT_STREAMS
+from auvlink.geo import GeoOrigin
+from auvlink.mavlink.modes import Mode
+from auvlink.records import RawMissionItem
+
+if TYPE_CHECKING:
+    from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
+
+
+@dataclass
+class Onboard:
+    """Everything the ground-station services read and act on, in one place."""
+
+    sysid: int
+    vehicle: VehicleParams
+    origin: GeoOrigin
+    limits: MissionLimits
+    controller: MotionController
+    failsafes: Failsafes
+    commander: Commander
+    missions: MissionService
+    params: ParamService
+    streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
+    sim_t: float = 0.0
+    """Simulation time of the newest sample, s: every message's time field."""
+    output: ControlOutput | None = None
+    """The last control step: the estimate the telemetry reports."""
+    load_permille: int = 0
+    """The control loop's median compute time as a share of its period (SYS_STATUS load)."""
+    link_errors: int = 0
+    """Datagrams that did not parse, on both links (SYS_STATUS errors_comm)."""
+    failed_thrusters: tuple[str, ...] = ()
+    """Names of the thrusters the allocation flies without (status topic, STATUSTEXT)."""
+    log: list[str] = field(default_factory=list)
+    """Lines for the process's stderr, drained by the shell."""
+
+    @classmethod
+    def build(
+        cls,
+        vehicle: VehicleParams,
+        *,
+        sysid: int = 1,
+        controller: ControllerKind = "ladrc",
+        rate_hz: float = 100.0,
+        origin: GeoOrigin | None = None,
+        on_mission_stored: Callable[[tuple[RawMissionItem, ...]], None] | None = None,
+        on_params_stored: Callable[[dict[str, float]], None] | None = None,
+    ) -> Onboard:
+        """The vehicle's core and services, wired: parameters to their owners, accepted
+        missions to the commander (and to ``on_mission_stored``, to keep them)."""
+        origin = origin or GeoOrigin()
+        limits = MissionLimits.for_vehicle(vehicle)
+        motion = make_controller(vehicle, controller, rate_hz)
+        failsafes = Failsafes()
+        commander = Commander(limits, failsafes)
+
+        def validate(items: Sequence[RawMissionItem]) -> None:
+            interpret(list(items), origin, limits)
+
+        def stored(items: tuple[RawMissionItem, ...]) -> None:
+            commander.set_mission(interpret(list(items), origin, limits))
+            if on_mission_stored is not None:
+                on_mission_stored(items)
+
+        missions = MissionService(validate, system_id=sysid, on_change=stored)
+        params = ParamService.for_owners(
+            (motion, failsafes, commander), system_id=sysid, on_stored_change=on_params_stored
+        )
+        onboard = cls(
+            sysid, vehicle, origin, limits, motion, failsafes, commander, missions, params
+        )
+        missions.on_set_current = onboard.set_current_item
+        return onboard
+
+    def set_current_item(self, seq: int) -> None:
+        """MISSION_SET_CURRENT and DO_SET_MISSION_CURRENT: AUTO goes on from ``seq``."""
+        self.commander.mission_seq = seq
+        if self.commander.mode is Mode.AUTO:
+            self.commander.start_mission(seq)
+
+    @property
+    def time_boot_ms(self) -> int:
+        """Simulation time as MAVLink's time_boot_ms fields carry it (wrapping at 2^32)."""
+        return int(self.sim_t * 1000) & 0xFFFFFFFF
+
+    def parameter_specs(self) -> tuple[ParamSpec, ...]:
+        """Every parameter the vehicle has, in the order the protocol lists them."""
+        return self.params.specs

@@ -1,0 +1,37 @@
+"""HEARTBEAT: type, mode, armed state and whether a failsafe is in force.
+
+system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
+itself); a failed thruster is not one: the mission flies on without it, and STATUSTEXT and
+the bus say so.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.mavlink.mode_requests import base_mode_flags
+from autopilot.mavlink.streams import Stream
+
+if TYPE_CHECKING:
+    from autopilot.mavlink.onboard import Onboard
+
+MESSAGE = "HEARTBEAT"
+STREAM = Stream(MESSAGE, 1.0, 1.0)
+"""1 Hz in wall time too: ground stations time the link out on it."""
+
+
+def build(v: Onboard) -> mavlink.MAVLink_heartbeat_message:
+    c, fs = v.commander, v.failsafes
+    state = mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY
+    if fs.nav_latched or fs.gcs_lost:
+        state = mavlink.MAV_STATE_CRITICAL
+    return mavlink.MAVLink_heartbeat_message(
+        mavlink.MAV_TYPE_SUBMARINE,
+        mavlink.MAV_AUTOPILOT_GENERIC,
+        base_mode_flags(c.mode, c.armed),
+        int(c.mode),
+        state,
+        3,
+    )

@@ -1,0 +1,231 @@
+"""The autopilot process: the vehicle's core and MAVLink services between two links and a bus.
+
+Composition only: ``Onboard`` holds the core and the protocol services, ``SimulatorLink`` the
+simulator's end, a ``MavEndpoint`` the ground station's, ``BusOutput`` the Zenoh topics,
+``StateDir`` the files, and ``Scheduler`` decides when each runs. One control tick: check the
+failsafes, take the mode's reference, run the four loops, report what the mission and the
+thruster monitor have to say; then answer the simulator, then publish.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.bus_output import BusOutput
+from autopilot.core.controller import ControlOutput
+from autopilot.core.mission import MissionError, interpret
+from autopilot.core.trajectory import ReferenceSample
+from autopilot.mavlink import reports, telemetry
+from autopilot.mavlink.ground_station import GroundStationService
+from autopilot.mavlink.onboard import Onboard
+from autopilot.scheduler import Scheduler
+from autopilot.sim_link import SimulatorLink
+from autopilot.state_dir import StateDir, StateFileError
+from autopilot.timing import LoopTimer
+from auvlink.bus import Bus
+from auvlink.describe import encode, strings
+from auvlink.geo import GeoOrigin
+from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
+from auvlink.mavlink.signing import setup_signing
+from auvlink.mavlink.statustext import statustext
+from auvlink.vehicle import VehicleParams
+
+CRITICAL = mavlink.MAV_SEVERITY_CRITICAL
+SIM_HEARTBEAT_S = 1.0
+"""Wall seconds between the autopilot's HEARTBEATs to the simulator (and refreshes of the
+loop's timing statistics)."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What the command line decides, checked."""
+
+    sysid: int
+    vehicle: VehicleParams
+    controller: str
+    rate_hz: float
+    origin: GeoOrigin
+    sim: tuple[str, int]
+    gcs: LinkAddress
+    signing_key: bytes | None
+    state_dir: Path
+
+
+class AutopilotProcess:
+    """One vehicle: links, services, controller and commander, driven by its scheduler."""
+
+    def __init__(self, settings: Settings, bus: Bus) -> None:
+        s = settings
+        self.settings = s
+        self.h = 1.0 / s.rate_hz
+        self.state = StateDir(s.state_dir)
+        self.onboard = Onboard.build(
+            s.vehicle,
+            sysid=s.sysid,
+            controller=s.controller,
+            rate_hz=s.rate_hz,
+            origin=s.origin,
+            on_mission_stored=self.state.save_mission,
+            on_params_stored=self.state.save_params,
+        )
+        v = self.onboard
+        self._restore()
+        self.ground = GroundStationService(v)
+        self.timer = LoopTimer(self.h)
+        self._stats = self.timer.stats()
+        host, port = s.sim
+        self.gcs = MavEndpoint(s.gcs, s.sysid, 1)
+        if s.signing_key:
+            setup_signing(self.gcs.mav, s.signing_key)
+        self.bus = bus
+        self.output = BusOutput(bus, s.sysid, self._describe)
+        self.sim = SimulatorLink(
+            MavEndpoint(LinkAddress("udpout", host, port), s.sysid, 1),
+            s.sysid,
+            on_fix=v.failsafes.fix_received,
+            on_lockstep=self.output.set_lockstep,
+        )
+        self.scheduler = Scheduler(self, self.h)
+        self._controls: list[float] = []
+        """The normalised thruster commands of the last answer, as published."""
+        self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
+        self._next_sim_heartbeat = 0.0
+
+    def _restore(self) -> None:
+        """The parameters and the mission of the last run, where they can still fly."""
+        v = self.onboard
+        stored, warnings = self.state.load_params()
+        warnings += [f"stored parameter: {w}" for w in v.params.load(stored)]
+        try:
+            items = self.state.load_mission()
+            interpret(items, v.origin, v.limits)
+        except (StateFileError, MissionError) as exc:
+            warnings.append(f"stored mission ignored: {exc}")
+            items = []
+        if items:
+            v.missions.replace(items)
+        for warning in warnings:
+            print(f"autopilot: warning: {warning}", file=sys.stderr, flush=True)
+
+    def _describe(self) -> bytes:
+        """This autopilot on the bus, for a recorder (asked from a Zenoh thread: reads only)."""
+        s = self.settings
+        return encode(
+            {
+                "autopilot": strings(
+                    {
+                        "sysid": s.sysid,
+                        "controller": s.controller,
+                        "rate_hz": s.rate_hz,
+                        "vehicle": s.vehicle.name,
+                        "vehicle_source": s.vehicle.source,
+                        "state_dir": str(s.state_dir),
+                    }
+                ),
+                "parameters": strings(self.onboard.params.values()),
+            }
+        )
+
+    # -- the control tick ---------------------------------------------------------------------
+
+    def tick(self, t: float, scheduled: float) -> None:
+        started = time.monotonic()
+        v = self.onboard
+        self._check_failsafes(started)
+        fix = self.sim.fix
+        if fix is not None:
+            ref = v.commander.reference(t, fix)
+            out = v.controller.observe(fix) if ref is None else v.controller.update(fix, ref)
+            v.output = out
+            v.sim_t = t
+            v.commander.observe(out.position)
+            self._send(reports.mission_progress(v))
+            self._send(reports.thruster_failures(v))
+            self._unpublished = (t, ref, out)
+        self.timer.record(scheduled, started, time.monotonic())
+
+    def answer(self) -> None:
+        """The actuator answer to the newest sample (zero thrust unless armed and flying)."""
+        v = self.onboard
+        armed = v.commander.armed
+        thrust = v.output.thrust if v.output is not None and armed else ()
+        self._controls = v.controller.allocator.normalised(thrust) if thrust else []
+        self.sim.answer(self._controls, armed)
+
+    def publish(self) -> None:
+        """The bus topics of the last tick (after the answer: off the critical path)."""
+        if self._unpublished is None:
+            return
+        t, ref, out = self._unpublished
+        self._unpublished = None
+        self.output.publish_tick(t, ref, out, self._controls, self.onboard, self._stats)
+
+    # -- between ticks ------------------------------------------------------------------------
+
+    def serve_gcs(self, now: float) -> None:
+        for msg in self.gcs.recv():
+            self._send(self.ground.handle(msg, now))
+
+    def housekeeping(self, now: float) -> None:
+        v = self.onboard
+        v.sim_t = self.sim.sim_t
+        self._check_failsafes(now)
+        self.output.flush_due()
+        self._send(self.ground.tick(now))
+        if now >= self._next_sim_heartbeat:
+            self._next_sim_heartbeat = now + SIM_HEARTBEAT_S
+            self.sim.endpoint.send(telemetry.build("HEARTBEAT", v))
+            self._stats = self.timer.stats()
+            v.load_permille = min(1000, int(1000 * self._stats.compute_p50 / (self.h * 1e3)))
+            v.link_errors = self.sim.endpoint.bad_datagrams + self.gcs.bad_datagrams
+            for problem in self.state.problems():
+                v.log.append(f"warning: {problem}")
+                self._send(statustext(problem))
+        self._print_log()
+
+    def _check_failsafes(self, wall: float) -> None:
+        v = self.onboard
+        for change in v.failsafes.check(wall, v.commander.armed, self.sim.fix_age(wall)):
+            v.commander.failsafe(change)
+            severity = (
+                mavlink.MAV_SEVERITY_CRITICAL if change.tripped else mavlink.MAV_SEVERITY_INFO
+            )
+            self._send(statustext(change.text, severity))
+
+    def _send(self, messages: list[mavlink.MAVLink_message]) -> None:
+        for msg in messages:
+            self.gcs.send(msg)
+
+    def _print_log(self) -> None:
+        log = self.onboard.log
+        if log:
+            for line in log:
+                print(f"autopilot: {line}", file=sys.stderr, flush=True)
+            log.clear()
+
+    # -- the end ------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Say what happened in one line, send what is held, write what is queued."""
+        self._print_log()
+        signing = self.gcs.mav.signing
+        c = self.sim.counters
+        print(
+            f"autopilot: {self.timer.stats().line()}; fixes {c.fixes}, bad {c.bad_fixes}, "
+            f"resent {c.resent}, late {c.late}, foreign {c.foreign + self.ground.foreign}, "
+            f"bad datagrams sim {self.sim.endpoint.bad_datagrams} gcs "
+            f"{self.gcs.bad_datagrams}, refused commands {self.ground.commands.refused}, "
+            f"failed messages {self.ground.failed}; "
+            f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
+            f"published {self.output.counts_line()}",
+            file=sys.stderr,
+        )
+        self.output.close()
+        self.sim.endpoint.close()
+        self.gcs.close()
+        self.state.close()

@@ -1,0 +1,135 @@
+"""The autopilot's end of the simulator link: samples in, actuator answers out.
+
+The simulator sends what a real vehicle's sensors give: ODOMETRY (the fix, stamped with
+simulation time), SYSTEM_TIME (its clock alone, during a navigation dropout) and a HEARTBEAT
+whose flags say whether it runs in lockstep and whether its clock is the wall's. Each sample
+is answered with HIL_ACTUATOR_CONTROLS carrying the sample's stamp.
+
+Rules for samples the link delivers out of turn:
+- the same stamp again (our answer was lost): the same answer again, so the observers never
+  see a sample twice;
+- an older stamp (delayed, duplicated or reordered on the link): dropped and counted, never
+  flown on as if it were fresh, which would send the estimate back in time;
+- a stamp more than ``SIM_RESTART_S`` older than the newest: a restarted simulator, whose clock
+  begins again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from auvlink.mavlink.endpoint import MavEndpoint
+from auvlink.mavlink.simlink import LOCKSTEP_FLAG, SIM_CLOCK_FLAG, SIM_COMPONENT, quaternion_yaw
+from auvlink.records import NavFix
+
+SIM_RESTART_S = 2.0
+"""A sample this much older than the newest comes from a restarted simulator."""
+CONTROL_CHANNELS = 16
+"""HIL_ACTUATOR_CONTROLS carries 16 channels; the thrusters take the first ones."""
+ARMED_HIL = mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_HIL_ENABLED
+
+
+@dataclass
+class SimLinkCounters:
+    """What the link dropped or repeated, for the exit line."""
+
+    fixes: int = 0
+    bad_fixes: int = 0
+    foreign: int = 0
+    resent: int = 0
+    late: int = 0
+
+
+class SimulatorLink:
+    """Samples from the simulator, their clock and flags, and the answers to them."""
+
+    def __init__(
+        self,
+        endpoint: MavEndpoint,
+        sysid: int,
+        on_fix: Callable[[float], None],
+        on_lockstep: Callable[[bool], None],
+    ) -> None:
+        self.endpoint = endpoint
+        self.source = (sysid, SIM_COMPONENT)
+        self.on_fix = on_fix
+        """Called with the wall-clock time of each fix (the navigation failsafe's clock)."""
+        self.on_lockstep = on_lockstep
+        """Called with the lockstep flag of each simulator HEARTBEAT."""
+        self.counters = SimLinkCounters()
+        self.lockstep = False
+        self.sim_clock = False
+        """Tick on simulation time, from the samples (lockstep, or a simulator run faster or
+        slower than the wall clock), instead of on the wall clock."""
+        self.fix: NavFix | None = None
+        self.sim_t = 0.0
+        self.stamp = 0
+        self.last_wall = -math.inf
+        """Wall-clock time of the newest sample, fix or clock alone."""
+        self.fix_wall = -math.inf
+        self._answered_stamp = -1
+        self._answer: mavlink.MAVLink_message | None = None
+
+    def take(self, msg: mavlink.MAVLink_message, wall: float) -> bool:
+        """Take one message from the simulator; True when it is a new sample (time moved on)."""
+        if (msg.get_srcSystem(), msg.get_srcComponent()) != self.source:
+            self.counters.foreign += 1
+            return False
+        kind = msg.get_type()
+        if kind == "ODOMETRY":
+            # float32 fields: their sum is finite exactly when every one is (hot path)
+            if not math.isfinite(msg.x + msg.y + msg.z + sum(msg.q)) or msg.time_usec < 0:
+                self.counters.bad_fixes += 1
+                return False
+            fix = NavFix(msg.time_usec * 1e-6, msg.x, msg.y, msg.z, quaternion_yaw(msg.q))
+            return self._sample(msg.time_usec, fix, wall)
+        if kind == "SYSTEM_TIME":
+            return self._sample(msg.time_unix_usec, None, wall)
+        if kind == "HEARTBEAT":
+            self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
+            self.sim_clock = self.lockstep or bool(msg.custom_mode & SIM_CLOCK_FLAG)
+            self.on_lockstep(self.lockstep)
+            return False
+        self.counters.foreign += 1
+        return False
+
+    def _sample(self, stamp: int, fix: NavFix | None, wall: float) -> bool:
+        self.last_wall = wall
+        if stamp == self._answered_stamp and self._answer is not None:
+            self.counters.resent += 1
+            self.endpoint.send(self._answer)
+            return False
+        t = stamp * 1e-6
+        if self.sim_t - SIM_RESTART_S < t < self.sim_t:
+            self.counters.late += 1
+            return False
+        if fix is not None:
+            self.counters.fixes += 1
+            self.fix = fix
+            self.fix_wall = wall
+            self.on_fix(wall)
+        self.sim_t = t
+        self.stamp = stamp
+        return True
+
+    def fix_age(self, wall: float) -> float:
+        """Seconds since the last fix: in simulation time on the simulation clock (however
+        fast it runs), and never less than the wall-clock silence of the simulator (a dead
+        simulator); on the wall clock otherwise."""
+        if self.fix is None:
+            return 0.0
+        if self.sim_clock:
+            return max(self.sim_t - self.fix.t, wall - self.last_wall)
+        return wall - self.fix_wall
+
+    def answer(self, controls: list[float], armed: bool) -> None:
+        """HIL_ACTUATOR_CONTROLS for the newest sample: normalised thrust per thruster."""
+        padded = controls + [0.0] * (CONTROL_CHANNELS - len(controls))
+        mode = ARMED_HIL if armed else mavlink.MAV_MODE_FLAG_HIL_ENABLED
+        self._answer = mavlink.MAVLink_hil_actuator_controls_message(self.stamp, padded, mode, 0)
+        self._answered_stamp = self.stamp
+        self.endpoint.send(self._answer)
