@@ -1,7 +1,7 @@
 """Control-loop timing: period, lateness and compute time percentiles, overruns.
 
-Judged by p99 and overrun counts, not by the maximum: the VM stalls 7-40 ms now and then
-(REFERENCES.md). Each quantity goes into a histogram of 10 us bins up to 100 ms, so the
+Judged by p99 and overrun counts, not by the maximum: a shared VM stalls 7-40 ms now and
+then. Each quantity goes into a histogram of 10 us bins up to 100 ms, so the
 percentiles cover the whole run (a 5-minute real-time test, not its last seconds) at the cost
 of one increment per tick.
 """

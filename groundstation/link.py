@@ -74,7 +74,7 @@ class ParamValue:
 
 
 @dataclass(frozen=True)
-class VehicleStatus:
+class StatusReport:
     """What ``status`` prints; fields the vehicle did not send in time are None."""
 
     mode: str
@@ -89,7 +89,7 @@ class VehicleStatus:
 
 
 @dataclass(frozen=True)
-class MissionEvent:
+class FlightUpdate:
     """Progress of a flown mission: ``kind`` is current, reached, mode or text."""
 
     kind: str
@@ -379,7 +379,7 @@ class VehicleLink:
             "mission clear",
         )
 
-    def follow_mission(self, total: int, idle_timeout: float = 10.0) -> Iterator[MissionEvent]:
+    def follow_mission(self, total: int, idle_timeout: float = 10.0) -> Iterator[FlightUpdate]:
         """Yield progress until the last item is reached or MISSION_CURRENT says complete.
 
         Mode/armed changes, STATUSTEXTs and entering a failsafe (HEARTBEAT system_status
@@ -398,11 +398,11 @@ class VehicleLink:
             if kind == "MISSION_CURRENT":
                 if msg.seq != current:
                     current = msg.seq
-                    yield MissionEvent("current", msg.seq, msg.total)
+                    yield FlightUpdate("current", msg.seq, msg.total)
                 if msg.mission_state == mavlink.MISSION_STATE_COMPLETE:
                     return
             elif kind == "MISSION_ITEM_REACHED":
-                yield MissionEvent("reached", msg.seq, total)
+                yield FlightUpdate("reached", msg.seq, total)
                 if msg.seq >= total - 1:
                     return
             elif kind == "HEARTBEAT":
@@ -410,16 +410,16 @@ class VehicleLink:
                 if (msg.custom_mode, armed) != state:
                     state = (msg.custom_mode, armed)
                     text = f"{mode_name(msg.custom_mode)}, {'armed' if armed else 'disarmed'}"
-                    yield MissionEvent("mode", text=text)
+                    yield FlightUpdate("mode", text=text)
                 in_failsafe = msg.system_status in _FAILSAFE_STATES
                 if in_failsafe and not failsafe:
                     said = [t for t in self._texts[-5:] if t.lower().startswith("failsafe")]
                     said += self._texts[-1:]
                     reason = "; ".join(dict.fromkeys(said)) or "no message"
-                    yield MissionEvent("failsafe", text=f"vehicle in failsafe ({reason})")
+                    yield FlightUpdate("failsafe", text=f"vehicle in failsafe ({reason})")
                 failsafe = in_failsafe
             while texts_seen < len(self._texts):
-                yield MissionEvent("text", text=self._texts[texts_seen])
+                yield FlightUpdate("text", text=self._texts[texts_seen])
                 texts_seen += 1
 
     # --- commands ---------------------------------------------------------------------------
@@ -478,7 +478,7 @@ class VehicleLink:
         """MAV_CMD_MISSION_START: AUTO from item 0."""
         self.command(mavlink.MAV_CMD_MISSION_START, 0, 0)
 
-    def status(self, wait: float = 1.5) -> VehicleStatus:
+    def status(self, wait: float = 1.5) -> StatusReport:
         """Mode and armed state from the HEARTBEAT, plus what the telemetry streams give."""
         wanted = {"MISSION_CURRENT", "LOCAL_POSITION_NED", "ATTITUDE", "GLOBAL_POSITION_INT"}
         latest: dict[str, mavlink.MAVLink_message] = {}
@@ -491,7 +491,7 @@ class VehicleLink:
         pos = latest.get("LOCAL_POSITION_NED")
         att = latest.get("ATTITUDE")
         gpi = latest.get("GLOBAL_POSITION_INT")
-        return VehicleStatus(
+        return StatusReport(
             mode=mode_name(hb.custom_mode),
             custom_mode=hb.custom_mode,
             armed=bool(hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),

@@ -4,7 +4,7 @@ The physics runs at the vehicle's physics rate; the sensor and the controller ru
 ``physics_rate / rate`` physics steps. At control tick k the sensor has just sampled the state
 at t_k, the controller tracks the reference of t_k, and its thrust is held until t_k+1. Every
 record is taken at that same instant, so no error is computed against a reference a sample
-away (REFERENCES.md: the constant-lag mistake).
+away (that mistake looks like a constant lag of one period times the speed).
 
 The controller is the one the autopilot process runs (make_controller): its thruster monitor
 drops a thruster it finds failed from the allocation here as there, and the run's log lists

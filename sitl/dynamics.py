@@ -10,7 +10,9 @@ In velocity relative to the water, nu_r = nu - R(psi)^T V_c for an earth-fixed c
 (Fossen's constant-current form: added-mass and damping forces come from the motion through the
 water), with the kinematics of eq. (7) on the velocity over ground. The state keeps the velocity
 over ground, whose body-frame derivative adds the rotation of the current, (r v_c, -r u_c).
-REFERENCES.md explains the paper's sign slips that this form fixes. The code uses scalar floats
+The paper's eq. (20) has sign slips in the Coriolis terms; this is the standard form for
+diagonal mass and damping matrices (Fossen, Handbook of Marine Craft Hydrodynamics and Motion
+Control, 2011). The code uses scalar floats
 on purpose: it is the hot path of every closed-loop run, and tiny numpy arrays cost about a
 microsecond per operation.
 """

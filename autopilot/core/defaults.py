@@ -27,9 +27,9 @@ def nominal_gains(vehicle: VehicleParams) -> dict[str, AxisGains]:
     return {a: AxisGains(wc=WC[a], w0=W0[a], b0=1.0 / masses[a]) for a in AXES}
 
 
-# Thruster failure detection (autopilot/thruster_monitor.py): a thruster i that loses a fraction
-# k of its thrust moves the disturbance estimate by -k B_i u_i; these decide when a fit of k is
-# believed. Measured margins are in README.md (Scenarios, faults and security).
+# Thruster failure detection (autopilot/core/thruster_monitor.py): a thruster i that loses a
+# fraction k of its thrust moves the disturbance estimate by -k B_i u_i; these decide when a fit
+# of k is believed. The measured margins are in docs/thruster-monitor.md.
 FAULT_PERIOD = 0.1
 """s: the monitor samples and fits every 0.1 s (the estimates it reads are already smooth)."""
 FAULT_WINDOW = 1.5
@@ -61,11 +61,10 @@ FAULT_WARMUP = 5.0
 FAULT_SETTLE = 20.0
 """s: no verdict until this long after a planned turn or speed change. Through a cross-current
 the new speed shifts drag and the Munk moment (m22 - m11) u_r v_r together, a force-and-moment
-pair a thruster's signature resembles, and the 20 s baseline needs about this long to follow:
-the spiral mission, 0.2-0.3 m/s across its first leg, convicted a healthy thruster 8-16 s
-after arming with the 1.5 s window alone, and still once at 10 s (tests/test_thruster_monitor.py).
-The price: a thruster that fails this soon after a manoeuvre is taken into the baseline and
-not found."""
+pair that resembles a thruster's signature, and the 20 s baseline needs about this long to
+follow it (with only the 1.5 s window, 0.2-0.3 m/s across the spiral's first leg convicts a
+healthy thruster). The price: a thruster that fails this soon after a manoeuvre is taken into
+the baseline and not found."""
 FAULT_TURN_RATE = 0.02
 """rad/s: a reference turning faster is a planned turn; no verdict until the window is clear
 of it (the spiral and station keeping never turn)."""

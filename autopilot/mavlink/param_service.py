@@ -90,6 +90,8 @@ class ParamService:
         self.per_tick = per_tick
         self.interval = interval
         self.on_stored_change = on_stored_change
+        self.owners: dict[str, ParamOwner] = {}
+        """The object that reads each parameter (for ``for_owners`` tables)."""
         self._stream: list[int] = []
         self._stream_at = -math.inf
         self._handlers = {
@@ -106,6 +108,7 @@ class ParamService:
         for owner in owners:
             for spec in owner.parameters():
                 service.on_change(spec.name, owner.apply_parameter)
+                service.owners[spec.name] = owner
         return service
 
     # --- the table --------------------------------------------------------------------------

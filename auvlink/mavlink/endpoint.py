@@ -1,7 +1,7 @@
 """MAVLink 2 over our own UDP sockets: a bare pymavlink parser, no mavutil on the hot path.
 
 ``mavutil.mavlink_connection`` plus ``recv_match`` costs ~150 us a round trip here, a bare
-``MAVLink`` object over a non-blocking socket ~60 us (REFERENCES.md), and lockstep at 100x has
+``MAVLink`` object over a non-blocking socket ~60 us (measured here), and lockstep at 100x has
 about 100 us for the whole exchange. An endpoint counts what it drops: datagrams that do not
 parse, and messages from systems it does not talk to, without ever raising into the loop.
 """

@@ -1,8 +1,8 @@
 """MAVLink 2 framing of one message type without pymavlink's generic path.
 
 The lockstep exchange sends ODOMETRY one way and HIL_ACTUATOR_CONTROLS the other ten thousand
-times a second; pymavlink's generic pack and decode cost ~4 and ~10 us per message here
-(REFERENCES.md), a fifth of the pair's whole turn. ``FrameCodec`` does the same work for one
+times a second; pymavlink's generic pack and decode cost ~4 and ~10 us per message here, a
+fifth of the pair's whole turn. ``FrameCodec`` does the same work for one
 message class with its field layout, CRC extra and ``struct`` taken from pymavlink's generated
 class, so the wire format cannot drift from the dialect. Only unsigned frames: a link with
 signing on keeps pymavlink's path, which checks signatures.

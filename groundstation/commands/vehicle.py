@@ -7,7 +7,7 @@ import argparse
 from pymavlink.dialects.v20 import common as mavlink
 
 from auvlink.mavlink.modes import Mode, UnknownMode, mode_number
-from groundstation.link import VehicleStatus, add_link_arguments, open_link
+from groundstation.link import StatusReport, add_link_arguments, open_link
 
 
 def _arm(args: argparse.Namespace) -> int:
@@ -40,7 +40,7 @@ def _checked_mode(name: str) -> str:
     return name
 
 
-def format_status(s: VehicleStatus) -> str:
+def format_status(s: StatusReport) -> str:
     """The status report, one fact a line."""
     lines = [f"mode: {s.mode} ({s.custom_mode})", f"armed: {'yes' if s.armed else 'no'}"]
     if s.mission_seq is None:

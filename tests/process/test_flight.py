@@ -120,8 +120,8 @@ def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(sta
 
 
 def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
-    """INTERFACES' telemetry, without asking for it, in lockstep (simulation time far ahead
-    of the wall clock's boot time): MISSION_CURRENT too when there is no mission."""
+    """The documented default telemetry, without asking for it, in lockstep (simulation time
+    far ahead of the wall clock's boot time): MISSION_CURRENT too when there is no mission."""
     sim = stack.sitl("--lockstep")
     ap = stack.autopilot()
     stack.wait_heartbeat()

@@ -1,5 +1,5 @@
 """The commands' contract for wrong command lines: one `error:` line on stderr, status 2,
-nothing started (INTERFACES.md: errors are one clear line and a non-zero exit)."""
+nothing started (errors are one clear line and a non-zero exit)."""
 
 from __future__ import annotations
 
