@@ -25,6 +25,7 @@ from auvlink.cli import (
 )
 from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, parse_origin
 from auvlink.mavlink.endpoint import LinkError, parse_host_port, parse_url
+from auvlink.mavlink.identity import IDENTITIES
 from auvlink.mavlink.signing import load_signing_key
 from auvlink.vehicle import VehicleFileError, load_vehicle
 
@@ -49,6 +50,13 @@ def build_parser() -> Parser:
     )
     p.add_argument("--rate", type=float, default=CONTROL_RATE_HZ, help="control rate, Hz")
     p.add_argument("--controller", choices=("ladrc", "pid"), default="ladrc")
+    p.add_argument(
+        "--identity",
+        choices=tuple(IDENTITIES),
+        default="generic",
+        help="ardupilot: an ArduSub-class vehicle (QGroundControl's sub plugin, ArduPilot's "
+        "mission convention, item 0 home); generic: for PX4-minded clients (default generic)",
+    )
     p.add_argument("--vehicle", default="auv", help="vehicle file (thruster layout, b0)")
     p.add_argument(
         "--origin",
@@ -84,6 +92,7 @@ def settings_from(args) -> Settings:
         raise UserError(str(exc)) from None
     return Settings(
         sysid=1 + args.instance,
+        identity=args.identity,
         vehicle=vehicle,
         controller=args.controller,
         rate_hz=args.rate,
@@ -113,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             host, port = settings.sim
             print(
                 f"autopilot: system {settings.sysid}, simulator {host}:{port}, gcs "
-                f"{settings.gcs}, {settings.controller} at {settings.rate_hz:g} Hz",
+                f"{settings.gcs}, {settings.controller} at {settings.rate_hz:g} Hz, "
+                f"{settings.identity} identity",
                 file=sys.stderr,
                 flush=True,
             )

@@ -31,6 +31,7 @@ from auvlink.bus import Bus
 from auvlink.describe import encode, strings
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
+from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.signing import setup_signing
 from auvlink.mavlink.statustext import statustext
 from auvlink.vehicle import VehicleParams
@@ -46,6 +47,7 @@ class Settings:
     """What the command line decides, checked."""
 
     sysid: int
+    identity: Identity
     vehicle: VehicleParams
     controller: str
     rate_hz: float
@@ -67,6 +69,7 @@ class AutopilotProcess:
         self.onboard = Onboard.build(
             s.vehicle,
             sysid=s.sysid,
+            identity=s.identity,
             controller=s.controller,
             rate_hz=s.rate_hz,
             origin=s.origin,
@@ -120,6 +123,7 @@ class AutopilotProcess:
                 "autopilot": strings(
                     {
                         "sysid": s.sysid,
+                        "identity": s.identity,
                         "controller": s.controller,
                         "rate_hz": s.rate_hz,
                         "vehicle": s.vehicle.name,
@@ -139,11 +143,15 @@ class AutopilotProcess:
         self._check_failsafes(started)
         fix = self.sim.fix
         if fix is not None:
-            ref = v.commander.reference(t, fix)
-            out = v.controller.observe(fix) if ref is None else v.controller.update(fix, ref)
+            c = v.commander
+            ref = c.reference(t, fix, started)
+            if ref is None:
+                out = v.controller.observe(fix)
+            else:
+                out = v.controller.update(fix, ref, c.pilot_forces)
             v.output = out
             v.sim_t = t
-            v.commander.observe(out.position)
+            c.observe(out.position)
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))
             self._unpublished = (t, ref, out)

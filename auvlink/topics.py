@@ -206,7 +206,7 @@ class VehicleStatus(Record):
     mode_number: int = _doc("mode number (ArduSub custom_mode)")
     armed: bool = _doc("armed")
     mission_seq: int = _doc("current mission item, -1 when none")
-    failsafe: str = _doc("active failsafe, empty when none")
+    failsafe: str = _doc("failsafes in force joined by +: nav, gcs, pilot; none when none")
     loop_p50_ms: float = _doc("control-loop period, median, ms (wall clock)")
     loop_p99_ms: float = _doc("control-loop period, 99th percentile, ms (wall clock)")
     overruns: int = _doc("control ticks that missed their deadline, since start")

@@ -26,7 +26,7 @@ from auvlink.mavlink.mission_items import MISSION, item_from_message, item_to_me
 from auvlink.mavlink.modes import UnknownMode, mode_name, mode_number  # noqa: E402
 from auvlink.mavlink.signing import load_signing_key  # noqa: E402
 from auvlink.mavlink.statustext import TextAssembler  # noqa: E402
-from auvlink.mavlink.values import float32  # noqa: E402
+from auvlink.mavlink.values import FORCE_ARM_DISARM, float32  # noqa: E402
 from auvlink.records import RawMissionItem  # noqa: E402
 
 DEFAULT_URL = "udpin:127.0.0.1:14550"
@@ -35,9 +35,6 @@ HEARTBEAT_WAIT_S = 5.0
 GCS_HEARTBEAT_S = 1.0
 SOURCE_SYSTEM = 255
 SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
-
-FORCE_MAGIC = 21196.0
-"""param2 of MAV_CMD_COMPONENT_ARM_DISARM that forces arming or disarming."""
 
 T = TypeVar("T")
 
@@ -468,11 +465,11 @@ class VehicleLink:
 
     def arm(self, force: bool = False) -> None:
         """Arm the thrusters."""
-        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_MAGIC if force else 0)
+        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1, FORCE_ARM_DISARM if force else 0)
 
     def disarm(self, force: bool = False) -> None:
         """Disarm the thrusters."""
-        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_MAGIC if force else 0)
+        self.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, FORCE_ARM_DISARM if force else 0)
 
     def start_mission(self) -> None:
         """MAV_CMD_MISSION_START: AUTO from item 0."""

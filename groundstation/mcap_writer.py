@@ -5,7 +5,7 @@ struct packs, a seek back for the length): ~3.5 us per message here, ~4 us insid
 run, the largest cost of recording it. ``ChunkWriter.add_messages`` writes the same records with
 one struct pack each into the same chunk (~1 us), keeps the same message indexes and statistics,
 and leaves everything else (schemas, channels, chunks, compression, summary, indexes) to mcap.
-Its files are byte-identical to mcap's (tests/test_mcap_writer.py).
+Its files are byte-identical to mcap's (tests/unit/groundstation/test_mcap_writer.py).
 
 It reaches into two private attributes of mcap's Writer (its statistics and its chunk builder).
 Where an mcap release no longer has them, the Writer keeps its own ``add_message``: slower,

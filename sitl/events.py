@@ -200,7 +200,7 @@ class ThrusterFault:
 class LinkFault:
     """Impair the simulator link: loss, delay, duplication, reordering (see LinkImpairment).
 
-    ``direction``: ``to-autopilot`` (navigation fixes, heartbeats), ``from-autopilot``
+    ``direction``: ``to-autopilot`` (navigation fixes and clock beacons), ``from-autopilot``
     (actuator commands) or ``both``.
     """
 

@@ -1,11 +1,10 @@
-"""The commander: arming, flight modes and the reference each mode flies, failsafe reactions.
+"""The commander: arming, the flight mode and what it flies, failsafe reactions.
 
-Pure (PX4's commander owns the same job): the process shell passes in decoded requests and
-the time; ``reference(t, fix)`` gives what the loops track, or None for zero thrust.
-
-Every mode that moves the vehicle (GUIDED targets, SURFACE, AUTO missions) is flown by
-Guidance from the pose being tracked at that moment, so no mode change steps the references
-the observers see. POSHOLD holds the pose held when it was entered.
+Pure (PX4's commander owns the same job): the shell passes in decoded requests and the time;
+``reference(t, fix)`` gives what the loops track, or None for zero thrust, and
+``pilot_forces`` the pilot's body-frame forces on the axes the mode leaves to the sticks.
+Each mode is its own module in ``autopilot/core/modes/``; every one starts from the pose
+being tracked at that moment, so no mode change steps the references the observers see.
 """
 
 from __future__ import annotations
@@ -13,15 +12,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction
-from autopilot.core.guidance import Guidance, MissionReport, ReportKind
-from autopilot.core.mission import Mission, MissionLimits, Waypoint
+from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction, PilotAction
+from autopilot.core.guidance import MissionReport, ReportKind
+from autopilot.core.mission import Mission, MissionLimits
+from autopilot.core.modes import ModeContext
+from autopilot.core.modes.alt_hold import AltHold
+from autopilot.core.modes.auto import Auto
+from autopilot.core.modes.guided import Guided, GuidedTarget
+from autopilot.core.modes.manual import Manual
+from autopilot.core.modes.pilot_axes import SURFACE_DEPTH
+from autopilot.core.modes.poshold import Poshold
+from autopilot.core.modes.stabilize import Stabilize
+from autopilot.core.modes.surface import Surface
 from autopilot.core.parameters import ParamSpec, declare
-from autopilot.core.trajectory import Axes, HoldPose, ReferenceSample
+from autopilot.core.pilot import PilotInput
+from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
-
-SURFACE_DEPTH = 0.0
 
 PARAMETERS = (
     declare(
@@ -35,6 +42,20 @@ PARAMETERS = (
     ),
 )
 
+PILOT_MODES = {
+    Mode.MANUAL: Manual,
+    Mode.STABILIZE: Stabilize,
+    Mode.ALT_HOLD: AltHold,
+    Mode.POSHOLD: Poshold,
+    Mode.SURFACE: Surface,
+    Mode.GUIDED: Guided,
+}
+"""The modes entered from the pose being tracked alone (AUTO needs the mission too)."""
+Flight = Manual | Stabilize | AltHold | Poshold | Surface | Guided | Auto
+NO_FORCE: Axes = (0.0, 0.0, 0.0, 0.0)
+DEPTH_ABOVE_SURFACE_M = 1.0
+"""A target this far above the surface is taken as the surface; higher is refused."""
+
 
 @dataclass(frozen=True)
 class Outcome:
@@ -45,24 +66,31 @@ class Outcome:
 
 
 class Commander:
-    """Arming state, the mode, the stored mission, and the reference source of the mode."""
+    """Arming state, the mode and its flight, the stored mission, the pilot's sticks."""
 
-    def __init__(self, limits: MissionLimits, failsafes: Failsafes) -> None:
+    def __init__(
+        self,
+        limits: MissionLimits,
+        failsafes: Failsafes,
+        pilot: PilotInput | None = None,
+        capacity: Axes = NO_FORCE,
+    ) -> None:
         self.limits = limits
         self.failsafes = failsafes
+        self.pilot = pilot or PilotInput()
+        self.context = ModeContext(limits, self.pilot, capacity)
         self.mode = Mode.MANUAL
         self.armed = False
         self.mission = Mission()
         self.mission_seq = 0
-        self._source: Guidance | HoldPose | None = None
-        self._guided: tuple[Waypoint, Guidance | HoldPose | None] | None = None
-        """The GUIDED target being flown and the guidance flying it (a target sent again
-        while that guidance still flies must not restart the move from rest)."""
+        self.surface_at_end = False
+        """MIS_END_ACTION: what AUTO does once the mission is complete (hold, or surface)."""
+        self.pilot_forces: Axes | None = None
+        """The pilot's body-frame forces of the last reference (NaN where a loop drives)."""
+        self._flight: Flight | None = None
         self._last_ref: ReferenceSample | None = None
         self._pose: Axes = (0.0, 0.0, 0.0, 0.0)
         self._reports: list[MissionReport] = []
-        self.surface_at_end = False
-        """MIS_END_ACTION: what AUTO does once the mission is complete (hold, or surface)."""
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return PARAMETERS
@@ -76,10 +104,11 @@ class Commander:
         """The observers' latest pose: where references start when nothing is tracked."""
         self._pose = estimate
 
-    def arm(self) -> Outcome:
+    def arm(self, force: bool = False) -> Outcome:
+        """Arm; without a fresh fix only when forced (ArduPilot's 21196), as a pilot may."""
         if self.armed:
             return Outcome(True, "already armed")
-        if not self.failsafes.fix_fresh:
+        if not (force or self.failsafes.fix_fresh):
             return Outcome(False, "Arming refused: no navigation fix")
         self.armed = True
         self.failsafes.clear_latch()
@@ -88,27 +117,29 @@ class Commander:
 
     def disarm(self) -> Outcome:
         self.armed = False
-        self._source = None
+        self._flight = None
         self._last_ref = None
+        self.pilot.neutral()
         return Outcome(True, "Disarmed")
 
     def set_mode(self, mode: Mode) -> Outcome:
         if mode is Mode.AUTO and not len(self.mission):
             return Outcome(False, "AUTO refused: no mission")
         self.failsafes.clear_latch()
-        if mode is Mode.AUTO and self.mode is Mode.AUTO and self._source is not None:
+        if mode is self.mode and mode is Mode.AUTO and self._flight is not None:
             return Outcome(True)
         self.mode = mode
         self._enter(mode)
         return Outcome(True, f"Mode {mode.name}")
 
     def start_mission(self, seq: int = 0) -> Outcome:
+        """AUTO from item ``seq`` (MISSION_START, or a new current item while in AUTO)."""
         if not len(self.mission):
             return Outcome(False, "Mission start refused: no mission")
         self.mission_seq = seq
         self.mode = Mode.AUTO
         self.failsafes.clear_latch()
-        self._enter(Mode.AUTO, restart=True)
+        self._enter(Mode.AUTO)
         return Outcome(True, f"Mission started at item {seq}")
 
     def set_mission(self, mission: Mission) -> None:
@@ -117,66 +148,90 @@ class Commander:
         self.mission_seq = 0
         if self.mode is Mode.AUTO and self.armed:
             if len(mission):
-                self._enter(Mode.AUTO, restart=True)
-            else:
-                self._hold()
+                self._enter(Mode.AUTO)
+            else:  # nothing left to fly: AUTO holds where it is
+                self._flight = Poshold(self.context, self._start_pose())
 
     def guided_target(self, x: float, y: float, z: float, yaw: float) -> Outcome:
-        if self.mode is not Mode.GUIDED:
+        """A GUIDED position target (NaN yaw: along the leg)."""
+        return self.guided(GuidedTarget(position=(x, y, z), yaw=yaw))
+
+    def guided(self, target: GuidedTarget, now: float | None = None) -> Outcome:
+        """A GUIDED target of any kind, checked before anything changes."""
+        if self.mode is not Mode.GUIDED or not isinstance(self._flight, Guided):
             return Outcome(False, "Position target ignored: not in GUIDED")
-        if not all(math.isfinite(v) for v in (x, y, z)):
-            return Outcome(False, "Position target refused: x, y, z must be finite")
-        if not -1.0 <= z <= self.limits.max_depth:
-            return Outcome(False, f"Position target refused: depth {z:g} m out of range")
-        if max(abs(x), abs(y)) > self.limits.max_range:
-            return Outcome(
-                False, f"Position target refused: beyond the {self.limits.max_range:g} m range"
-            )
-        target = Waypoint(
-            0,
-            (x, y, max(z, SURFACE_DEPTH)),
-            0.0,
-            self.limits.acceptance_radius,
-            yaw if math.isfinite(yaw) else math.nan,
-        )
-        flying = self._guided
-        if flying is not None and flying[1] is self._source and _same_target(flying[0], target):
-            return Outcome(True)  # re-sent, as scripts stream it at 1-20 Hz: the move goes on
-        self._fly(Mission((target,)))
-        self._guided = (target, self._source)
+        problem = self._check(target)
+        if problem:
+            return Outcome(False, f"Position target refused: {problem}")
+        if now is None:
+            now = self._last_ref.t if self._last_ref is not None else 0.0
+        self._flight.fly(_at_or_below_surface(target), now)
         return Outcome(True)
 
-    def failsafe(self, event: FailsafeChange) -> None:
-        """React to a failsafe: a lost fix zeroes thrust (see reference); GCS loss acts."""
-        if not (event.tripped and event.kind == "gcs" and self.armed):
+    def heading_target(self, psi: float) -> Outcome:
+        """SET_ATTITUDE_TARGET's heading: held in STABILIZE, ALT_HOLD, POSHOLD and GUIDED."""
+        if not math.isfinite(psi):
+            return Outcome(False, "Attitude target refused: the heading must be finite")
+        if not hasattr(self._flight, "heading_target"):
+            return Outcome(False, f"Attitude target ignored in {self.mode.name}")
+        self._flight.heading_target(psi)
+        return Outcome(True)
+
+    def depth_target(self, z: float) -> Outcome:
+        """A depth alone (SET_POSITION_TARGET_GLOBAL_INT with only z): ALT_HOLD, POSHOLD,
+        GUIDED."""
+        if not hasattr(self._flight, "depth_target"):
+            return Outcome(False, f"Depth target ignored in {self.mode.name}")
+        problem = self._check(GuidedTarget(depth=z))
+        if problem:
+            return Outcome(False, f"Depth target refused: {problem}")
+        self._flight.depth_target(max(z, SURFACE_DEPTH))
+        return Outcome(True)
+
+    def failsafe(self, change: FailsafeChange) -> None:
+        """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
+        act as their parameters say."""
+        if not change.tripped:
+            return
+        if change.kind == "pilot":
+            self.pilot.neutral()
+            if self.failsafes.pilot_action is PilotAction.DISARM and self.armed:
+                self.disarm()
+            return
+        if change.kind != "gcs" or not self.armed:
             return
         action = self.failsafes.gcs_action
         if action is GcsAction.DISARM:
             self.disarm()
         elif action is GcsAction.HOLD:
-            self.set_mode(Mode.POSHOLD)
+            self.set_mode(Mode.ALT_HOLD)
         elif action is GcsAction.SURFACE:
             self.set_mode(Mode.SURFACE)
 
     # -- the control tick --------------------------------------------------------------------
 
-    def reference(self, t: float, fix: NavFix) -> ReferenceSample | None:
-        """What the loops track now; None means thrusters at zero."""
-        if not self.armed or self.failsafes.nav_latched or self._source is None:
+    def reference(self, t: float, fix: NavFix, now: float | None = None) -> ReferenceSample | None:
+        """What the loops track now (None: thrusters at zero); ``pilot_forces`` goes with it.
+        ``now`` is the clock GUIDED's velocity targets expire on (default ``t``)."""
+        flight = self._flight
+        if not self.armed or self.failsafes.nav_latched or flight is None:
+            self.pilot_forces = None
             return None
-        if isinstance(self._source, Guidance):
-            ref = self._source.reference(t, fix)
-            reports = self._source.pop_reports()
-            if self.mode is Mode.AUTO:
-                self._reports.extend(reports)
-                self.mission_seq = self._source.progress.current_seq
-                finished = any(e.kind is ReportKind.MISSION_FINISHED for e in reports)
-                if finished and self.surface_at_end:
-                    self.set_mode(Mode.SURFACE)
+        if isinstance(flight, Auto):
+            setpoint = flight.run(t, fix)
+            reports = flight.pop_reports()
+            self._reports.extend(reports)
+            self.mission_seq = flight.current_seq
+            finished = any(r.kind is ReportKind.MISSION_FINISHED for r in reports)
+            if finished and self.surface_at_end:
+                self.set_mode(Mode.SURFACE)
+        elif isinstance(flight, Guided):
+            setpoint = flight.run(t, fix, t if now is None else now)
         else:
-            ref = self._source.sample(t)
-        self._last_ref = ref
-        return ref
+            setpoint = flight.run(t, fix)
+        self.pilot_forces = setpoint.pilot
+        self._last_ref = setpoint.ref
+        return setpoint.ref
 
     def pop_reports(self) -> list[MissionReport]:
         reports, self._reports = self._reports, []
@@ -189,38 +244,42 @@ class Commander:
     # -- internals ---------------------------------------------------------------------------
 
     def _start_pose(self) -> Axes:
-        return self._last_ref.pos if self._last_ref is not None else self._pose
+        """The reference being tracked, axis by axis; the estimate where none is."""
+        if self._last_ref is None:
+            return self._pose
+        return tuple(
+            r if math.isfinite(r) else p
+            for r, p in zip(self._last_ref.pos, self._pose, strict=True)
+        )
 
-    def _enter(self, mode: Mode, restart: bool = False) -> None:
+    def _enter(self, mode: Mode) -> None:
         if not self.armed:
             return
-        if mode is Mode.MANUAL:
-            self._source = None
-        elif mode is Mode.POSHOLD:
-            self._source = HoldPose(self._start_pose())
-        elif mode is Mode.GUIDED:
-            self._hold()
-        elif mode is Mode.SURFACE:
-            x, y, _, _ = self._start_pose()
-            up = Waypoint(0, (x, y, SURFACE_DEPTH), 0.0, self.limits.acceptance_radius)
-            self._fly(Mission((up,)))
-        elif mode is Mode.AUTO:
-            seq = 0 if restart else self.mission_seq
-            if seq >= len(self.mission):
-                seq = 0
-            self._source = Guidance(self.mission, self._start_pose(), self.limits, seq)
+        start = self._start_pose()
+        if mode is Mode.AUTO:
+            self._flight = Auto(self.context, start, self.mission, self.mission_seq)
+        else:
+            self._flight = PILOT_MODES[mode](self.context, start)
 
-    def _hold(self) -> None:
-        self._source = HoldPose(self._start_pose())
+    def _check(self, target: GuidedTarget) -> str:
+        """Why a target cannot be flown ("" if it can)."""
+        lim = self.limits
+        values = [v for v in (target.position, target.velocity) if v is not None]
+        numbers = [x for v in values for x in v]
+        numbers += [v for v in (target.yaw_rate, target.depth) if v is not None]
+        if not all(math.isfinite(v) for v in numbers):
+            return "values must be finite"
+        depth = target.position[2] if target.position is not None else target.depth
+        if depth is not None and not -DEPTH_ABOVE_SURFACE_M <= depth <= lim.max_depth:
+            return f"depth {depth:g} m out of range"
+        if target.position is not None and max(map(abs, target.position[:2])) > lim.max_range:
+            return f"beyond the {lim.max_range:g} m range"
+        return ""
 
-    def _fly(self, mission: Mission) -> None:
-        self._source = Guidance(mission, self._start_pose(), self.limits)
 
-
-def _same_target(a: Waypoint, b: Waypoint) -> bool:
-    """The same GUIDED target, to a centimetre and a milliradian (NaN yaw equals NaN yaw)."""
-    if max(abs(p - q) for p, q in zip(a.position, b.position, strict=True)) > 0.01:
-        return False
-    if math.isnan(a.yaw) or math.isnan(b.yaw):
-        return math.isnan(a.yaw) and math.isnan(b.yaw)
-    return abs(a.yaw - b.yaw) <= 1e-3
+def _at_or_below_surface(target: GuidedTarget) -> GuidedTarget:
+    """A target a little above the surface is the surface."""
+    if target.position is None or target.position[2] >= SURFACE_DEPTH:
+        return target
+    x, y, _ = target.position
+    return GuidedTarget((x, y, SURFACE_DEPTH), target.velocity, target.yaw, target.yaw_rate)

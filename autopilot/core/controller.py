@@ -6,7 +6,7 @@ The force the thrusters really produce, rotated back to the earth frame, is what
 is told was applied: saturation and a dropped thruster then never wind the loops up. All the
 couplings the earth-frame split ignores are part of each axis' total disturbance.
 
-A thruster monitor (autopilot/thruster_monitor.py) reads the LADRC observers' disturbance
+A thruster monitor (autopilot/core/thruster_monitor.py) reads the LADRC observers' disturbance
 estimates every 0.1 s; when it convicts a thruster, the allocation drops it (``set_health``) and
 the failure waits in ``pop_failures`` for the shell to report. ``clear_failures`` (a re-arm)
 gives every thruster back.
@@ -104,9 +104,16 @@ class MotionController:
         self._flying = False
         self._countdown = monitor.ticks_per_sample if monitor is not None else 0
         self._parameters = gain_parameters({a: axes[a].gains for a in AXES})
+        self.capacity = self._capacity()
+        """The largest body-frame force and moment of each axis alone (a full stick)."""
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return self._parameters
+
+    def _capacity(self) -> Axes:
+        reach = 1e9  # more than any thruster set gives: the allocation scales it to the limit
+        units = ((reach, 0, 0, 0), (0, reach, 0, 0), (0, 0, reach, 0), (0, 0, 0, reach))
+        return tuple(abs(self.allocator.allocate(u).force[i]) for i, u in enumerate(units))
 
     def apply_parameter(self, name: str, value: float) -> None:
         """Retune one gain of one axis; an unstable or impossible gain raises ValueError."""
@@ -142,7 +149,11 @@ class MotionController:
         if self.monitor is not None:
             self.monitor.clear()
 
-    def update(self, fix: NavFix, ref: ReferenceSample) -> ControlOutput:
+    def update(self, fix: NavFix, ref: ReferenceSample, pilot: Axes | None = None) -> ControlOutput:
+        """One step: the loops track ``ref``; with ``pilot``, the axes whose reference is NaN
+        take the pilot's body-frame force instead (x and y together)."""
+        if pilot is not None:
+            return self._update_mixed(fix, ref, pilot)
         lx, ly, lz, lp = self._loops
         p, v, a = ref.pos, ref.vel, ref.acc
         fx = lx.compute(fix.x, p[0], v[0], a[0])
@@ -158,11 +169,44 @@ class MotionController:
                 self._watch(fix, ref, out)
         return out
 
-    def observe(self, fix: NavFix) -> ControlOutput:
-        """Disarmed: the observers keep tracking the vehicle while no force is applied."""
+    def _update_mixed(self, fix: NavFix, ref: ReferenceSample, pilot: Axes) -> ControlOutput:
+        """Loops where the reference has a value, the pilot's forces elsewhere. Every observer
+        still corrects on its measurement and is told the force really applied, so a loop
+        taking over an axis from the pilot starts from a true estimate."""
+        self._pause_monitor()
+        lx, ly, lz, lp = self._loops
+        p, v, a = ref.pos, ref.vel, ref.acc
+        c, s = math.cos(fix.psi), math.sin(fix.psi)
+        if math.isnan(p[0]):
+            lx.compute(fix.x, fix.x, 0.0, 0.0)
+            ly.compute(fix.y, fix.y, 0.0, 0.0)
+            X, Y = pilot[0], pilot[1]
+            fx, fy = c * X - s * Y, s * X + c * Y
+        else:
+            fx = lx.compute(fix.x, p[0], v[0], a[0])
+            fy = ly.compute(fix.y, p[1], v[1], a[1])
+        if math.isnan(p[2]):
+            lz.compute(fix.z, fix.z, 0.0, 0.0)
+            fz = pilot[2]
+        else:
+            fz = lz.compute(fix.z, p[2], v[2], a[2])
+        if math.isnan(p[3]):
+            lp.compute(fix.psi, fix.psi, 0.0, 0.0)
+            fn = pilot[3]
+        else:
+            fn = lp.compute(fix.psi, p[3], v[3], a[3])
+        return self._apply(fix, (fx, fy, fz, fn))
+
+    def _pause_monitor(self) -> None:
+        """The thruster monitor judges flight the loops plan; its windows must not span
+        anything else (a pause, the pilot's forces)."""
         if self._flying:
             self._flying = False
-            self.monitor.restart()  # its windows must not span a pause
+            self.monitor.restart()
+
+    def observe(self, fix: NavFix) -> ControlOutput:
+        """Disarmed: the observers keep tracking the vehicle while no force is applied."""
+        self._pause_monitor()
         for loop, y in zip(self._loops, (fix.x, fix.y, fix.z, fix.psi), strict=True):
             loop.compute(y, y, 0.0, 0.0)
         zero = (0.0, 0.0, 0.0, 0.0)

@@ -1,16 +1,21 @@
-"""Failsafes in the manner of ArduSub: a lost navigation fix, a lost ground station.
+"""Failsafes in the manner of ArduSub: a lost navigation fix, ground station or pilot.
 
 Pure: ``check(now, armed, fix_age)`` returns what tripped or cleared. The ground station's
-silence is judged on the wall clock ``now`` (a ground station lives in wall time). The fix's
-age is the caller's: wall-clock time since the last fix in real time, simulation time in
-lockstep and at a speedup (never less than the simulator's wall-clock silence, so a dead
+and the pilot's silences are judged on the wall clock ``now`` (both live in wall time). The
+fix's age is the caller's: wall-clock time since the last fix in real time, simulation time
+in lockstep and at a speedup (never less than the simulator's wall-clock silence, so a dead
 simulator trips it however fast the run went).
 
 - Navigation: no fix for FS_NAV_TIMEOUT -> thrust to zero and a STATUSTEXT. The failsafe is
   latched: when the fix comes back the vehicle does not fly on by itself; a mode change or a
   new arming clears it (explicit recovery).
-- Ground station: no GCS heartbeat for FS_GCS_TIMEOUT while armed, once one was heard ->
-  FS_GCS_ENABLE: 0 off, 1 warn, 2 disarm, 3 hold (POSHOLD), 4 surface (SURFACE).
+- Ground station: nothing heard from SYSID_MYGCS for FS_GCS_TIMEOUT while armed, once it
+  was heard -> FS_GCS_ENABLE: 0 off, 1 warn, 2 disarm, 3 depth hold (ALT_HOLD, as ArduSub),
+  4 surface (SURFACE).
+- Pilot input: a stream of pilot input that stops for FS_PILOT_TIMEOUT -> the sticks to
+  neutral, "Lost manual control", and with FS_PILOT_INPUT 2 a disarm (ArduSub's default).
+  ArduSub trips it even when no pilot ever spoke; here it needs a stream that stopped, so a
+  vehicle flown by missions alone is never disarmed for want of a joystick.
 """
 
 from __future__ import annotations
@@ -32,9 +37,19 @@ PARAMETERS = (
         0,
         4,
         "",
-        "on ground-station loss: 0 off, 1 warn, 2 disarm, 3 hold position, 4 surface",
+        "on ground-station loss: 0 off, 1 warn, 2 disarm, 3 depth hold, 4 surface",
         integer=True,
     ),
+    declare(
+        "FS_PILOT_INPUT",
+        2,
+        0,
+        2,
+        "",
+        "on pilot-input loss: 0 off, 1 warn, 2 disarm",
+        integer=True,
+    ),
+    declare("FS_PILOT_TIMEOUT", 3.0, 0.1, 3.0, "s", "pilot input lost after this long without it"),
 )
 _DEFAULT = {spec.name: spec.default for spec in PARAMETERS}
 
@@ -45,6 +60,12 @@ class GcsAction(IntEnum):
     DISARM = 2
     HOLD = 3
     SURFACE = 4
+
+
+class PilotAction(IntEnum):
+    OFF = 0
+    WARN = 1
+    DISARM = 2
 
 
 @dataclass(frozen=True)
@@ -68,6 +89,10 @@ class Failsafes:
         self.nav_timeout = nav_timeout
         self.gcs_timeout = gcs_timeout
         self.gcs_action = GcsAction(gcs_action)
+        self.pilot_timeout = _DEFAULT["FS_PILOT_TIMEOUT"]
+        self.pilot_action = PilotAction(int(_DEFAULT["FS_PILOT_INPUT"]))
+        self.last_pilot = -math.inf
+        self.pilot_lost = False
         self.last_fix = -math.inf
         self.last_gcs = -math.inf
         self.nav_lost = False
@@ -82,14 +107,21 @@ class Failsafes:
             self.nav_timeout = value
         elif name == "FS_GCS_TIMEOUT":
             self.gcs_timeout = value
-        else:
+        elif name == "FS_GCS_ENABLE":
             self.gcs_action = GcsAction(int(value))
+        elif name == "FS_PILOT_TIMEOUT":
+            self.pilot_timeout = value
+        else:
+            self.pilot_action = PilotAction(int(value))
 
     def fix_received(self, now: float) -> None:
         self.last_fix = now
 
     def gcs_heard(self, now: float) -> None:
         self.last_gcs = now
+
+    def pilot_heard(self, now: float) -> None:
+        self.last_pilot = now
 
     @property
     def fix_fresh(self) -> bool:
@@ -102,8 +134,14 @@ class Failsafes:
 
     @property
     def state(self) -> str:
-        parts = [n for n, on in (("nav", self.nav_latched), ("gcs", self.gcs_lost)) if on]
+        flags = (("nav", self.nav_latched), ("gcs", self.gcs_lost), ("pilot", self.pilot_lost))
+        parts = [name for name, on in flags if on]
         return "+".join(parts) if parts else "none"
+
+    @property
+    def in_force(self) -> bool:
+        """A failsafe holds the vehicle (HEARTBEAT system_status CRITICAL)."""
+        return self.nav_latched or self.gcs_lost or self.pilot_lost
 
     def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeChange]:
         """Trip or clear: ``now`` is wall-clock time; ``fix_age`` (default ``now - last fix``)
@@ -128,4 +166,11 @@ class Failsafes:
         elif not gcs_lost and self.gcs_lost:
             self.gcs_lost = False
             events.append(FailsafeChange("gcs", False, "GCS link back"))
+        silent = math.isfinite(self.last_pilot) and now - self.last_pilot > self.pilot_timeout
+        if silent and not self.pilot_lost and self.pilot_action is not PilotAction.OFF:
+            self.pilot_lost = True
+            events.append(FailsafeChange("pilot", True, "Lost manual control"))
+        elif not silent and self.pilot_lost:
+            self.pilot_lost = False
+            events.append(FailsafeChange("pilot", False, "Manual control back"))
         return events

@@ -4,10 +4,11 @@ Pure, as the protocol services it routes to: ``handle(msg, now)`` takes one deco
 and the wall-clock time, ``tick(now)`` runs the mission and parameter timers and the telemetry
 streams, and both return the messages to send. The shell owns the socket.
 
-A message addressed to another system is counted and dropped. Any message a ground station
-addresses to this vehicle is contact for the GCS failsafe, as its HEARTBEAT is: an ARM after
-a silence must not be undone by the failsafe in the same instant. A message whose handling
-fails on something no check foresaw is dropped and counted, never the end of the process.
+A message addressed to another system is counted and dropped. Any message from the ground
+station whose system id is SYSID_MYGCS is contact for the GCS failsafe, as ArduPilot counts
+it: an ARM after a silence must not be undone by the failsafe in the same instant. A message
+whose handling fails on something no check foresaw is dropped and counted, never the end of
+the process.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from autopilot.mavlink import ftp, position_targets, telemetry
 from autopilot.mavlink.command_service import CommandService
 from autopilot.mavlink.commands import HANDLERS
 from autopilot.mavlink.commands.modes import set_mode_message
+from autopilot.mavlink.pilot_input import PilotInputService
 from auvlink.mavlink.modes import Mode
 
 if TYPE_CHECKING:
@@ -35,19 +37,27 @@ class GroundStationService:
     def __init__(self, onboard: Onboard) -> None:
         self.onboard = onboard
         self.commands = CommandService(onboard, HANDLERS)
+        self.pilot = PilotInputService(onboard)
         self.foreign = 0
         """Messages addressed to another system."""
         self.failed = 0
         """Messages whose handling failed (each logged): a bug to report."""
         v = onboard
         self._routes: dict[str, Route] = {
-            "HEARTBEAT": self._heartbeat,
             "COMMAND_LONG": lambda msg, now: self.commands.handle(msg),
             "COMMAND_INT": lambda msg, now: self.commands.handle(msg),
             "SET_MODE": lambda msg, now: self.commands.acknowledge(
                 mavlink.MAVLINK_MSG_ID_SET_MODE, set_mode_message(v, msg), msg
             ),
-            "SET_POSITION_TARGET_LOCAL_NED": lambda msg, now: position_targets.local_ned(v, msg),
+            "SET_POSITION_TARGET_LOCAL_NED": lambda msg, now: position_targets.local_ned(
+                v, msg, now
+            ),
+            "SET_POSITION_TARGET_GLOBAL_INT": lambda msg, now: position_targets.global_int(
+                v, msg, now
+            ),
+            "SET_ATTITUDE_TARGET": lambda msg, now: position_targets.attitude(v, msg, now),
+            "MANUAL_CONTROL": self.pilot.manual_control,
+            "RC_CHANNELS_OVERRIDE": self.pilot.rc_override,
             "FILE_TRANSFER_PROTOCOL": lambda msg, now: [ftp.refusal(msg)],
         }
         for name in v.params.messages:
@@ -62,7 +72,7 @@ class GroundStationService:
             self.foreign += 1
             return []
         kind = msg.get_type()
-        if kind != "HEARTBEAT" and target == self.onboard.sysid:
+        if msg.get_srcSystem() == self.onboard.commander.pilot.my_gcs:
             self.onboard.failsafes.gcs_heard(now)
         route = self._routes.get(kind)
         if route is None:
@@ -86,11 +96,6 @@ class GroundStationService:
             if msg is not None:
                 out.append(msg)
         return out
-
-    def _heartbeat(self, msg: mavlink.MAVLink_message, now: float) -> list:
-        if msg.type == mavlink.MAV_TYPE_GCS:
-            self.onboard.failsafes.gcs_heard(now)
-        return []
 
     def _mission(self, msg: mavlink.MAVLink_message, now: float) -> list:
         v = self.onboard

@@ -44,15 +44,24 @@ def decode_set_mode(base_mode: float, custom_mode: float, custom_sub_mode: float
         raise ModeRequestError(f"custom mode {number} is not a mode of this vehicle") from None
 
 
+PILOT_INPUT_MODES = frozenset(
+    {Mode.MANUAL, Mode.STABILIZE, Mode.ALT_HOLD, Mode.POSHOLD, Mode.SURFACE}
+)
+POSITION_MODES = frozenset({Mode.POSHOLD, Mode.GUIDED, Mode.AUTO})
+
+
 def base_mode_flags(mode: Mode, armed: bool) -> int:
-    """HEARTBEAT base_mode: custom mode enabled, armed flag, and the generic class of the mode."""
+    """HEARTBEAT base_mode: custom mode enabled, armed, and the generic class of the mode:
+    the sticks act (manual input), something is stabilised, a position is held or flown."""
     flags = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
     if armed:
         flags |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED
-    if mode is Mode.MANUAL:
+    if mode in PILOT_INPUT_MODES:
         flags |= mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
-    else:
-        flags |= mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED | mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
+    if mode is not Mode.MANUAL:
+        flags |= mavlink.MAV_MODE_FLAG_STABILIZE_ENABLED
+    if mode in POSITION_MODES:
+        flags |= mavlink.MAV_MODE_FLAG_GUIDED_ENABLED
     if mode is Mode.AUTO:
         flags |= mavlink.MAV_MODE_FLAG_AUTO_ENABLED
     return flags

@@ -25,11 +25,13 @@ from autopilot.core.controller import (
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.mission import MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
+from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
 from auvlink.geo import GeoOrigin
+from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.modes import Mode
 from auvlink.records import RawMissionItem
 
@@ -42,6 +44,7 @@ class Onboard:
     """Everything the ground-station services read and act on, in one place."""
 
     sysid: int
+    identity: Identity
     vehicle: VehicleParams
     origin: GeoOrigin
     limits: MissionLimits
@@ -70,6 +73,7 @@ class Onboard:
         vehicle: VehicleParams,
         *,
         sysid: int = 1,
+        identity: Identity = "generic",
         controller: ControllerKind = "ladrc",
         rate_hz: float = 100.0,
         origin: GeoOrigin | None = None,
@@ -82,7 +86,8 @@ class Onboard:
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
         failsafes = Failsafes()
-        commander = Commander(limits, failsafes)
+        pilot = PilotInput()
+        commander = Commander(limits, failsafes, pilot, motion.capacity)
 
         def validate(items: Sequence[RawMissionItem]) -> None:
             interpret(list(items), origin, limits)
@@ -94,10 +99,12 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, commander), system_id=sysid, on_stored_change=on_params_stored
+            (motion, failsafes, commander, pilot),
+            system_id=sysid,
+            on_stored_change=on_params_stored,
         )
         onboard = cls(
-            sysid, vehicle, origin, limits, motion, failsafes, commander, missions, params
+            sysid, identity, vehicle, origin, limits, motion, failsafes, commander, missions, params
         )
         missions.on_set_current = onboard.set_current_item
         return onboard

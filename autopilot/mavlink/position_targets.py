@@ -1,4 +1,21 @@
-"""SET_POSITION_TARGET_LOCAL_NED: GUIDED targets from a ground station or a script."""
+"""Targets from scripts and ground stations: SET_POSITION_TARGET_LOCAL_NED and _GLOBAL_INT,
+and SET_ATTITUDE_TARGET. None has an ack, so every refusal is a STATUSTEXT.
+
+type_mask is read as ArduPilot reads it: a group (position x, y, z; velocity; acceleration)
+is ignored when any of its bits is set. Flown, as ArduSub flies them:
+- position, velocity, or position and velocity (a moving target), with a heading (yaw) or a
+  yaw rate, or neither;
+- a depth alone: z kept with x and y ignored, or (GLOBAL_INT) latitude and longitude both 0,
+  which ArduSub's documented depth script sends (type_mask 0xdfe, "x, y not used"); outside
+  GUIDED this is the depth target of ALT_HOLD and POSHOLD;
+- a heading alone (every group ignored, yaw kept).
+Refused: accelerations or forces (ArduSub does not fly them either), a group given in part,
+a frame other than LOCAL_NED, LOCAL_OFFSET_NED, BODY_NED, BODY_OFFSET_NED (local) and GLOBAL,
+GLOBAL_RELATIVE_ALT (+ _INT) (global; terrain frames need terrain data), non-finite values.
+In BODY_NED and BODY_OFFSET_NED the position is an offset and the velocity is rotated by the
+heading, as ArduSub does; the yaw is then relative to the heading. Velocity targets expire
+after 3 s unless renewed (``autopilot/core/modes/guided.py``).
+"""
 
 from __future__ import annotations
 
@@ -7,17 +24,177 @@ from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.core.commander import Outcome
+from autopilot.core.modes.guided import GuidedTarget
+from auvlink.geo import wrap_angle
+from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.simlink import quaternion_yaw
 from auvlink.mavlink.statustext import statustext
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
 
+M = mavlink
+X, Y, Z = (
+    M.POSITION_TARGET_TYPEMASK_X_IGNORE,
+    M.POSITION_TARGET_TYPEMASK_Y_IGNORE,
+    M.POSITION_TARGET_TYPEMASK_Z_IGNORE,
+)
+POSITION = X | Y | Z
+VELOCITY = (
+    M.POSITION_TARGET_TYPEMASK_VX_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_VY_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_VZ_IGNORE
+)
+ACCELERATION = (
+    M.POSITION_TARGET_TYPEMASK_AX_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_AY_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_AZ_IGNORE
+)
+FORCE = M.POSITION_TARGET_TYPEMASK_FORCE_SET
+YAW = M.POSITION_TARGET_TYPEMASK_YAW_IGNORE
+YAW_RATE = M.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
+LOCAL_FRAMES = {
+    M.MAV_FRAME_LOCAL_NED: (False, False),  # (offset from the vehicle, rotated by its heading)
+    M.MAV_FRAME_LOCAL_OFFSET_NED: (True, False),
+    M.MAV_FRAME_BODY_NED: (True, True),
+    M.MAV_FRAME_BODY_OFFSET_NED: (True, True),
+}
+GLOBAL_FRAMES = frozenset(
+    {
+        M.MAV_FRAME_GLOBAL,
+        M.MAV_FRAME_GLOBAL_INT,
+        M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+        M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    }
+)
+ATTITUDE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE
+THROTTLE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_THROTTLE_IGNORE
 
-def local_ned(v: Onboard, msg: mavlink.MAVLink_message) -> list[mavlink.MAVLink_message]:
-    """Fly to the target; a refusal is said in a STATUSTEXT (the message has no ack)."""
-    if msg.coordinate_frame != mavlink.MAV_FRAME_LOCAL_NED:
-        return statustext("Position target refused: use MAV_FRAME_LOCAL_NED")
-    ignore_yaw = msg.type_mask & mavlink.POSITION_TARGET_TYPEMASK_YAW_IGNORE
-    yaw = math.nan if ignore_yaw else msg.yaw
-    outcome = v.commander.guided_target(msg.x, msg.y, msg.z, yaw)
+
+class Refused(ValueError):  # noqa: N818 - reads as what happened to the target
+    """A target this vehicle does not fly; the message says why."""
+
+
+def _groups(mask: int) -> tuple[bool, bool]:
+    """(position given, velocity given) of a type_mask, or Refused for what is not flown."""
+    if (mask & ACCELERATION) != ACCELERATION or mask & FORCE:
+        raise Refused("acceleration and force targets are not flown")
+    for group, name in ((POSITION, "x, y, z"), (VELOCITY, "vx, vy, vz")):
+        given = mask & group
+        if given not in (0, group) and not (group == POSITION and given == X | Y):
+            raise Refused(f"give {name} together (or z alone)")
+    return not mask & POSITION, not mask & VELOCITY
+
+
+def _heading(msg: mavlink.MAVLink_message, relative_to: float | None) -> tuple:
+    """(yaw, yaw rate) the message keeps, each None if ignored; yaw relative in body frames."""
+    yaw = None if msg.type_mask & YAW else msg.yaw
+    rate = None if msg.type_mask & YAW_RATE else msg.yaw_rate
+    if yaw is not None and relative_to is not None:
+        yaw = wrap_angle(relative_to + yaw)
+    return yaw, rate
+
+
+def _say(outcome: Outcome) -> list[mavlink.MAVLink_message]:
     return [] if outcome.accepted else statustext(outcome.text)
+
+
+def _refused(exc: Refused) -> list[mavlink.MAVLink_message]:
+    return statustext(f"Position target refused: {exc}")
+
+
+def local_ned(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
+    """SET_POSITION_TARGET_LOCAL_NED."""
+    try:
+        offset, rotated = LOCAL_FRAMES[msg.coordinate_frame]
+    except KeyError:
+        return _refused(Refused(f"frame {msg.coordinate_frame} (use LOCAL_NED or a body frame)"))
+    try:
+        has_pos, has_vel = _groups(msg.type_mask)
+    except Refused as exc:
+        return _refused(exc)
+    if (offset or rotated) and v.output is None:
+        return _refused(Refused("no position estimate yet for a relative target"))
+    here = v.output.position if v.output is not None else (0.0, 0.0, 0.0, 0.0)
+    c, s = math.cos(here[3]), math.sin(here[3])
+
+    def turn(a: float, b: float) -> tuple[float, float]:
+        return (c * a - s * b, s * a + c * b) if rotated else (a, b)
+
+    pos = vel = None
+    if has_pos:
+        x, y = turn(msg.x, msg.y)
+        dz = msg.z
+        pos = (here[0] + x, here[1] + y, here[2] + dz) if offset else (x, y, dz)
+    if has_vel:
+        vel = (*turn(msg.vx, msg.vy), msg.vz)
+    yaw, rate = _heading(msg, here[3] if rotated else None)
+    z_only = has_pos and msg.type_mask & POSITION == X | Y
+    return _fly(v, pos, vel, yaw, rate, z_only, now)
+
+
+def global_int(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
+    """SET_POSITION_TARGET_GLOBAL_INT: alt is metres above the surface (negative below)."""
+    if msg.coordinate_frame not in GLOBAL_FRAMES:
+        return _refused(Refused(f"frame {msg.coordinate_frame} (use GLOBAL or GLOBAL_INT)"))
+    mask = msg.type_mask
+    unused_latlon = msg.lat_int == 0 and msg.lon_int == 0
+    rest = VELOCITY | ACCELERATION | YAW | YAW_RATE
+    if unused_latlon and mask & rest == rest and not mask & FORCE:
+        return _say(v.commander.depth_target(-msg.alt))  # ArduSub's depth script
+    try:
+        has_pos, has_vel = _groups(mask)
+    except Refused as exc:
+        return _refused(exc)
+    pos = vel = None
+    z_only = has_pos and mask & POSITION == X | Y
+    if has_pos:
+        lat, lon = msg.lat_int / 1e7, msg.lon_int / 1e7
+        if z_only:
+            pos = (math.nan, math.nan, -msg.alt)
+        elif abs(lat) > 90.0 or abs(lon) > 180.0:
+            return _refused(Refused(f"latitude {lat:g} / longitude {lon:g} do not exist"))
+        else:
+            pos = v.origin.to_local(lat, lon, msg.alt)
+    if has_vel:
+        vel = (msg.vx, msg.vy, msg.vz)
+    yaw, rate = _heading(msg, None)
+    return _fly(v, pos, vel, yaw, rate, z_only, now)
+
+
+def _fly(v: Onboard, pos, vel, yaw, rate, z_only: bool, now: float) -> list:
+    c = v.commander
+    if z_only and vel is None:
+        say = _say(c.depth_target(pos[2]))
+        return say if yaw is None else say + _say(c.heading_target(yaw))
+    if z_only:
+        return _refused(Refused("a depth alone cannot go with a velocity"))
+    if pos is None and vel is None:
+        if yaw is not None:
+            return _say(c.heading_target(yaw))
+        if rate is not None:
+            return _say(c.guided(GuidedTarget(yaw_rate=rate), now))
+        return _refused(Refused("it sets nothing (every field ignored)"))
+    return _say(c.guided(GuidedTarget(pos, vel, yaw, rate), now))
+
+
+def attitude(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
+    """SET_ATTITUDE_TARGET: the quaternion's heading (roll and pitch do not exist in 4 DOF).
+    In GUIDED a thrust also given is a climb rate, 0.5 holding depth, as in ArduSub."""
+    if msg.type_mask & ATTITUDE_IGNORE:
+        return statustext("Attitude target refused: it carries no attitude")
+    q = msg.q
+    if not all(math.isfinite(x) for x in q) or sum(x * x for x in q) < 1e-6:
+        return statustext("Attitude target refused: the quaternion is not a rotation")
+    psi = quaternion_yaw(q)
+    c = v.commander
+    thrust = None if msg.type_mask & THROTTLE_IGNORE else msg.thrust
+    if thrust is None or c.mode is not Mode.GUIDED:
+        return _say(c.heading_target(psi))
+    if not math.isfinite(thrust):
+        return statustext("Attitude target refused: thrust must be a number")
+    up = (min(max(thrust, 0.0), 1.0) - 0.5) * 2.0
+    pilot = c.pilot
+    climb = up * (pilot.speed_up if up > 0 else pilot.speed_down)
+    return _say(c.guided(GuidedTarget(velocity=(0.0, 0.0, -climb), yaw=psi), now))

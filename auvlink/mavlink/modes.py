@@ -14,6 +14,8 @@ from enum import IntEnum
 class Mode(IntEnum):
     """ArduSub's numbers for the modes this vehicle flies."""
 
+    STABILIZE = 0
+    ALT_HOLD = 2
     AUTO = 3
     GUIDED = 4
     SURFACE = 9

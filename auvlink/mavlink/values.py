@@ -11,6 +11,10 @@ from __future__ import annotations
 import math
 import struct
 
+FORCE_ARM_DISARM = 21196.0
+"""MAV_CMD_COMPONENT_ARM_DISARM param2 that forces arming or disarming past the vehicle's
+checks (ArduPilot's and PX4's magic value)."""
+
 
 def whole_number(value: float) -> int | None:
     """A float parameter that must be a whole number: the int, or None for NaN, infinities,

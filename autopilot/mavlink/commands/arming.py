@@ -1,8 +1,10 @@
 """MAV_CMD_COMPONENT_ARM_DISARM.
 
 param1 must be exactly 1 (arm) or 0 (disarm): NaN or 0.7 must not disarm a vehicle in flight
-(ArduPilot refuses them too). Arming gives back the thrusters the monitor had dropped, as a
-restart of the vehicle would; the ground station hears it after the ack.
+(ArduPilot refuses them too). param2 21196 forces arming without a navigation fix, as
+ArduPilot's magic value skips its pre-arm checks. Arming gives back the thrusters the
+monitor had dropped, as a restart of the vehicle would; the ground station hears it after
+the ack.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from autopilot.core.commander import Outcome
 from autopilot.mavlink.command_service import Reply
 from auvlink.mavlink.statustext import statustext
+from auvlink.mavlink.values import FORCE_ARM_DISARM
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
@@ -23,7 +26,7 @@ def arm_disarm(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
     c = v.commander
     was_armed = c.armed
     if msg.param1 == 1.0:
-        outcome = c.arm()
+        outcome = c.arm(force=msg.param2 == FORCE_ARM_DISARM)
     elif msg.param1 == 0.0:
         outcome = c.disarm()
     else:

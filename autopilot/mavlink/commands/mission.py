@@ -15,10 +15,13 @@ if TYPE_CHECKING:
 
 
 def mission_start(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """AUTO from param1's item: 0, the usual value, or anything that names no item."""
+    """AUTO from param1's item (0, the usual value, is the first); NaN, a fraction or an item
+    the mission does not have is refused."""
     c = v.commander
     first = whole_number(msg.param1)
-    return Reply.of(c.start_mission(first if first is not None and first < len(c.mission) else 0))
+    if first is None or first >= max(len(c.mission), 1):
+        return Reply.of(Outcome(False, f"Mission start refused: no item {msg.param1:g}"))
+    return Reply.of(c.start_mission(first))
 
 
 def set_mission_current(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:

@@ -1,4 +1,4 @@
-"""HEARTBEAT: type, mode, armed state and whether a failsafe is in force.
+"""HEARTBEAT: identity, type, mode, armed state and whether a failsafe is in force.
 
 system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
 itself); a failed thruster is not one: the mission flies on without it, and STATUSTEXT and
@@ -13,6 +13,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.mavlink.mode_requests import base_mode_flags
 from autopilot.mavlink.streams import Stream
+from auvlink.mavlink.identity import IDENTITIES
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
@@ -25,11 +26,11 @@ STREAM = Stream(MESSAGE, 1.0, 1.0)
 def build(v: Onboard) -> mavlink.MAVLink_heartbeat_message:
     c, fs = v.commander, v.failsafes
     state = mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY
-    if fs.nav_latched or fs.gcs_lost:
+    if fs.in_force:
         state = mavlink.MAV_STATE_CRITICAL
     return mavlink.MAVLink_heartbeat_message(
         mavlink.MAV_TYPE_SUBMARINE,
-        mavlink.MAV_AUTOPILOT_GENERIC,
+        IDENTITIES[v.identity],
         base_mode_flags(c.mode, c.armed),
         int(c.mode),
         state,

@@ -1,8 +1,10 @@
 """POSITION_TARGET_LOCAL_NED: the reference being tracked (position, velocity, acceleration,
-heading and yaw rate); none while nothing is tracked."""
+heading and yaw rate). Axes the pilot drives have no reference: their ignore bits are set
+and their fields 0. None while nothing is tracked."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -15,21 +17,45 @@ if TYPE_CHECKING:
 MESSAGE = "POSITION_TARGET_LOCAL_NED"
 STREAM = Stream(MESSAGE, 10.0)
 
-EVERY_FIELD_SET = 0
-"""type_mask: no field ignored, the acceleration fields are accelerations (not forces)."""
+M = mavlink
+AXIS_IGNORE = (
+    M.POSITION_TARGET_TYPEMASK_X_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_VX_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_AX_IGNORE,
+    M.POSITION_TARGET_TYPEMASK_Y_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_VY_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_AY_IGNORE,
+    M.POSITION_TARGET_TYPEMASK_Z_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_VZ_IGNORE
+    | M.POSITION_TARGET_TYPEMASK_AZ_IGNORE,
+    M.POSITION_TARGET_TYPEMASK_YAW_IGNORE | M.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE,
+)
+"""type_mask bits of each axis (x, y, z, psi); the acceleration fields are accelerations."""
 
 
 def build(v: Onboard) -> mavlink.MAVLink_position_target_local_ned_message | None:
     ref = v.commander.last_reference
     if v.output is None or ref is None:
         return None
+    free = [math.isnan(p) for p in ref.pos]
+    if all(free):
+        return None
+    mask = 0
+    for axis, is_free in enumerate(free):
+        if is_free:
+            mask |= AXIS_IGNORE[axis]
+
+    def kept(values: tuple[float, ...]) -> list[float]:
+        return [0.0 if f else value for value, f in zip(values, free, strict=True)]
+
+    pos, vel, acc = kept(ref.pos), kept(ref.vel), kept(ref.acc)
     return mavlink.MAVLink_position_target_local_ned_message(
         v.time_boot_ms,
         mavlink.MAV_FRAME_LOCAL_NED,
-        EVERY_FIELD_SET,
-        *ref.pos[:3],
-        *ref.vel[:3],
-        *ref.acc[:3],
-        ref.pos[3],
-        ref.vel[3],
+        mask,
+        *pos[:3],
+        *vel[:3],
+        *acc[:3],
+        pos[3],
+        vel[3],
     )

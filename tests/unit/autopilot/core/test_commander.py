@@ -39,14 +39,16 @@ def test_poshold_holds_the_pose_it_was_entered_at():
         assert c.reference(t, FIX).pos == (1.0, 2.0, 3.0, 0.5)
 
 
-def test_disarmed_or_manual_means_zero_thrust():
+def test_disarmed_means_zero_thrust_and_manual_with_neutral_sticks_too():
     c, fs = commander()
     fs.fix_received(0.0)
     c.set_mode(Mode.POSHOLD)
     assert c.reference(0.0, FIX) is None  # disarmed
     c.arm()
     c.set_mode(Mode.MANUAL)
-    assert c.reference(0.0, FIX) is None
+    ref = c.reference(0.0, FIX)
+    assert all(math.isnan(p) for p in ref.pos)  # no axis is tracked
+    assert c.pilot_forces == (0.0, 0.0, 0.0, 0.0)
 
 
 def test_guided_target_is_flown_smoothly_from_the_held_pose():
@@ -92,15 +94,17 @@ def test_guided_target_refused_outside_guided_or_out_of_range():
     assert not c.guided_target(0.0, 0.0, 5000.0, 0.0).accepted
 
 
-def test_surface_heads_for_zero_depth():
+def test_surface_heads_for_zero_depth_and_leaves_the_horizontal_to_the_pilot():
     c, fs = commander()
     fs.fix_received(0.0)
     c.arm()
     c.set_mode(Mode.SURFACE)
-    c.reference(0.0, FIX)
-    late = c.reference(200.0, FIX)
+    for k in range(2001):
+        late = c.reference(0.1 * k, FIX)
     assert late.pos[2] == pytest.approx(0.0, abs=1e-6)
-    assert late.pos[:2] == pytest.approx((1.0, 2.0))
+    assert math.isnan(late.pos[0]) and math.isnan(late.pos[1])
+    assert late.pos[3] == pytest.approx(0.5)  # the heading is held
+    assert c.pilot_forces[:2] == (0.0, 0.0)
 
 
 def test_auto_needs_a_mission_and_then_flies_it():
@@ -132,7 +136,7 @@ def test_navigation_failsafe_zeroes_thrust_until_an_explicit_mode_change():
 @pytest.mark.parametrize(
     ("action", "mode", "armed"),
     [
-        (GcsAction.HOLD, Mode.POSHOLD, True),
+        (GcsAction.HOLD, Mode.ALT_HOLD, True),  # ArduSub's FS_GCS_ENABLE 3: depth hold
         (GcsAction.SURFACE, Mode.SURFACE, True),
         (GcsAction.DISARM, Mode.GUIDED, False),
         (GcsAction.WARN, Mode.GUIDED, True),

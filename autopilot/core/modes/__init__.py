@@ -1,0 +1,40 @@
+"""Flight modes, one module each (as ArduSub keeps ``mode_<name>.cpp``).
+
+A mode is entered with the pose to start from (the reference being tracked, so nothing steps)
+and then gives, each control tick, a ``Setpoint``: the reference the loops track, and the
+pilot's body-frame forces on the axes the pilot drives directly. An axis the pilot drives has
+NaN in the reference (the bus then shows it as not controlled, as PX4 marks setpoints) and a
+force in ``pilot``; the other axes have a force of NaN. Horizontal x and y are driven together.
+
+``MODES`` maps each ArduSub mode number this vehicle flies to its class.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from autopilot.core.mission import MissionLimits
+from autopilot.core.pilot import PilotInput
+from autopilot.core.trajectory import Axes, ReferenceSample
+
+NAN = float("nan")
+FREE: Axes = (NAN, NAN, NAN, NAN)
+"""No reference on any axis, or no pilot force on any axis."""
+
+
+@dataclass(frozen=True)
+class ModeContext:
+    """What every mode may use: the limits, the pilot's sticks, the thrust available."""
+
+    limits: MissionLimits
+    pilot: PilotInput
+    capacity: Axes
+    """The largest body-frame force (N) and moment (N m) of each axis: a full stick."""
+
+
+@dataclass(slots=True)
+class Setpoint:
+    """One tick's demand: the reference, and the pilot's forces on the axes it drives."""
+
+    ref: ReferenceSample
+    pilot: Axes | None = None

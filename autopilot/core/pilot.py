@@ -1,0 +1,150 @@
+"""The pilot's sticks: the latest input, the joystick gain, and the speeds the sticks command.
+
+ArduSub takes pilot input as RC channels: channel 3 throttle (heave, up above 1500), 4 yaw,
+5 forward, 6 lateral, 1100-1900 us with 1500 neutral. MANUAL_CONTROL from a gamepad is turned
+into the same channels, scaled by the joystick gain (x, y, r in -1000..1000 to 1500 +- 400
+gain us; z in 0..1000, 500 neutral, to 1500 +- 400 gain us); RC_CHANNELS_OVERRIDE sets them
+directly. Here a channel is kept normalised to -1..1 (1500 +- 400 us), so both paths meet in
+``Sticks`` and the modes read one thing. Only the ground station whose system id is
+``SYSID_MYGCS`` may send pilot input, as in ArduSub.
+
+The sticks hold their last value until new input comes; the pilot-input failsafe
+(``failsafe.py``: ``FS_PILOT_INPUT``, ``FS_PILOT_TIMEOUT``) returns them to neutral when the
+stream stops. A pilot lives in wall time: the stream's age is judged on the wall clock, and
+what a stick commands (a force, a rate of depth or heading) acts in the vehicle's time, so at
+``--speedup`` or in lockstep a stick held for a wall second moves the vehicle as far as that
+many seconds of simulation take it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from autopilot.core.parameters import ParamSpec, declare
+
+PWM_NEUTRAL = 1500
+PWM_SPAN = 400
+"""us from neutral to full stick: 1100-1900."""
+MANUAL_CONTROL_FULL = 1000
+AXIS_INVALID = 32767
+"""MANUAL_CONTROL's INT16_MAX: the axis is not sent."""
+
+PARAMETERS = (
+    declare(
+        "SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station that may pilot",
+        integer=True,
+    ),
+    declare(
+        "JS_GAIN_DEFAULT", 0.5, 0.1, 1.0, "",
+        "joystick gain: a full MANUAL_CONTROL stick is this share of a full RC channel",
+    ),
+    declare("PILOT_SPEED", 50.0, 10.0, 200.0, "cm/s", "horizontal speed of full stick, POSHOLD"),
+    declare(
+        "PILOT_SPEED_UP", 50.0, 10.0, 500.0, "cm/s",
+        "ascent speed of full throttle stick in the depth-holding modes",
+    ),
+    declare(
+        "PILOT_SPEED_DN", 0.0, 0.0, 500.0, "cm/s",
+        "descent speed of full throttle stick; 0 uses PILOT_SPEED_UP",
+    ),
+    declare(
+        "PILOT_ACCEL_Z", 50.0, 10.0, 500.0, "cm/s/s",
+        "vertical acceleration of the pilot's depth target",
+    ),
+    declare(
+        "PILOT_YAW_RATE", 15.0, 1.0, 90.0, "deg/s",
+        "yaw rate of full yaw stick (in place of ArduSub's ACRO_YAW_P, made for faster craft)",
+    ),
+)  # fmt: skip
+
+
+@dataclass(slots=True)
+class Sticks:
+    """Normalised channels, -1..1: forward, lateral (right), throttle (up), yaw (clockwise)."""
+
+    forward: float = 0.0
+    lateral: float = 0.0
+    throttle: float = 0.0
+    yaw: float = 0.0
+
+    @property
+    def neutral(self) -> bool:
+        return self.forward == self.lateral == self.throttle == self.yaw == 0.0
+
+
+def _clamp(v: float) -> float:
+    return max(-1.0, min(1.0, v))
+
+
+class PilotInput:
+    """The latest sticks and the parameters that scale them."""
+
+    def __init__(self) -> None:
+        self.sticks = Sticks()
+        self.heard_at = -math.inf
+        """Wall-clock time of the last input (the pilot failsafe's clock)."""
+        self.my_gcs = 255
+        self.gain = 0.5
+        self.speed = 0.5
+        """m/s of full forward or lateral stick (POSHOLD)."""
+        self.speed_up = 0.5
+        self._speed_dn = 0.0
+        self.accel_z = 0.5
+        self.yaw_rate = math.radians(15.0)
+        """rad/s of full yaw stick."""
+
+    @property
+    def speed_down(self) -> float:
+        """m/s of full down stick: PILOT_SPEED_DN, or PILOT_SPEED_UP while that is 0."""
+        return self._speed_dn if self._speed_dn > 0.0 else self.speed_up
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return PARAMETERS
+
+    def apply_parameter(self, name: str, value: float) -> None:
+        if name == "SYSID_MYGCS":
+            self.my_gcs = int(value)
+        elif name == "JS_GAIN_DEFAULT":
+            self.gain = value
+        elif name == "PILOT_SPEED":
+            self.speed = value / 100.0
+        elif name == "PILOT_SPEED_UP":
+            self.speed_up = value / 100.0
+        elif name == "PILOT_SPEED_DN":
+            self._speed_dn = value / 100.0
+        elif name == "PILOT_ACCEL_Z":
+            self.accel_z = value / 100.0
+        else:
+            self.yaw_rate = math.radians(value)
+
+    def manual_control(self, x: int, y: int, z: int, r: int, now: float) -> None:
+        """MANUAL_CONTROL: x forward, y right, r clockwise in -1000..1000; z 0..1000 (500
+        neutral, up above it). An axis sent as INT16_MAX is not used: neutral."""
+
+        def axis(value: int, centre: int, span: int) -> float:
+            return 0.0 if value == AXIS_INVALID else _clamp(self.gain * (value - centre) / span)
+
+        full, half = MANUAL_CONTROL_FULL, MANUAL_CONTROL_FULL // 2
+        self.sticks = Sticks(
+            axis(x, 0, full), axis(y, 0, full), axis(z, half, half), axis(r, 0, full)
+        )
+        self.heard_at = now
+
+    def rc_override(self, channels: dict[int, float], now: float) -> None:
+        """RC_CHANNELS_OVERRIDE: ``channels`` maps ArduSub's channel numbers (3 throttle,
+        4 yaw, 5 forward, 6 lateral) to normalised values; a missing channel is released
+        (neutral: this vehicle has no radio to fall back to)."""
+        self.sticks = Sticks(
+            channels.get(5, 0.0), channels.get(6, 0.0), channels.get(3, 0.0), channels.get(4, 0.0)
+        )
+        self.heard_at = now
+
+    def neutral(self) -> None:
+        """Every stick back to neutral (the pilot failsafe, a disarm)."""
+        self.sticks = Sticks()
+
+
+def pwm_to_stick(pwm: int) -> float:
+    """A channel's PWM as a normalised stick: 1500 +- 400 us to -1..1 (clamped)."""
+    return _clamp((pwm - PWM_NEUTRAL) / PWM_SPAN)

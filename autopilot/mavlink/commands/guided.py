@@ -1,0 +1,65 @@
+"""MAV_CMD_DO_REPOSITION: go to a location (QGroundControl's "go to location", MAVSDK's
+``goto_location``), in COMMAND_INT (latitude and longitude x 1e7 in x and y) or COMMAND_LONG
+(degrees in param5 and param6); alt in param7/z, metres above the surface (negative below).
+
+param1 is the speed (-1: the default), param2's bit MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
+enters GUIDED first (otherwise the vehicle must already be in GUIDED, as ArduPilot asks),
+param4 the heading in degrees (NaN: along the leg). The loiter radius (param3) has no
+meaning for a vehicle that holds station. Terrain frames are refused.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.core.commander import Outcome
+from autopilot.core.modes.guided import GuidedTarget
+from autopilot.mavlink.command_service import Reply
+from autopilot.mavlink.position_targets import GLOBAL_FRAMES
+from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.values import whole_number
+
+if TYPE_CHECKING:
+    from autopilot.mavlink.onboard import Onboard
+
+DEFAULT_SPEED = -1.0
+
+
+def _location(msg: mavlink.MAVLink_message) -> tuple[float, float, float, int]:
+    """(lat, lon, alt, frame) of a command that carries a position, long or int."""
+    if msg.get_type() == "COMMAND_INT":
+        return msg.x / 1e7, msg.y / 1e7, msg.z, msg.frame
+    return msg.param5, msg.param6, msg.param7, mavlink.MAV_FRAME_GLOBAL
+
+
+def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    lat, lon, alt, frame = _location(msg)
+    if frame not in GLOBAL_FRAMES:
+        return Reply.of(Outcome(False, f"Reposition refused: frame {frame} is not a global frame"))
+    if not all(math.isfinite(x) for x in (lat, lon, alt)) or abs(lat) > 90 or abs(lon) > 180:
+        return Reply.of(Outcome(False, "Reposition refused: not a location"))
+    speed = msg.param1
+    if not (speed == DEFAULT_SPEED or 0.0 < speed <= v.limits.max_speed):
+        return Reply.of(
+            Outcome(False, f"Reposition refused: speed {speed:g} m/s (0-{v.limits.max_speed:g})")
+        )
+    c = v.commander
+    if c.mode is not Mode.GUIDED:
+        flags = whole_number(msg.param2) or 0
+        if not flags & mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE:
+            return Reply.of(Outcome(False, "Reposition refused: not in GUIDED"))
+        entered = c.set_mode(Mode.GUIDED)
+        if not entered.accepted:
+            return Reply.of(entered)
+    x, y, depth = v.origin.to_local(lat, lon, alt)
+    yaw = math.radians(msg.param4) if math.isfinite(msg.param4) else math.nan
+    target = GuidedTarget(
+        position=(x, y, depth), yaw=yaw, speed=None if speed == DEFAULT_SPEED else speed
+    )
+    return Reply.of(c.guided(target))
+
+
+HANDLERS = {mavlink.MAV_CMD_DO_REPOSITION: reposition}
