@@ -76,15 +76,16 @@ class Refused(ValueError):  # noqa: N818 - reads as what happened to the target
     """A target this vehicle does not fly; the message says why."""
 
 
-def _groups(mask: int) -> tuple[bool, bool]:
-    """(position given, velocity given) of a type_mask, or Refused for what is not flown."""
+def _groups(mask: int) -> tuple[bool, bool, bool]:
+    """(position given, z alone, velocity given) of a type_mask; Refused if not flown."""
     if (mask & ACCELERATION) != ACCELERATION or mask & FORCE:
         raise Refused("acceleration and force targets are not flown")
-    for group, name in ((POSITION, "x, y, z"), (VELOCITY, "vx, vy, vz")):
-        given = mask & group
-        if given not in (0, group) and not (group == POSITION and given == X | Y):
-            raise Refused(f"give {name} together (or z alone)")
-    return not mask & POSITION, not mask & VELOCITY
+    ignored_pos, ignored_vel = mask & POSITION, mask & VELOCITY
+    if ignored_pos not in (0, POSITION, X | Y):
+        raise Refused("give x, y, z together (or z alone)")
+    if ignored_vel not in (0, VELOCITY):
+        raise Refused("give vx, vy, vz together")
+    return ignored_pos != POSITION, ignored_pos == X | Y, ignored_vel == 0
 
 
 def _heading(msg: mavlink.MAVLink_message, relative_to: float | None) -> tuple:
@@ -111,7 +112,7 @@ def local_ned(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     except KeyError:
         return _refused(Refused(f"frame {msg.coordinate_frame} (use LOCAL_NED or a body frame)"))
     try:
-        has_pos, has_vel = _groups(msg.type_mask)
+        has_pos, z_only, has_vel = _groups(msg.type_mask)
     except Refused as exc:
         return _refused(exc)
     if (offset or rotated) and v.output is None:
@@ -130,7 +131,6 @@ def local_ned(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     if has_vel:
         vel = (*turn(msg.vx, msg.vy), msg.vz)
     yaw, rate = _heading(msg, here[3] if rotated else None)
-    z_only = has_pos and msg.type_mask & POSITION == X | Y
     return _fly(v, pos, vel, yaw, rate, z_only, now)
 
 
@@ -144,11 +144,10 @@ def global_int(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     if unused_latlon and mask & rest == rest and not mask & FORCE:
         return _say(v.commander.depth_target(-msg.alt))  # ArduSub's depth script
     try:
-        has_pos, has_vel = _groups(mask)
+        has_pos, z_only, has_vel = _groups(mask)
     except Refused as exc:
         return _refused(exc)
     pos = vel = None
-    z_only = has_pos and mask & POSITION == X | Y
     if has_pos:
         lat, lon = msg.lat_int / 1e7, msg.lon_int / 1e7
         if z_only:

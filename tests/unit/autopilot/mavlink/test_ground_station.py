@@ -1,0 +1,131 @@
+"""The vehicle's ground-station service in real MAVLink bytes: who may pilot, what counts as
+contact, how modes are asked for and acknowledged, what the HEARTBEAT says."""
+
+from __future__ import annotations
+
+import pytest
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.core.pilot import Sticks
+from autopilot.mavlink.ground_station import GroundStationService
+from autopilot.mavlink.onboard import Onboard
+from autopilot.mavlink.telemetry import build
+from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.statustext import TextAssembler
+from auvlink.records import NavFix
+from auvlink.vehicle import load_vehicle
+
+M = mavlink
+FIX = NavFix(0.0, 0.0, 0.0, 4.0, 0.0)
+
+
+def packed_by(sysid: int):
+    gcs = mavlink.MAVLink(None, sysid, 190)
+    vehicle = mavlink.MAVLink(None, 1, 1)
+    return lambda msg: vehicle.parse_buffer(msg.pack(gcs))[0]
+
+
+class Station:
+    def __init__(self, identity: str = "ardupilot") -> None:
+        self.v = Onboard.build(load_vehicle("auv"), identity=identity)
+        self.gs = GroundStationService(self.v)
+        self.v.failsafes.fix_received(0.0)
+
+    def send(self, msg, sysid: int = 255, now: float = 0.0):
+        return self.gs.handle(packed_by(sysid)(msg), now)
+
+
+def texts(out) -> list[str]:
+    assembler = TextAssembler()
+    pack = packed_by(1)
+    joined = (assembler.add(pack(m)) for m in out if m.get_type() == "STATUSTEXT")
+    return [t for t in joined if t is not None]
+
+
+def manual_control(x=0, y=0, z=500, r=0, target=1):
+    return M.MAVLink_manual_control_message(target, x, y, z, r, 0)
+
+
+def test_only_sysid_mygcs_may_pilot_and_others_are_told_once():
+    s = Station()
+    s.send(manual_control(x=1000), sysid=255)
+    assert s.v.commander.pilot.sticks.forward == 0.5
+    told = texts(s.send(manual_control(x=-1000), sysid=245))  # MAVSDK's default id
+    assert told == ["Pilot input from system 245 ignored: SYSID_MYGCS is 255"]
+    assert texts(s.send(manual_control(x=-1000), sysid=245)) == []  # once
+    assert s.v.commander.pilot.sticks.forward == 0.5
+    s.v.params.set("SYSID_MYGCS", 245)
+    s.send(manual_control(x=-1000), sysid=245)
+    assert s.v.commander.pilot.sticks.forward == -0.5
+
+
+def test_pilot_input_for_another_vehicle_is_not_taken():
+    s = Station()
+    s.send(manual_control(x=1000, target=7))
+    assert s.v.commander.pilot.sticks.neutral
+
+
+def test_rc_override_channels_released_and_clamped_with_a_text_once():
+    s = Station()
+    chans = [0] * 18
+    chans[4], chans[5], chans[2] = 1700, 3000, 65535  # 5 forward, 6 lateral (out), 3 released
+    msg = M.MAVLink_rc_channels_override_message(1, 1, *chans)
+    said = texts(s.send(msg))
+    assert s.v.commander.pilot.sticks == Sticks(forward=0.5, lateral=1.0, throttle=0.0, yaw=0.0)
+    assert said == ["RC override clamped to 1100-1900 us (channel 6: 3000)"]
+    assert texts(s.send(msg)) == []  # a stream says it once
+
+
+def test_any_message_from_mygcs_is_contact_and_others_are_not():
+    s = Station()
+    fs = s.v.failsafes
+    heartbeat = M.MAVLink_heartbeat_message(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, 0, 3)
+    s.send(heartbeat, 245, 1.0)
+    assert fs.last_gcs == float("-inf")
+    s.send(M.MAVLink_param_request_list_message(1, 1), 255, 2.0)
+    assert fs.last_gcs == 2.0
+
+
+@pytest.mark.parametrize("mode", [m for m in Mode if m is not Mode.AUTO])  # AUTO: a mission
+def test_every_flown_mode_is_entered_by_set_mode_and_acked_as_command_11(mode):
+    s = Station()
+    s.v.output = s.v.controller.observe(FIX)
+    out = s.send(M.MAVLink_set_mode_message(1, M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, int(mode)))
+    ack = [m for m in out if m.get_type() == "COMMAND_ACK"]
+    assert [(a.command, a.result) for a in ack] == [(11, M.MAV_RESULT_ACCEPTED)]
+    assert s.v.commander.mode is mode
+
+
+@pytest.mark.parametrize(("number", "name"), [(1, "ACRO"), (7, "CIRCLE"), (21, "SURFTRAK")])
+def test_ardusub_modes_without_meaning_in_4dof_are_denied_with_a_text(number, name):
+    s = Station()
+    before = s.v.commander.mode
+    ask = M.MAVLink_command_long_message(1, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, number, 0, 0, 0, 0, 0)
+    out = s.send(ask)
+    ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
+    assert ack.result == M.MAV_RESULT_DENIED and s.v.commander.mode is before
+    assert texts(out) and str(number) in texts(out)[0]
+
+
+@pytest.mark.parametrize(
+    ("identity", "autopilot"),
+    [("ardupilot", M.MAV_AUTOPILOT_ARDUPILOTMEGA), ("generic", M.MAV_AUTOPILOT_GENERIC)],
+)
+def test_the_heartbeat_says_the_identity(identity, autopilot):
+    hb = build("HEARTBEAT", Station(identity).v)
+    assert (hb.type, hb.autopilot) == (M.MAV_TYPE_SUBMARINE, autopilot)
+
+
+def test_autopilot_version_claims_what_the_vehicle_speaks():
+    version = build("AUTOPILOT_VERSION", Station().v)
+    caps = version.capabilities
+    for bit in (
+        M.MAV_PROTOCOL_CAPABILITY_MISSION_INT,
+        M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT,
+        M.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET,
+        M.MAV_PROTOCOL_CAPABILITY_MAVLINK2,
+    ):
+        assert caps & bit
+    assert not caps & M.MAV_PROTOCOL_CAPABILITY_FTP  # it answers FTP with a NAK only
+    assert not caps & M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+    assert version.flight_sw_version >> 8 == 0x000100  # 0.1.0
