@@ -8,31 +8,18 @@ the heading, as ArduSub's documented scripts do.
 
 from __future__ import annotations
 
-from autopilot.core.modes import NAN, ModeContext, Setpoint
-from autopilot.core.modes.pilot_axes import PilotDepth, PilotHeading, body_forces
-from autopilot.core.trajectory import Axes, ReferenceSample
+from autopilot.core.modes import NAN, Setpoint
+from autopilot.core.modes.pilot_axes import DepthMode, body_forces
+from autopilot.core.trajectory import ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 
-class AltHold:
+class AltHold(DepthMode):
     number = Mode.ALT_HOLD
 
-    def __init__(self, ctx: ModeContext, start: Axes) -> None:
-        self.ctx = ctx
-        self.heading = PilotHeading(start[3], ctx)
-        self.depth = PilotDepth(start[2], ctx)
-        self._t: float | None = None
-
-    def heading_target(self, psi: float) -> None:
-        self.heading.target(psi)
-
-    def depth_target(self, z: float) -> None:
-        self.depth.target(z)
-
     def run(self, t: float, fix: NavFix) -> Setpoint:
-        dt = 0.0 if self._t is None else t - self._t
-        self._t = t
+        dt = self._dt(t)
         s = self.ctx.pilot.sticks
         psi, r, rd = self.heading.step(dt, s.yaw)
         z, w, wd = self.depth.step(dt, s.throttle)

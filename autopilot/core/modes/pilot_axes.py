@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from autopilot.core.axis_reference import AxisReference
 from autopilot.core.modes import ModeContext
+from autopilot.core.trajectory import Axes
 
 SURFACE_DEPTH = 0.0
 
@@ -64,6 +65,35 @@ class PilotDepth:
         elif ref.target is None:
             ref.command_rate(0.0)
         return ref.step(dt)
+
+
+class HeadingMode:
+    """A mode whose heading is under the yaw stick (and a script's heading target)."""
+
+    def __init__(self, ctx: ModeContext, start: Axes) -> None:
+        self.ctx = ctx
+        self.heading = PilotHeading(start[3], ctx)
+        self._t: float | None = None
+
+    def heading_target(self, psi: float) -> None:
+        self.heading.target(psi)
+
+    def _dt(self, t: float) -> float:
+        """Seconds since the last tick (0 at the first)."""
+        dt = 0.0 if self._t is None else t - self._t
+        self._t = t
+        return dt
+
+
+class DepthMode(HeadingMode):
+    """A mode that also holds depth, moved by the throttle stick or a depth target."""
+
+    def __init__(self, ctx: ModeContext, start: Axes) -> None:
+        super().__init__(ctx, start)
+        self.depth = PilotDepth(start[2], ctx)
+
+    def depth_target(self, z: float) -> None:
+        self.depth.target(z)
 
 
 def body_forces(ctx: ModeContext, forward: float, lateral: float, throttle: float, yaw: float):

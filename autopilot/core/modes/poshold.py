@@ -12,33 +12,23 @@ import math
 
 from autopilot.core.axis_reference import AxisReference
 from autopilot.core.modes import ModeContext, Setpoint
-from autopilot.core.modes.pilot_axes import PilotDepth, PilotHeading
+from autopilot.core.modes.pilot_axes import DepthMode
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 
-class Poshold:
+class Poshold(DepthMode):
     number = Mode.POSHOLD
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:
-        self.ctx = ctx
+        super().__init__(ctx, start)
         acc = ctx.limits.acceleration
         self.x = AxisReference(start[0], ctx.pilot.speed, acc)
         self.y = AxisReference(start[1], ctx.pilot.speed, acc)
-        self.depth = PilotDepth(start[2], ctx)
-        self.heading = PilotHeading(start[3], ctx)
-        self._t: float | None = None
-
-    def heading_target(self, psi: float) -> None:
-        self.heading.target(psi)
-
-    def depth_target(self, z: float) -> None:
-        self.depth.target(z)
 
     def run(self, t: float, fix: NavFix) -> Setpoint:
-        dt = 0.0 if self._t is None else t - self._t
-        self._t = t
+        dt = self._dt(t)
         s, speed = self.ctx.pilot.sticks, self.ctx.pilot.speed
         psi, r, rd = self.heading.step(dt, s.yaw)
         c, sn = math.cos(psi), math.sin(psi)

@@ -9,25 +9,27 @@ what MIS_END_ACTION 1 and FS_GCS_ENABLE 4 enter.
 from __future__ import annotations
 
 from autopilot.core.modes import NAN, ModeContext, Setpoint
-from autopilot.core.modes.pilot_axes import SURFACE_DEPTH, PilotDepth, PilotHeading, body_forces
+from autopilot.core.modes.pilot_axes import (
+    SURFACE_DEPTH,
+    HeadingMode,
+    PilotDepth,
+    body_forces,
+)
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
 
-class Surface:
+class Surface(HeadingMode):
     number = Mode.SURFACE
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:
-        self.ctx = ctx
-        self.heading = PilotHeading(start[3], ctx)
+        super().__init__(ctx, start)
         self.depth = PilotDepth(start[2], ctx)
         self.depth.target(SURFACE_DEPTH)
-        self._t: float | None = None
 
     def run(self, t: float, fix: NavFix) -> Setpoint:
-        dt = 0.0 if self._t is None else t - self._t
-        self._t = t
+        dt = self._dt(t)
         s = self.ctx.pilot.sticks
         psi, r, rd = self.heading.step(dt, s.yaw)
         z, w, wd = self.depth.step(dt, 0.0)
