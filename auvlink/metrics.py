@@ -6,6 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+SETTLING_BAND = (0.05, 0.05, 0.05, 0.01)
+"""The paper table's bands per axis (x, y, z in m, psi in rad): settled or recovered once the
+error enters the band and stays there."""
+PATH_BAND_M = 0.05
+"""The band of the 3-D position error (m), the same 5 cm."""
+
 
 def settling_time(t: np.ndarray, error: np.ndarray, tolerance: float, t0: float = 0.0) -> float:
     """Time from ``t0`` until |error| enters ``tolerance`` and stays there; NaN if it never does."""

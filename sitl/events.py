@@ -234,6 +234,13 @@ def paper_robustness(step_time: float = 300.0, noise_time: float = 500.0) -> lis
     ]
 
 
+def disturbing_event(events: Sequence[Event]) -> Event | None:
+    """The latest event that is not measurement noise: what a run recovers from (noise never
+    ends, so there is nothing to recover from); None if there is none."""
+    found = [e for e in events if not isinstance(e, PositionNoise)]
+    return sorted(found, key=lambda e: e.t)[-1] if found else None
+
+
 @dataclass
 class Effects:
     """What the lasting events in force add up to at one instant (composed afresh each time)."""

@@ -410,6 +410,21 @@ EVENT_TYPES = tuple(_PARSERS)
 """The ``type`` names a scenario file may use."""
 
 
+EventFieldError = _FieldError
+"""A field of one event table that cannot be run: ``.field`` (e.g. ``scale.m11``) and
+``.problem``; raised by ``parse_event`` for callers that report lines of their own."""
+
+
+def parse_event(doc: dict, vehicle: VehicleParams | None = None) -> Event:
+    """One event table (a TOML table as a dict), checked as a scenario file's are.
+
+    For files that build scenarios (campaign specs): they name their own lines, so the error is
+    an ``EventFieldError`` with the field and the problem, not a ScenarioError.
+    """
+    names = tuple(t.name for t in vehicle.thrusters) if vehicle else None
+    return _event(doc, names)
+
+
 def _event(doc: dict, names: tuple[str, ...] | None) -> Event:
     kind = doc.get("type")
     if kind is None:

@@ -21,14 +21,14 @@ from tqdm import tqdm
 
 from autopilot.core.controller import make_controller
 from autopilot.core.trajectory import PaperSpiral
-from auvlink.metrics import error_stats, settling_time
+from auvlink.metrics import SETTLING_BAND, error_stats, settling_time
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import RunLog, run_closed_loop
 from sitl.dynamics import VehicleState
 from sitl.events import paper_robustness
 
 AXES = ("x", "y", "z", "psi")
-TOL = (0.05, 0.05, 0.05, 0.01)
+TOL = SETTLING_BAND
 STEP_TIME, NOISE_TIME = 300.0, 500.0
 
 

@@ -35,7 +35,7 @@ from groundstation.logreview.summary import (
     effort,
     error_series,
 )
-from sitl.events import Displacement, Event, ParameterScale, PositionNoise
+from sitl.events import Displacement, ParameterScale, PositionNoise, disturbing_event
 from sitl.scenario import Scenario, ScenarioError, bundled_scenarios, load_scenario
 from tools.paper_logs import Flight, fly_spiral
 from tools.paper_results import TOL
@@ -86,12 +86,6 @@ def spiral_depth(scenario: Scenario, margin: float = MARGIN_S) -> float:
     """A spiral depth (m) whose descent lasts ``margin`` seconds past the last event."""
     last = max((e.t for e in scenario.events), default=0.0)
     return DESCENT_RATE * (last + margin)
-
-
-def disturbing_event(scenario: Scenario) -> Event | None:
-    """The latest event that is not measurement noise (noise has nothing to recover from)."""
-    events = [e for e in scenario.events if not isinstance(e, PositionNoise)]
-    return events[-1] if events else None
 
 
 def lost_messages(published: dict[str, int], logged: dict[str, int]) -> list[tuple[str, int, int]]:
@@ -244,7 +238,7 @@ def review_log(
     t_zero = review.armed_t if scenario.time_base == "armed" else 0.0
     review.descent_end_t = descent_end(log.topic("control/setpoint"))
     steady = t <= review.descent_end_t
-    event = disturbing_event(scenario)
+    event = disturbing_event(scenario.events)
     if event is not None:
         review.event = f"{type(event).__name__} at {event.t:g} s"
         review.event_t = t_zero + event.t
