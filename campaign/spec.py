@@ -238,13 +238,13 @@ def parse_spec(text: str, source: str = "<string>", base_dir: Path | None = None
     lines = _Lines(text)
     try:
         return _build(doc, text, source, base_dir)
-    except _Problem as p:
+    except _SpecFieldError as p:
         line = lines.find(p.path)
         where = f"{source}:{line}: " if line is not None else f"{source}: "
         raise SpecError(f"{where}{_name_path(p.path, doc)}: {p.problem}") from None
 
 
-class _Problem(Exception):
+class _SpecFieldError(Exception):
     def __init__(self, path: tuple, problem: str) -> None:
         super().__init__(problem)
         self.path = path
@@ -312,23 +312,25 @@ def _split_key(key: str) -> Iterator[str]:
 def _build(doc: dict, text: str, source: str, base_dir: Path | None) -> CampaignSpec:
     for key in doc:
         if key not in _TOP_LEVEL:
-            raise _Problem((key,), f"unknown ({', '.join(_TOP_LEVEL)})")
+            raise _SpecFieldError((key,), f"unknown ({', '.join(_TOP_LEVEL)})")
     default_name = Path(source.removeprefix("bundled:")).name.removesuffix(".toml")
     name = _string(doc, "name", default_name)
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.\-]*", name):
-        raise _Problem(
+        raise _SpecFieldError(
             ("name",), f"must be letters, digits, '-', '_' or '.' (a folder), got {name!r}"
         )
     description = _string(doc, "description", "")
     seed = doc.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise _Problem(("seed",), f"must be an integer >= 0, got {seed!r}")
+        raise _SpecFieldError(("seed",), f"must be an integer >= 0, got {seed!r}")
     draws = doc.get("draws", 1)
     if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
-        raise _Problem(("draws",), f"must be an integer >= 1, got {draws!r}")
+        raise _SpecFieldError(("draws",), f"must be an integer >= 1, got {draws!r}")
     sampling = doc.get("sampling", "random")
     if sampling not in SAMPLINGS:
-        raise _Problem(("sampling",), f"must be one of {', '.join(SAMPLINGS)}, got {sampling!r}")
+        raise _SpecFieldError(
+            ("sampling",), f"must be one of {', '.join(SAMPLINGS)}, got {sampling!r}"
+        )
     controllers = doc.get("controllers", list(CONTROLLERS))
     if (
         not isinstance(controllers, list)
@@ -336,36 +338,40 @@ def _build(doc: dict, text: str, source: str, base_dir: Path | None) -> Campaign
         or any(c not in CONTROLLERS for c in controllers)
         or len(set(controllers)) != len(controllers)
     ):
-        raise _Problem(
+        raise _SpecFieldError(
             ("controllers",), f"must be a list of distinct ladrc, pid, got {controllers!r}"
         )
     duration = doc.get("duration", 600.0)
     if isinstance(duration, bool) or not isinstance(duration, int | float):
-        raise _Problem(("duration",), f"must be a number of seconds, got {duration!r}")
+        raise _SpecFieldError(("duration",), f"must be a number of seconds, got {duration!r}")
     if not (math.isfinite(duration) and duration > 0):
-        raise _Problem(("duration",), f"must be above 0 s, got {duration!r}")
+        raise _SpecFieldError(("duration",), f"must be above 0 s, got {duration!r}")
     mission = doc.get("mission", "spiral")
     if mission not in MISSIONS:
-        raise _Problem(("mission",), f"must be one of {', '.join(MISSIONS)}, got {mission!r}")
+        raise _SpecFieldError(
+            ("mission",), f"must be one of {', '.join(MISSIONS)}, got {mission!r}"
+        )
     vehicle_name = _string(doc, "vehicle", "auv")
     try:
         vehicle = load_vehicle(_beside(vehicle_name, base_dir))
     except (VehicleFileError, OSError) as exc:
-        raise _Problem(("vehicle",), str(exc)) from None
+        raise _SpecFieldError(("vehicle",), str(exc)) from None
     base = None
     if "scenario" in doc:
         scenario_name = _string(doc, "scenario", "")
         try:
             base = load_scenario(_beside(scenario_name, base_dir), vehicle)
         except ScenarioError as exc:
-            raise _Problem(("scenario",), str(exc)) from None
+            raise _SpecFieldError(("scenario",), str(exc)) from None
     inputs: list[Input] = []
     initial = _initial(doc.get("initial", {}), inputs)
     events = _events(doc.get("event", []), vehicle, inputs)
     gain_points = _gains(doc.get("gains", {}))
     runs = draws * len(gain_points) * len(controllers)
     if runs > MAX_RUNS:
-        raise _Problem(("draws",), f"{runs} runs is more than {MAX_RUNS}: fewer draws or points")
+        raise _SpecFieldError(
+            ("draws",), f"{runs} runs is more than {MAX_RUNS}: fewer draws or points"
+        )
     digest = hashlib.sha256()
     for part in (text, base.text if base else "", vehicle_name, _vehicle_text(vehicle_name)):
         digest.update(part.encode())
@@ -411,7 +417,7 @@ def _beside(name: str, base_dir: Path | None) -> str:
 def _string(doc: dict, key: str, default: str) -> str:
     value = doc.get(key, default)
     if not isinstance(value, str) or (key != "description" and not value):
-        raise _Problem((key,), f"must be a non-empty string, got {value!r}")
+        raise _SpecFieldError((key,), f"must be a non-empty string, got {value!r}")
     return value
 
 
@@ -419,43 +425,49 @@ def _distribution(path: tuple, value: dict) -> Distribution:
     """An inline table that names a distribution, checked."""
     kinds = [k for k in value if k in DISTRIBUTIONS]
     if len(kinds) != 1:
-        raise _Problem(path, f"give one distribution of {', '.join(DISTRIBUTIONS)}, not {kinds}")
+        raise _SpecFieldError(
+            path, f"give one distribution of {', '.join(DISTRIBUTIONS)}, not {kinds}"
+        )
     kind = kinds[0]
     allowed = {kind, "min", "max"} if kind == "normal" else {kind}
     for key in value:
         if key not in allowed:
-            raise _Problem((*path, key), f"is not a field of a {kind} distribution")
+            raise _SpecFieldError((*path, key), f"is not a field of a {kind} distribution")
     params = value[kind]
     where = (*path, kind)
     if not isinstance(params, list):
-        raise _Problem(where, f"must be a list, got {params!r}")
+        raise _SpecFieldError(where, f"must be a list, got {params!r}")
     if kind == "choice":
         if not params or not all(
             isinstance(p, str) or (isinstance(p, int | float) and not isinstance(p, bool))
             for p in params
         ):
-            raise _Problem(where, f"must be a non-empty list of numbers or strings, got {params!r}")
+            raise _SpecFieldError(
+                where, f"must be a non-empty list of numbers or strings, got {params!r}"
+            )
         return Distribution(kind, tuple(params))
     if len(params) != 2 or not all(
         isinstance(p, int | float) and not isinstance(p, bool) and math.isfinite(p) for p in params
     ):
-        raise _Problem(where, f"must be two finite numbers, got {params!r}")
+        raise _SpecFieldError(where, f"must be two finite numbers, got {params!r}")
     a, b = float(params[0]), float(params[1])
     if kind == "uniform" and not a < b:
-        raise _Problem(where, f"needs low < high, got [{a:g}, {b:g}]")
+        raise _SpecFieldError(where, f"needs low < high, got [{a:g}, {b:g}]")
     if kind == "loguniform" and not 0 < a < b:
-        raise _Problem(where, f"needs 0 < low < high, got [{a:g}, {b:g}]")
+        raise _SpecFieldError(where, f"needs 0 < low < high, got [{a:g}, {b:g}]")
     if kind == "normal":
         if not b > 0:
-            raise _Problem(where, f"needs a standard deviation above 0, got {b:g}")
+            raise _SpecFieldError(where, f"needs a standard deviation above 0, got {b:g}")
         low, high = value.get("min", -math.inf), value.get("max", math.inf)
         for key, bound in (("min", low), ("max", high)):
             if isinstance(bound, bool) or not isinstance(bound, int | float):
-                raise _Problem((*path, key), f"must be a number, got {bound!r}")
+                raise _SpecFieldError((*path, key), f"must be a number, got {bound!r}")
         if not low < high:
-            raise _Problem((*path, "max"), f"must be above min, got {high:g} <= {low:g}")
+            raise _SpecFieldError((*path, "max"), f"must be above min, got {high:g} <= {low:g}")
         if not low <= a <= high:
-            raise _Problem((*path, kind), f"mean {a:g} is outside [min, max] [{low:g}, {high:g}]")
+            raise _SpecFieldError(
+                (*path, kind), f"mean {a:g} is outside [min, max] [{low:g}, {high:g}]"
+            )
         return Distribution(kind, (a, b), float(low), float(high))
     return Distribution(kind, (a, b))
 
@@ -481,34 +493,38 @@ def substitute(value: Any, values: dict[tuple, Any], path: tuple) -> Any:
 
 def _initial(table: Any, inputs: list[Input]) -> dict:
     if not isinstance(table, dict):
-        raise _Problem(("initial",), "must be a table like [initial] with dx, dy, dz, dpsi_deg")
+        raise _SpecFieldError(
+            ("initial",), "must be a table like [initial] with dx, dy, dz, dpsi_deg"
+        )
     for key, value in table.items():
         if key not in INITIAL_KEYS:
-            raise _Problem(("initial", key), f"is not an offset ({', '.join(INITIAL_KEYS)})")
+            raise _SpecFieldError(("initial", key), f"is not an offset ({', '.join(INITIAL_KEYS)})")
         found = list(_walk(value, ("initial", key)))
         if found:
             path, dist = found[0]
             if dist.kind == "choice" and any(isinstance(p, str) for p in dist.params):
-                raise _Problem(path, "must draw numbers")
+                raise _SpecFieldError(path, "must draw numbers")
             inputs.append(Input(".".join(path), path, dist))
         elif (
             isinstance(value, bool)
             or not isinstance(value, int | float)
             or not math.isfinite(value)
         ):
-            raise _Problem(("initial", key), f"must be a number or a distribution, got {value!r}")
+            raise _SpecFieldError(
+                ("initial", key), f"must be a number or a distribution, got {value!r}"
+            )
     return dict(table)
 
 
 def _events(tables: Any, vehicle: VehicleParams, inputs: list[Input]) -> list[EventTemplate]:
     if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
-        raise _Problem(("event",), "events must be [[event]] tables")
+        raise _SpecFieldError(("event",), "events must be [[event]] tables")
     out = []
     for n, raw in enumerate(tables, start=1):
         table = dict(raw)
         kind = table.get("type")
         if not isinstance(kind, str) or kind not in EVENT_TYPES:
-            raise _Problem(
+            raise _SpecFieldError(
                 ("event", n, "type"),
                 f"must be one of {', '.join(EVENT_TYPES)}, got {kind!r}",
             )
@@ -518,7 +534,9 @@ def _events(tables: Any, vehicle: VehicleParams, inputs: list[Input]) -> list[Ev
             or not isinstance(probability, int | float)
             or not 0.0 < probability <= 1.0
         ):
-            raise _Problem(("event", n, "probability"), f"must be in (0, 1], got {probability!r}")
+            raise _SpecFieldError(
+                ("event", n, "probability"), f"must be in (0, 1], got {probability!r}"
+            )
         label = f"event{n}.{kind}"
         if probability < 1.0:
             inputs.append(
@@ -552,10 +570,10 @@ def _check_event(
             field_path = ("event", n, *exc.field.split("."))
             dist = by_path.get(field_path)
             if dist is None:
-                raise _Problem(field_path, exc.problem) from None
+                raise _SpecFieldError(field_path, exc.problem) from None
             at = values[field_path]
             shown = repr(at) if isinstance(at, str) else f"{at:g}"
-            raise _Problem(
+            raise _SpecFieldError(
                 field_path, f"{exc.problem} (a draw of {dist.describe()} reaches {shown})"
             ) from None
 
@@ -563,34 +581,34 @@ def _check_event(
 def _gains(doc: Any) -> tuple[GainPoint, ...]:
     """The grid of gain points: the product of every list in [gains.AXIS] tables."""
     if not isinstance(doc, dict):
-        raise _Problem(("gains",), "must be tables like [gains.all] or [gains.x]")
+        raise _SpecFieldError(("gains",), "must be tables like [gains.all] or [gains.x]")
     axes_known = ("all", *AXES)
     dims: list[tuple[str, str, list[float]]] = []
     for axis, table in doc.items():
         if axis not in axes_known:
-            raise _Problem(("gains", axis), f"is not an axis ({', '.join(axes_known)})")
+            raise _SpecFieldError(("gains", axis), f"is not an axis ({', '.join(axes_known)})")
         if not isinstance(table, dict):
-            raise _Problem(("gains", axis), "must be a table like { wc = [1.0, 2.0] }")
+            raise _SpecFieldError(("gains", axis), "must be a table like { wc = [1.0, 2.0] }")
         for key, value in table.items():
             path = ("gains", axis, key)
             if key not in GAIN_KEYS:
-                raise _Problem(path, f"is not a gain ({', '.join(GAIN_KEYS)})")
+                raise _SpecFieldError(path, f"is not a gain ({', '.join(GAIN_KEYS)})")
             if axis == "all" and key == "b0":
-                raise _Problem(path, "b0 differs per axis (1/m): give b0_scale under all")
+                raise _SpecFieldError(path, "b0 differs per axis (1/m): give b0_scale under all")
             values = value if isinstance(value, list) else [value]
             if not values:
-                raise _Problem(path, "must list at least one value")
+                raise _SpecFieldError(path, "must list at least one value")
             for v in values:
                 if isinstance(v, bool) or not isinstance(v, int | float):
-                    raise _Problem(path, f"must be a number or a list of numbers, got {v!r}")
+                    raise _SpecFieldError(path, f"must be a number or a list of numbers, got {v!r}")
                 if not (math.isfinite(v) and v > 0):
-                    raise _Problem(path, f"must be above 0, got {v!r}")
+                    raise _SpecFieldError(path, f"must be above 0, got {v!r}")
             if len(set(values)) != len(values):
-                raise _Problem(path, f"lists a value twice: {values}")
+                raise _SpecFieldError(path, f"lists a value twice: {values}")
             dims.append((axis, key, [float(v) for v in values]))
     overlap = _overlapping(dims)
     if overlap:
-        raise _Problem(("gains", overlap[0], overlap[1]), "is also given under gains.all")
+        raise _SpecFieldError(("gains", overlap[0], overlap[1]), "is also given under gains.all")
     points = []
     for index, combo in enumerate(itertools.product(*(d[2] for d in dims))):
         values = tuple((axis, key, v) for (axis, key, _), v in zip(dims, combo, strict=True))
