@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from auvlink.metrics import settling_time
+from auvlink.processes import Flight, fly_spiral
 from auvlink.vehicle import VehicleParams, load_vehicle
 from groundstation.logreview.reader import LogData, LogError, Series, read_log
 from groundstation.logreview.summary import (
@@ -37,7 +38,6 @@ from groundstation.logreview.summary import (
 )
 from sitl.events import Displacement, ParameterScale, PositionNoise, disturbing_event
 from sitl.scenario import Scenario, ScenarioError, bundled_scenarios, load_scenario
-from tools.paper_logs import Flight, fly_spiral
 from tools.paper_results import TOL
 
 OUT = Path("out/scenarios")
