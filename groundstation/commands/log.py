@@ -28,6 +28,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s = sub.add_parser("summary", help="counts, rates, gaps, tracking errors, effort, events")
     s.add_argument("file", metavar="FILE.mcap")
     s.add_argument("--json", action="store_true", help="print the summary as JSON")
+    s.add_argument(
+        "--sysid",
+        type=int,
+        metavar="N",
+        help="only vehicle N of a fleet's log (default: each vehicle in turn)",
+    )
     s.set_defaults(func=run_summary)
 
     s = sub.add_parser("plot", help="PNG figures of a run")
@@ -75,11 +81,27 @@ def run_summary(args: argparse.Namespace) -> int:
     """Print the summary (text or JSON) of one file."""
     from groundstation.logreview.summary import SUMMARY_TOPICS, format_summary, summarize_log
 
-    summary = summarize_log(load(args.file, SUMMARY_TOPICS))
+    log = load(args.file, SUMMARY_TOPICS)
+    sysids = log.sysids()
+    if args.sysid is not None:
+        if args.sysid not in sysids:
+            found = ", ".join(map(str, sysids)) or "none"
+            raise UserError(f"{args.file}: no vehicle with sysid {args.sysid} (found: {found})")
+        sysids = [args.sysid]
+    if len(sysids) <= 1 and args.sysid is None:
+        summaries = [summarize_log(log)]
+    else:  # a fleet: each vehicle's topics, errors and metadata on their own
+        summaries = [summarize_log(log.only(n)) for n in sysids]
     if args.json:
-        print(json.dumps(summary.to_dict(), indent=1))
+        docs = [s.to_dict() for s in summaries]
+        for doc, n in zip(docs, sysids, strict=False):
+            doc["sysid"] = n
+        print(json.dumps(docs[0] if len(docs) == 1 else docs, indent=1))
     else:
-        print(format_summary(summary))
+        for n, summary in zip(sysids or [None], summaries, strict=True):
+            if len(summaries) > 1 or args.sysid is not None:
+                print(f"== vehicle sysid {n}")
+            print(format_summary(summary))
     return 0
 
 

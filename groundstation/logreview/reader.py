@@ -106,6 +106,17 @@ class LogData:
         """Vehicle system ids that appear in the keys."""
         return sorted({p[0] for k in self.series if (p := parse_key(k))})
 
+    def only(self, sysid: int) -> LogData:
+        """The part of a fleet's log that is one vehicle's: its topics, its metadata records
+        (under their plain names) and the records of no vehicle (the recording's)."""
+        series = {k: s for k, s in self.series.items() if (p := parse_key(k)) and p[0] == sysid}
+        metadata = {}
+        for name, record in self.metadata.items():
+            owner = record.get("sysid")
+            if owner is None or owner == str(sysid):
+                metadata.setdefault(name.split("@", 1)[0], record)
+        return LogData(self.path, series, metadata, list(self.problems), self.finished)
+
     def topic(self, topic: str, sysid: int | None = None) -> Series | None:
         """The series of ``topic`` (e.g. ``sim/truth``) of ``sysid`` (default: the first)."""
         ids = [sysid] if sysid is not None else self.sysids()[:1]
@@ -520,7 +531,15 @@ def _top_record(scan: _Scan, op: int, body: bytes) -> None:
         scan.channels.setdefault(channel.id, channel)
     elif op == OP_METADATA:
         m = _read_record(Metadata, body)
-        scan.metadata[m.name] = dict(m.metadata)
+        scan.metadata[_metadata_name(scan.metadata, m.name, dict(m.metadata))] = dict(m.metadata)
+
+
+def _metadata_name(known: dict[str, dict[str, str]], name: str, record: dict[str, str]) -> str:
+    """A fleet's log has one ``vehicle`` (``scenario``, ...) record per vehicle: the second and
+    later are kept as ``NAME@SYSID`` (``LogData.only`` gives each vehicle its own back)."""
+    if name not in known or known[name] == record:
+        return name
+    return f"{name}@{record.get('sysid', len(known))}"
 
 
 def _split(spans: list[Span], n: int) -> list[list[Span]]:
