@@ -212,11 +212,17 @@ def _paired(ok: list[dict], controllers: list[str], metric: str, out: Path):
     return _save(fig, out / "paired.png"), text
 
 
+def _inputs(r: dict) -> dict:
+    """A run's drawn inputs and its gains (``gain.all.wc``): what its metric may depend on."""
+    gains = {f"gain.{a}.{k}": v for a, k, v in r.get("gains") or ()}
+    return {**(r.get("inputs") or {}), **gains}
+
+
 def _sensitivity(by_ctrl: dict[str, list[dict]], metric: str, out: Path):
     names: dict[str, None] = {}
     for rs in by_ctrl.values():
         for r in rs:
-            for k, v in (r.get("inputs") or {}).items():
+            for k, v in _inputs(r).items():
                 if isinstance(v, int | float):
                     names.setdefault(k)
     text = ["", f"## Sensitivity (Spearman rank correlation with {metric})", ""]
@@ -227,7 +233,7 @@ def _sensitivity(by_ctrl: dict[str, list[dict]], metric: str, out: Path):
         y = _metric(rs, metric)
         rho[c] = []
         for name in names:
-            x = np.array([float((r.get("inputs") or {}).get(name, np.nan)) for r in rs])
+            x = np.array([float(_inputs(r).get(name, np.nan)) for r in rs])
             ok = np.isfinite(x) & np.isfinite(y)
             if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
                 rho[c].append(0.0)

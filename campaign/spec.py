@@ -283,12 +283,18 @@ class _Lines:
         for i, line in enumerate(text.splitlines(), start=1):
             m = self._HEADER.match(line)
             if m:
-                keys = tuple(_split_key(m.group(2)))
+                keys = list(_split_key(m.group(2)))
+                prefix: list = []
+                for k in keys[:-1]:  # [event.scale]: a table of the last [[event]]
+                    prefix.append(k)
+                    if tuple(prefix) in counts:
+                        prefix.append(counts[tuple(prefix)])
+                whole = (*prefix, keys[-1])
                 if m.group(1) == "[[":
-                    counts[keys] = counts.get(keys, 0) + 1
-                    table = (*keys, counts[keys])
+                    counts[whole] = counts.get(whole, 0) + 1
+                    table = (*whole, counts[whole])
                 else:
-                    table = keys
+                    table = whole
                 self.where.setdefault(table, i)
                 continue
             m = self._KEY.match(line)

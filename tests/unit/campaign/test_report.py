@@ -1,0 +1,79 @@
+"""The report: its figures and summary from a journal, and the statistics it states."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from campaign.outputs import CampaignDir
+from campaign.report import ReportError, failed, make_report, quantile_interval, wilson
+
+
+def _journal(folder: CampaignDir, draws: int = 40) -> None:
+    rng = np.random.default_rng(0)
+    folder.prepare("", "aaa")
+    with folder.open_journal() as j:
+        for d in range(draws):
+            speed = float(rng.uniform(0, 0.3))
+            for point, (wc, w0) in enumerate([(1.0, 5.0), (1.0, 10.0), (2.0, 5.0), (2.0, 10.0)]):
+                for c, k in (("ladrc", 1.0), ("pid", 1.5)):
+                    status = "refused" if (c == "pid" and d % 10 == 0) else "ok"
+                    j.append(
+                        {
+                            "run": f"d{d:05d}-g{point:03d}-{c}",
+                            "draw": d,
+                            "point": point,
+                            "controller": c,
+                            "status": status,
+                            "cpu_s": 0.1,
+                            "inputs": {"event1.current.speed": speed, "event2.noise": 0.01},
+                            "gains": [["all", "wc", wc], ["all", "w0", w0]],
+                            "metrics": {
+                                "path_rms": k * (0.01 + speed) / wc,
+                                "path_max": 2 * k * speed,
+                                "event_t": 10.0,
+                                "recovery_path": None if d == 3 else 5.0 * k,
+                                "saturated_s": 0.0,
+                            },
+                        }
+                    )
+
+
+def test_a_report_of_figures_and_a_summary(tmp_path):
+    folder = CampaignDir(tmp_path / "c")
+    _journal(folder)
+    files = make_report(folder)
+    names = {f.name for f in files}
+    assert names == {"cdf.png", "paired.png", "sensitivity.png", "gains_p95.png",
+                     "failures.png", "convergence.png", "summary.md"}  # fmt: skip
+    for f in files:
+        assert f.stat().st_size > 1000
+        assert f.parent == folder.report
+    text = (folder.report / "summary.md").read_text()
+    assert "LADRC is better on 144 of 144 paired draws" in text  # PID's 1.5x on every draw
+    # the metric grows with the current and falls with wc; the noise plays no part
+    assert "- ladrc: event1.current.speed +0.84, gain.all.wc -0.48, event2.noise +0.00" in text
+    assert "- ladrc: lowest p95" in text and "at wc = 2, w0 = 5" in text
+    assert "- ladrc: 4 of 160 (2.5%" in text  # draw 3 never recovered, at 4 gain points
+    assert "- pid: 20 of 160 (12.5%" in text and "refused gains 16" in text
+    assert "![cdf](cdf.png)" in text
+
+
+def test_no_report_of_an_empty_journal(tmp_path):
+    folder = CampaignDir(tmp_path / "c")
+    folder.prepare("", "aaa")
+    with pytest.raises(ReportError, match="no run"):
+        make_report(folder)
+
+
+def test_failures_and_intervals():
+    assert failed({"status": "refused"})
+    assert failed({"status": "ok", "metrics": {"event_t": 3.0, "recovery_path": None}})
+    assert not failed({"status": "ok", "metrics": {"event_t": 3.0, "recovery_path": 2.0}})
+    assert failed({"status": "ok", "metrics": {"event_t": None, "settle_path": None}})
+    lo, hi = wilson(0, 20)
+    assert lo == 0.0 and 0.1 < hi < 0.2
+    lo, hi = wilson(10, 100)
+    assert lo < 0.1 < hi
+    i, j = quantile_interval(1000)
+    assert i < 949 < j and j - i < 40
