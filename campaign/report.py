@@ -256,7 +256,8 @@ def _sensitivity(by_ctrl: dict[str, list[dict]], metric: str, out: Path):
     return _save(fig, out / "sensitivity.png"), text
 
 
-def _gain(r: dict, axis_key: tuple[str, str]) -> float | None:
+def _gain(r: dict, axis_key: tuple[str, str] | None) -> float | None:
+    """The run's value of a swept gain; None for one not swept (the nominal value)."""
     for a, k, v in r.get("gains") or ():
         if (a, k) == axis_key:
             return float(v)
@@ -270,10 +271,10 @@ def _heatmap(results: list[dict], controllers: list[str], metric: str, out: Path
         for g in ("wc", "w0")
     ]
     wc_key, w0_key = keys
-    if wc_key is None or w0_key is None:
-        return None, [*text, "The campaign sweeps no (wc, w0) grid (gains.all or gains.x)."]
-    wcs = sorted({_gain(r, wc_key) for r in results} - {None})
-    w0s = sorted({_gain(r, w0_key) for r in results} - {None})
+    if wc_key is None and w0_key is None:
+        return None, [*text, "The campaign sweeps neither wc nor w0 (gains.all or gains.x)."]
+    wcs = sorted({_gain(r, wc_key) for r in results} - {None}) or [None]
+    w0s = sorted({_gain(r, w0_key) for r in results} - {None}) or [None]
     fig, axes = _figure(1, len(controllers), figsize=(5.5 * len(controllers), 4.5), squeeze=False)
     for ax, c in zip(axes[0], controllers, strict=True):
         grid = np.full((len(w0s), len(wcs)), np.nan)
@@ -293,9 +294,11 @@ def _heatmap(results: list[dict], controllers: list[str], metric: str, out: Path
                     refused = all(r.get("status") == "refused" for r in cell)
                     blank[i, j] = "refused" if refused else "failed"
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-        ax.set_xticks(range(len(wcs)), [f"{v:g}" for v in wcs])
-        ax.set_yticks(range(len(w0s)), [f"{v:g}" for v in w0s])
-        ax.set(xlabel=f"wc ({wc_key[0]}), rad/s", ylabel=f"w0 ({w0_key[0]}), rad/s", title=c)
+        ax.set_xticks(range(len(wcs)), [_tick(v) for v in wcs])
+        ax.set_yticks(range(len(w0s)), [_tick(v) for v in w0s])
+        ax.set(
+            xlabel=f"wc ({_axis(wc_key)}), rad/s", ylabel=f"w0 ({_axis(w0_key)}), rad/s", title=c
+        )
         middle = np.nanmean(grid) if np.isfinite(grid).any() else 0.0
         for i in range(len(w0s)):
             for j in range(len(wcs)):
@@ -307,13 +310,25 @@ def _heatmap(results: list[dict], controllers: list[str], metric: str, out: Path
         fig.colorbar(image, ax=ax, label=f"p95 {metric}")
         if np.isfinite(grid).any():
             i, j = np.unravel_index(np.nanargmin(grid), grid.shape)
-            text.append(f"- {c}: lowest p95 {grid[i, j]:.4g} at wc = {wcs[j]:g}, w0 = {w0s[i]:g}")
+            text.append(
+                f"- {c}: lowest p95 {grid[i, j]:.4g} at wc = {_tick(wcs[j])}, w0 = {_tick(w0s[i])}"
+            )
         if blank:
             text.append(
                 f"- {c}: no run flown at "
-                + ", ".join(f"(wc {wcs[j]:g}, w0 {w0s[i]:g}): {w}" for (i, j), w in blank.items())
+                + ", ".join(
+                    f"(wc {_tick(wcs[j])}, w0 {_tick(w0s[i])}): {w}" for (i, j), w in blank.items()
+                )
             )
     return _save(fig, out / "gains_p95.png"), text
+
+
+def _tick(v: float | None) -> str:
+    return "nominal" if v is None else f"{v:g}"
+
+
+def _axis(key: tuple[str, str] | None) -> str:
+    return "nominal" if key is None else key[0]
 
 
 def _failures(results: list[dict], controllers: list[str], out: Path):
