@@ -1,11 +1,14 @@
 """Where runs are flown: a Dask cluster (local or existing), or this process.
 
-Dask distributed does the scheduling, the retries and the recovery from lost workers: each
-case is one task (a run costs 0.1-5 s of CPU against ~2 ms of scheduling), submitted at once in
-campaign order; results are taken as they complete. A task that raises is retried
-(``RETRIES``); a worker that dies takes only its tasks in flight with it, and the scheduler
-gives them to another worker. Results reach the caller in the order they land, never later than
-that: the caller journals each at once.
+Dask distributed does the scheduling, the retries and the recovery from lost workers. Runs go
+out in batches of consecutive cases, about ``TASK_CPU_S`` of CPU each: a task costs a few
+milliseconds of the scheduler's, the client's and the worker's time, as much as a 10 s run
+costs to fly, and a batch keeps that within a percent of the runs' own time; batches stay
+small enough that every worker gets several (the last ones finish together). A run that
+raises is tried again in its worker (``RETRIES``), then journaled as failed; a task that fails
+outside the runs is retried by Dask; a worker that dies takes only its batches in flight with
+it, and the scheduler gives them to another worker. Results reach the caller as their batch
+lands: the caller journals each at once.
 
 Before the campaign every worker flies the reference run (``campaign.runs.reference_case``)
 and must give the digest this process gives: a worker with another NumPy, SciPy or libm would
@@ -16,17 +19,63 @@ joins later (a restarted one, a new machine) is checked by its first result.
 from __future__ import annotations
 
 import logging
+import math
 import os
+import traceback
 from collections.abc import Iterable, Iterator
 from contextlib import suppress
 
 from campaign.runs import Case, environment, fly_case, reference_digest, worker_check
 
 RETRIES = 2
-"""Times a task that raised is tried again before its run is journaled as failed."""
-CONNECT_TIMEOUT_S = 15.0
+"""Times a run (in its worker) or a task (by Dask) that raised is tried again."""
+TASK_CPU_S = 1.0
+"""CPU seconds of runs a task aims at."""
+CPU_PER_SIM_S = 0.006
+"""CPU seconds a simulated second costs in process (measured: 10 s in 0.064 s, 400 s in
+2.35 s, on this project's 2-core machine); a batch's size is guessed from it."""
+TASKS_PER_WORKER = 4
+"""At least this many tasks per worker, so that none is left with a long last batch."""
+CONNECT_TIMEOUT_S = 10.0
 WORKERS_TIMEOUT_S = 60.0
 """How long a campaign on an existing scheduler waits for its first worker."""
+LOCAL_CONFIG = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
+}
+"""A local cluster's housekeeping, slowed: the defaults (a 20 ms event-loop tick to diagnose
+blocked loops, 0.5 s system and 0.1 s memory polls) cost an idle cluster of two workers 7 % of
+a core, these 4 %; and each worker's sampling profiler (a stack walk every 10 ms) cost 3 % of
+the runs' CPU. Measured by tools/bench_campaign.py: engine overhead 5.6-7.6 % before, 2-3 %
+after. An existing cluster is configured by whoever runs it."""
+
+
+def batch_size(cases: list[Case], workers: int) -> int:
+    """Runs per task: about TASK_CPU_S of CPU, at least TASKS_PER_WORKER tasks per worker."""
+    if not cases:
+        return 1
+    per_run = max(c.duration for c in cases) * CPU_PER_SIM_S + 0.005
+    by_cost = max(1, math.floor(TASK_CPU_S / per_run))
+    by_balance = max(1, math.ceil(len(cases) / (TASKS_PER_WORKER * max(1, workers))))
+    return min(by_cost, by_balance)
+
+
+def fly_batch(cases: list[Case]) -> list[dict]:
+    """Fly consecutive cases in a worker: each is tried up to 1 + RETRIES times."""
+    results = []
+    for case in cases:
+        for attempt in range(RETRIES + 1):
+            try:
+                results.append(fly_case(case))
+                break
+            except Exception as exc:
+                if attempt == RETRIES:
+                    where = traceback.extract_tb(exc.__traceback__)[-1]
+                    reason = f"{type(exc).__name__}: {exc} ({where.filename}:{where.lineno})"
+                    results.append(failed(case, reason))
+    return results
 
 
 class EngineError(RuntimeError):
@@ -50,7 +99,7 @@ class SerialEngine:
 
     def run(self, cases: Iterable[Case]) -> Iterator[dict]:
         for case in cases:
-            yield fly_case(case)
+            yield from fly_batch([case])
 
 
 class DaskEngine:
@@ -64,6 +113,7 @@ class DaskEngine:
         self.client = None
         self.cluster = None
         self._futures: list = []
+        self._config = None
 
     @property
     def name(self) -> str:
@@ -72,10 +122,12 @@ class DaskEngine:
         return f"local cluster of {self.workers} worker process{'es' if self.workers > 1 else ''}"
 
     def __enter__(self) -> DaskEngine:
+        import dask
         from distributed import Client, LocalCluster
 
         try:
             if self.scheduler is None:
+                self._config = dask.config.set(LOCAL_CONFIG)  # workers inherit it
                 self.cluster = LocalCluster(
                     n_workers=self.workers,
                     threads_per_worker=1,
@@ -96,6 +148,11 @@ class DaskEngine:
         return self
 
     def __exit__(self, *exc: object) -> None:
+        # A closing cluster's heartbeats and transfers race the closing sockets, and distributed
+        # logs each with a traceback: nothing is lost by then (the runs are journaled), so
+        # nothing is shown.
+        for name in ("distributed", "tornado", "asyncio"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
         if self.client is not None:
             with suppress(Exception):
                 if self._futures:
@@ -105,7 +162,9 @@ class DaskEngine:
         if self.cluster is not None:
             with suppress(Exception):
                 self.cluster.close()
-        self.client = self.cluster = None
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+        self.client = self.cluster = self._config = None
 
     def check_workers(self) -> dict[str, dict]:
         """Every worker's reference digest and environment; EngineError if one differs."""
@@ -129,20 +188,22 @@ class DaskEngine:
         cases = list(cases)
         if not cases:
             return
+        workers = len(self.client.scheduler_info().get("workers", {})) or self.workers
+        k = batch_size(cases, workers)
+        batches = [cases[i : i + k] for i in range(0, len(cases), k)]
         prefix = f"campaign-{os.getpid()}-{id(self):x}"
-        by_key = {f"{prefix}-{c.run}": c for c in cases}
-        self._futures = self.client.map(
-            fly_case, cases, key=list(by_key), retries=RETRIES, pure=False
-        )
+        keys = [f"{prefix}-{b[0].run}-{len(b)}" for b in batches]
+        by_key = dict(zip(keys, batches, strict=True))
+        self._futures = self.client.map(fly_batch, batches, key=keys, retries=RETRIES, pure=False)
         for future in as_completed(self._futures):
-            case = by_key[future.key]
+            batch = by_key[future.key]
             if future.status == "error":
                 exc = future.exception()
-                yield failed(case, f"{type(exc).__name__}: {exc}")
+                yield from (failed(c, f"{type(exc).__name__}: {exc}") for c in batch)
             elif future.status == "cancelled":
-                yield failed(case, "cancelled")
+                yield from (failed(c, "cancelled") for c in batch)
             else:
-                yield future.result()
+                yield from future.result()
             future.release()
         self._futures = []
 

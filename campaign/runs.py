@@ -180,8 +180,12 @@ def worker_name() -> str:
 
 
 def fly_case(case: Case) -> dict:
-    """Fly one case in process; its result (a JSON-ready dict, see the module doc)."""
-    wall, cpu = time.perf_counter(), time.process_time()
+    """Fly one case in process; its result (a JSON-ready dict, see the module doc).
+
+    ``cpu_s`` is the CPU time of the thread that flew it: the run's own, without what the
+    worker's other threads (its heartbeats, its transfers) spent meanwhile.
+    """
+    wall, cpu = time.perf_counter(), time.thread_time()
     result: dict = {
         "run": case.run,
         "draw": case.draw,
@@ -214,7 +218,7 @@ def fly_case(case: Case) -> dict:
     if finite:
         result["metrics"] = run_metrics(log, scenario, names)
     result["wall_s"] = time.perf_counter() - wall
-    result["cpu_s"] = time.process_time() - cpu
+    result["cpu_s"] = time.thread_time() - cpu
     return result
 
 
