@@ -134,7 +134,7 @@ class DaskEngine:
                     processes=True,
                     host="127.0.0.1",
                     scheduler_port=0,
-                    dashboard_address=None,
+                    dashboard_address="127.0.0.1:0",  # its HTTP server listens anyway
                     worker_dashboard_address=None,
                     silence_logs=logging.ERROR,
                 )

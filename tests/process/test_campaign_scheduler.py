@@ -112,16 +112,22 @@ def test_a_campaign_on_two_dask_workers_survives_one_killed(tmp_path):
 
         assert wait_for(both_flew, 120), "both workers should fly before one is killed"
         os.kill(doomed.pid, signal.SIGKILL)
-        killed_at = len(_journal(journal))
+        before_kill = _journal(journal)
         out, err = run.communicate(timeout=200)
         assert run.returncode == 0, err
         assert "2 workers checked" in out
         results = _journal(journal)
-        assert killed_at < 40, "the campaign ended before the kill"
+        assert len(before_kill) < 40, "the campaign ended before the kill"
         assert len(results) == len({r["run"] for r in results}) == 40
         assert {r["status"] for r in results} == {"ok"}  # the killed worker's runs flown again
-        by_worker = {r["worker"].rsplit(":", 1)[1] for r in results[killed_at + 2 :]}
-        assert by_worker == {str(survivor.pid)}  # after the kill, only the survivor flies
+
+        def by(worker: subprocess.Popen, rs: list[dict]) -> int:
+            return sum(r["worker"].endswith(f":{worker.pid}") for r in rs)
+
+        # after the kill the survivor flies everything, but for at most the one batch the
+        # killed worker had finished and sent (5 runs of 30 s: engine.batch_size)
+        assert by(doomed, results) - by(doomed, before_kill) <= 5
+        assert by(survivor, results) >= 40 - len(before_kill) - 5
 
         _, cases = plan(load_spec(spec_file))
         by_run = {r["run"]: r for r in results}
