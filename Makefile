@@ -38,6 +38,7 @@ bench: setup
 	$(PY) -m tools.bench_closed_loop
 	$(PY) -m tools.bench_lockstep
 	$(PY) -m tools.bench_realtime --seconds 60
+	$(PY) -m tools.bench_campaign
 
 paper: setup
 	$(PY) -m tools.paper_results --markdown docs/paper-results.md

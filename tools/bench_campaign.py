@@ -9,8 +9,8 @@ swings 3-4x between sessions on a shared machine):
   process of the cluster (scheduler, workers, their threads) while the campaign ran, journaling
   and tables included, less the runs' own CPU (the thread that flew each), divided by the runs'
   own CPU. Cluster start-up and the workers' reference runs are measured apart and not counted.
-- scaling: the same runs on a local cluster of 1 worker, then of 2: runs per second of each,
-  and their ratio.
+- scaling: the same runs on a local cluster of 1 worker, then of 2, alternated ``--repeat``
+  times: the best runs per second of each, and their ratio.
 - bundled: the first ``--bundled-draws`` paired draws of `paper-robustness-mc` on 1 and 2
   workers; wall time, and the whole campaign's (1000 draws) extrapolated from it.
 """
@@ -115,6 +115,7 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated s each (default 10)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="for the overhead")
     ap.add_argument("--scaling-runs", type=int, default=300, help="runs of the 1-vs-2 test")
+    ap.add_argument("--repeat", type=int, default=2, help="alternations of 1 and 2 workers")
     ap.add_argument("--bundled-draws", type=int, default=10, help="0: skip the bundled campaign")
     args = ap.parse_args()
     root = Path(tempfile.mkdtemp(prefix="bench-campaign-"))
@@ -126,11 +127,18 @@ def main() -> int:
         print(f"  engine overhead {m['overhead']:.1%} of the runs' own CPU (target at most 5 %)")
 
         scaling = parse_spec(SHORT.format(draws=args.scaling_runs, seconds=args.seconds), "bench")
-        one, two = measure(scaling, 1, root), measure(scaling, 2, root)
-        print(f"scaling: {_line(one)}")
-        print(f"scaling: {_line(two)}")
-        ratio = two["runs_per_s"] / one["runs_per_s"]
-        print(f"  two workers {ratio:.2f}x one worker (target at least 1.8x)")
+        best: dict[int, dict] = {}
+        for _ in range(args.repeat):  # alternated: a neighbour's load falls on both alike
+            for w in (1, 2):
+                m = measure(scaling, w, root)
+                print(f"scaling: {_line(m)}")
+                if w not in best or m["runs_per_s"] > best[w]["runs_per_s"]:
+                    best[w] = m
+        ratio = best[2]["runs_per_s"] / best[1]["runs_per_s"]
+        print(
+            f"  two workers {ratio:.2f}x one worker, best of {args.repeat} each "
+            "(target at least 1.8x)"
+        )
 
         if args.bundled_draws:
             spec = load_spec("paper-robustness-mc")
