@@ -57,12 +57,19 @@ def run_campaign(
     folder.check(spec.digest, force)
     all_draws, cases = plan(spec, limit)
     by_draw = {d.index: d for d in all_draws}
+    # another spec's results (refused above unless forced) are not this campaign's
+    fresh = not folder.digest.is_file() or folder.digest.read_text().strip() != spec.digest
+    results = {} if fresh else folder.results()
+    done = {run for run, r in results.items() if r.get("status") in FINISHED}
+    pending = [c for c in cases if c.run not in done]
+    if not pending:  # nothing to fly: no cluster to start, nothing to write but the table
+        outcome = Outcome(folder.path, len(cases), len(cases))
+        outcome.tables = folder.write_tables(results.values())
+        return outcome
     expected = reference_digest()
     with engine:
         workers = engine.check_workers()
         folder.prepare(spec.text, spec.digest)
-        done = {run: r for run, r in folder.results().items() if r.get("status") in FINISHED}
-        pending = [c for c in cases if c.run not in done]
         outcome = Outcome(folder.path, len(cases), len(cases) - len(pending), workers=workers)
         points = {p.index: p for p in spec.gain_points}
         scenarios = {c.draw: c.scenario for c in cases}

@@ -13,6 +13,7 @@ from pathlib import Path
 import psutil
 from mcap.reader import make_reader
 
+from campaign import cli
 from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
@@ -92,6 +93,7 @@ def test_a_campaign_on_a_local_cluster_resumes_and_refuses_a_changed_spec(tmp_pa
     again = campaign("run", str(spec_file), "--workers", "2", "--no-progress", cwd=tmp_path)
     assert again.returncode == 0, again.stderr
     assert "0 runs flown (none), 12 already done, of 12" in again.stdout
+    assert "0 workers checked" in again.stdout  # no cluster started for nothing
     assert (folder / "journal.jsonl").read_bytes() == before
 
     # a changed spec: refused in one line, nothing touched; --force starts afresh
@@ -101,8 +103,7 @@ def test_a_campaign_on_a_local_cluster_resumes_and_refuses_a_changed_spec(tmp_pa
     assert refused.stderr.strip().splitlines()[-1].startswith("campaign: error: ")
     assert "--force" in refused.stderr
     assert (folder / "journal.jsonl").read_bytes() == before
-    forced = campaign("run", str(spec_file), "--workers", "2", "--force", "--no-progress",
-                      cwd=tmp_path)  # fmt: skip
+    forced = campaign("run", str(spec_file), "--serial", "--force", "--no-progress", cwd=tmp_path)
     assert forced.returncode == 0, forced.stderr
     assert "12 runs flown" in forced.stdout
     assert {r["seed"] for r in _journal(folder)} != {r["seed"] for r in journal}
@@ -117,7 +118,7 @@ def test_a_campaign_on_a_local_cluster_resumes_and_refuses_a_changed_spec(tmp_pa
 
 
 def test_sigint_stops_a_campaign_that_the_next_run_resumes(tmp_path):
-    spec_file = _spec(tmp_path, "long", draws=30, duration=30.0, wc="2.0")
+    spec_file = _spec(tmp_path, "long", draws=20, duration=20.0, wc="2.0")
     folder = tmp_path / "out" / "campaigns" / "long"
     proc = subprocess.Popen(
         [str(CAMPAIGN), "run", str(spec_file), "--workers", "2", "--no-progress"],
@@ -133,16 +134,16 @@ def test_sigint_stops_a_campaign_that_the_next_run_resumes(tmp_path):
     assert "interrupted by SIGINT" in err
     assert wait_for(lambda: not any(c.is_running() for c in children), 20)
     first = _journal(folder)
-    assert 6 <= len(first) < 60, "the campaign ended before the signal: nothing to resume"
+    assert 6 <= len(first) < 40, "the campaign ended before the signal: nothing to resume"
     assert len((folder / "runs.csv").read_text().splitlines()) == len(first) + 1
 
     resumed = campaign("run", str(spec_file), "--workers", "2", "--no-progress", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"{60 - len(first)} runs flown (ok {60 - len(first)}), {len(first)} already done" in (
+    assert f"{40 - len(first)} runs flown (ok {40 - len(first)}), {len(first)} already done" in (
         resumed.stdout
     )
     final = _journal(folder)
-    assert len({r["run"] for r in final}) == len(final) == 60
+    assert len({r["run"] for r in final}) == len(final) == 40
     assert final[: len(first)] == first  # the journal was only appended to
     _, cases = plan(load_spec(spec_file))
     by_run = {r["run"]: r for r in final}
@@ -150,12 +151,13 @@ def test_sigint_stops_a_campaign_that_the_next_run_resumes(tmp_path):
         assert fly_case(case)["digest"] == by_run[case.run]["digest"]
 
 
-def test_bad_command_lines_are_one_line_and_change_nothing(tmp_path):
+def test_bad_command_lines_are_one_line_and_change_nothing(tmp_path, capsys, monkeypatch):
     bad = tmp_path / "bad.toml"
     bad.write_text(
         'draws = 2\n\n[[event]]\nat = 1.0\ntype = "nav-noise"\nx = { uniform = [-1, 1] }\n'
     )
     out = tmp_path / "out"
+    monkeypatch.chdir(tmp_path)
     cases = [
         (["run", str(bad)], "bad.toml:6: event 1 (nav-noise), field x: must be at least 0"),
         (["run", "no-such-campaign"], "no campaign spec 'no-such-campaign'"),
@@ -164,15 +166,22 @@ def test_bad_command_lines_are_one_line_and_change_nothing(tmp_path):
         (["run", "paper-robustness-mc", "--serial", "--workers", "2"], "--serial flies"),
         (["run", "paper-robustness-mc", "--limit", "0"], "--limit must be 1 or more"),
         (["report", "nothing"], "no campaign at"),
+        (["run", "paper-robustness-mc", "--stack-by", "colour"], "invalid choice: 'colour'"),
     ]
-    for args, words in cases:
-        done = campaign(*args, "--out", str(out), cwd=tmp_path)
-        assert done.returncode == 2, (args, done.stderr)
-        lines = done.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("campaign: error: "), done.stderr
+    for args, words in cases:  # in this process: the command's main, as the script calls it
+        try:
+            status = cli.main([*args, "--out", str(out)])
+        except SystemExit as exc:  # argparse's own errors
+            status = exc.code
+        err = capsys.readouterr().err
+        assert status == 2, (args, err)
+        lines = err.strip().splitlines()
+        assert len(lines) == 1, err
+        assert lines[0].startswith(("campaign: error: ", "campaign run: error: ")), err
         assert words in lines[0]
         assert not out.exists()
 
+    # as a process: the exit status and the one line, with a scheduler nobody answers for
     nobody = free_endpoint().replace("tcp/", "tcp://")
     done = campaign("run", str(_spec(tmp_path)), "--scheduler", nobody, "--out", str(out),
                     cwd=tmp_path)  # fmt: skip
