@@ -16,6 +16,7 @@ from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
 
+from tests.support.logs import write_synthetic  # noqa: E402
 from tools.stack import Stack  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -72,3 +73,9 @@ def stack(tmp_path):
     s = Stack(tmp_path)
     yield s
     s.close()
+
+
+@pytest.fixture(scope="session")
+def synthetic_log(tmp_path_factory) -> Path:
+    """The synthetic recording of tests/support/logs.py, written once for the session."""
+    return write_synthetic(tmp_path_factory.mktemp("logs") / "synthetic.mcap")

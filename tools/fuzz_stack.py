@@ -116,7 +116,7 @@ def main() -> int:
     ap.add_argument("--count", type=int, default=50_000, help="datagrams per port")
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
-    from tests.process.test_missions import survey_with_helix
+    from tests.support.missions import survey_with_helix
 
     tmp = Path(tempfile.mkdtemp(prefix="fuzz-"))
     stack = Stack(tmp)

@@ -1,14 +1,20 @@
 """`sitl` and `autopilot` as real processes over MAVLink: start order, station keeping,
 failsafes, restarts, and bad datagrams."""
 
+import re
 import signal
 import socket
+import statistics
 import time
 
 import pytest
 from pymavlink import mavutil
 
-POSHOLD, MANUAL, GUIDED = 16, 19, 4
+from auvlink.mavlink.modes import Mode
+from tests.support.text import number
+
+M = mavutil.mavlink
+POSHOLD, GUIDED = Mode.POSHOLD, Mode.GUIDED
 CURRENT = "0.2,0,0"
 
 
@@ -46,7 +52,7 @@ def test_poshold_keeps_the_pose_in_a_current_whatever_the_start_order(stack, ord
         time.sleep(0.5)
         stack.sitl("--lockstep", "--current", CURRENT)
     hb = stack.wait_heartbeat()
-    assert hb.type == mavutil.mavlink.MAV_TYPE_SUBMARINE
+    assert hb.type == M.MAV_TYPE_SUBMARINE
     assert _hold_in_current(stack, 30.0) < 0.05
 
 
@@ -63,12 +69,11 @@ def test_killing_the_simulator_trips_the_navigation_failsafe(stack):
     stack.set_mode(POSHOLD)
     assert stack.arm().result == 0
     time.sleep(0.5)
-    sim.stop(signal.SIGKILL)
-    killed = time.time()
-    text = stack.recv("STATUSTEXT", 5.0, lambda m: "navigation fix lost" in m.text)
+    sim.stop(signal.SIGKILL)  # simulation time stops: the silence is judged on the wall
+    # clock (when it trips, counted in simulation time: test_scenarios' dropout in lockstep)
+    text = stack.recv("STATUSTEXT", 10.0, lambda m: "navigation fix lost" in m.text)
     assert text is not None
-    assert time.time() - killed < 1.0 + 0.5  # FS_NAV_TIMEOUT default 1 s, plus a margin
-    critical = mavutil.mavlink.MAV_STATE_CRITICAL
+    critical = M.MAV_STATE_CRITICAL
     hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.system_status == critical)
     assert hb is not None
 
@@ -84,7 +89,7 @@ def test_killing_the_autopilot_leaves_the_simulator_running(stack):
     stack.autopilot()
     hb = stack.recv("HEARTBEAT", 10.0, lambda m: m.get_srcSystem() == stack.sysid)
     assert hb is not None
-    assert not hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+    assert not hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
     assert _position(stack) is not None  # and it flies on the simulator that kept running
 
 
@@ -101,7 +106,7 @@ def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(sta
     start = _position(stack)
     for _ in range(3):
         gcs.mav.set_position_target_local_ned_send(
-            0, stack.sysid, 1, mavutil.mavlink.MAV_FRAME_LOCAL_NED, 0b110111111000,
+            0, stack.sysid, 1, M.MAV_FRAME_LOCAL_NED, 0b110111111000,
             3.0, 2.0, 5.0, 0, 0, 0, 0, 0, 0, 0, 0,
         )  # fmt: skip
         time.sleep(0.05)
@@ -114,8 +119,8 @@ def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(sta
         worst = max(worst, abs(p.x - 3.0), abs(p.y - 2.0), abs(p.z - 5.0))
     assert worst < 0.02
     assert (ap.stop(), sim.stop()) == (0, 0)
-    ticks = int(ap.output().split("overruns ")[1].split("/")[1].split(";")[0])
-    sim_t = float(sim.output().split("stopped at t=")[1].split(" ")[0])
+    ticks = int(re.findall(r"overruns \d+/(\d+)", ap.output())[-1])
+    sim_t = number(sim.output(), "stopped at t")
     assert ticks == pytest.approx(100 * sim_t, rel=0.1)  # one tick per 10 ms of the vehicle
 
 
@@ -139,10 +144,10 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
         if msg is not None:
             got[msg.get_type()] = msg
     assert wanted <= set(got), wanted - set(got)
-    assert got["MISSION_CURRENT"].mission_state == mavutil.mavlink.MISSION_STATE_NO_MISSION
+    assert got["MISSION_CURRENT"].mission_state == M.MISSION_STATE_NO_MISSION
     status, fix_bits = (
         got["SYS_STATUS"],
-        (mavutil.mavlink.MAV_SYS_STATUS_SENSOR_GPS | mavutil.mavlink.MAV_SYS_STATUS_PREARM_CHECK),
+        (M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_PREARM_CHECK),
     )
     assert status.onboard_control_sensors_present & fix_bits == fix_bits
     assert status.onboard_control_sensors_health & fix_bits == fix_bits  # fixes arrive: armable
@@ -157,29 +162,38 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
     assert (ap.stop(), sim.stop()) == (0, 0)
 
 
+def _median_interval_ms(stack, kind: str, n: int = 12) -> float:
+    """The median step of ``time_boot_ms`` (simulation time) between ``n`` messages of a
+    stream: its period as the vehicle keeps it, whatever the wall clock did meanwhile."""
+    stamps = []
+    while len(stamps) < n:
+        msg = stack.recv(kind, 10.0)
+        assert msg is not None, f"the {kind} stream stopped"
+        stamps.append(msg.time_boot_ms)
+    return statistics.median(b - a for a, b in zip(stamps, stamps[1:], strict=False))
+
+
 def test_a_ground_station_sets_the_rate_of_a_stream(stack):
-    """SET_MESSAGE_INTERVAL, as MAVSDK's set_rate_* and QGroundControl send it."""
-    sim = stack.sitl()
+    """SET_MESSAGE_INTERVAL, as MAVSDK's set_rate_* and QGroundControl send it. The rate is in
+    simulation time: at --speedup 4 a 2 Hz stream comes every 0.5 s of simulation time."""
+    sim = stack.sitl("--speedup", "4")
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    cmd = mavutil.mavlink
-    attitude = cmd.MAVLINK_MSG_ID_ATTITUDE
-    assert stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, 500_000).result == 0
+    attitude = M.MAVLINK_MSG_ID_ATTITUDE
+    assert _median_interval_ms(stack, "ATTITUDE") < 300  # the default: 10 Hz, 20 Hz wall cap
+    assert stack.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, 500_000).result == 0
     gcs = stack.gcs()
     gcs.mav.command_long_send(
-        stack.sysid, 1, cmd.MAV_CMD_GET_MESSAGE_INTERVAL, 0, attitude, 0, 0, 0, 0, 0, 0
+        stack.sysid, 1, M.MAV_CMD_GET_MESSAGE_INTERVAL, 0, attitude, 0, 0, 0, 0, 0, 0
     )
     reply = stack.recv("MESSAGE_INTERVAL", 3.0, lambda m: m.message_id == attitude)
     assert reply is not None and reply.interval_us == 500_000  # before its ACK, as ArduPilot
-    stack.recv("ATTITUDE", 2.0)
-    end, n = time.time() + 4.0, 0
-    while time.time() < end:
-        n += gcs.recv_match(type="ATTITUDE", blocking=True, timeout=0.2) is not None
-    assert 6 <= n <= 10  # 2 Hz (the default is 10 Hz)
-    heartbeat = cmd.MAVLINK_MSG_ID_HEARTBEAT
-    refused = stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, heartbeat, -1)
-    assert refused.result == cmd.MAV_RESULT_DENIED
-    assert stack.command(cmd.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, -1).result == 0
+    stack.recv("ATTITUDE", 2.0)  # one at the old rate may be on its way
+    assert 500 <= _median_interval_ms(stack, "ATTITUDE") <= 530  # 2 Hz, to a tick or three
+    heartbeat = M.MAVLINK_MSG_ID_HEARTBEAT
+    refused = stack.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, heartbeat, -1)
+    assert refused.result == M.MAV_RESULT_DENIED
+    assert stack.command(M.MAV_CMD_SET_MESSAGE_INTERVAL, attitude, -1).result == 0
     stack.recv("ATTITUDE", 1.0)  # one may already be on its way
     assert stack.recv("ATTITUDE", 2.0) is None
     assert stack.recv("HEARTBEAT", 2.0) is not None
@@ -197,8 +211,8 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
     def other_than_ours(sysid: int) -> int:  # the stack's sysid follows its instance
         return sysid if sysid != stack.sysid else sysid + 1
 
-    foreign = mavutil.mavlink.MAVLink(None, srcSystem=other_than_ours(77), srcComponent=1)
-    bad_fix = mavutil.mavlink.MAVLink_odometry_message(
+    foreign = M.MAVLink(None, srcSystem=other_than_ours(77), srcComponent=1)
+    bad_fix = M.MAVLink_odometry_message(
         1, 1, 12, float("nan"), 0, 0, [1, 0, 0, 0], *[0.0] * 6, [0.0] * 21, [0.0] * 21
     ).pack(foreign)
     payloads = [
@@ -221,14 +235,12 @@ def test_malformed_and_foreign_datagrams_are_dropped(stack):
     after = _position(stack, before.time_boot_ms + 1000)
     assert after is not None and abs(after.z - before.z) < 0.05  # still holding
     hb = stack.recv("HEARTBEAT", 3.0)
-    assert hb.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED  # foreign disarm ignored
+    assert hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED  # foreign disarm ignored
     ap_code, sim_code = ap.stop(), sim.stop()
     assert (ap_code, sim_code) == (0, 0)
-    sim_bad = int(sim.output().split("bad datagrams ")[1].split(",")[0])
-    assert sim_bad >= 50 * 3
-    gcs_bad = int(ap.output().split("gcs ")[-1].split(",")[0])
-    assert gcs_bad >= 50 * 3
-    assert "foreign 0," not in ap.output()
+    assert number(sim.output(), "bad datagrams") >= 50 * 3
+    assert number(ap.output(), "gcs") >= 50 * 3
+    assert number(ap.output(), "foreign") > 0
 
 
 def test_commands_with_nan_or_infinite_parameters_are_refused_and_change_nothing(stack):
@@ -240,39 +252,36 @@ def test_commands_with_nan_or_infinite_parameters_are_refused_and_change_nothing
     stack.set_mode(POSHOLD)
     assert stack.arm().result == 0
     nan, inf = float("nan"), float("inf")
-    cmd = mavutil.mavlink
-    custom = cmd.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+    custom = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
     bad = [
-        (cmd.MAV_CMD_DO_SET_MODE, custom, nan),
-        (cmd.MAV_CMD_DO_SET_MODE, nan, 19),
-        (cmd.MAV_CMD_DO_SET_MODE, custom, inf),
-        (cmd.MAV_CMD_DO_SET_MODE, custom, 19.5),
-        (cmd.MAV_CMD_COMPONENT_ARM_DISARM, nan),
-        (cmd.MAV_CMD_COMPONENT_ARM_DISARM, 0.3),
-        (cmd.MAV_CMD_DO_SET_MISSION_CURRENT, nan),
-        (cmd.MAV_CMD_DO_SET_MISSION_CURRENT, -inf),
-        (cmd.MAV_CMD_REQUEST_MESSAGE, nan),
-        (cmd.MAV_CMD_REQUEST_MESSAGE, inf),
+        (M.MAV_CMD_DO_SET_MODE, custom, nan),
+        (M.MAV_CMD_DO_SET_MODE, nan, 19),
+        (M.MAV_CMD_DO_SET_MODE, custom, inf),
+        (M.MAV_CMD_DO_SET_MODE, custom, 19.5),
+        (M.MAV_CMD_COMPONENT_ARM_DISARM, nan),
+        (M.MAV_CMD_COMPONENT_ARM_DISARM, 0.3),
+        (M.MAV_CMD_DO_SET_MISSION_CURRENT, nan),
+        (M.MAV_CMD_DO_SET_MISSION_CURRENT, -inf),
+        (M.MAV_CMD_REQUEST_MESSAGE, nan),
+        (M.MAV_CMD_REQUEST_MESSAGE, inf),
     ]
     for command, *params in bad:
         ack = stack.command(command, *params)
-        assert ack.result == cmd.MAV_RESULT_DENIED, (command, params)
-    start = stack.command(cmd.MAV_CMD_MISSION_START, -inf)  # no mission: refused, alive
-    assert start.result == cmd.MAV_RESULT_DENIED
+        assert ack.result == M.MAV_RESULT_DENIED, (command, params)
+    start = stack.command(M.MAV_CMD_MISSION_START, -inf)  # no mission: refused, alive
+    assert start.result == M.MAV_RESULT_DENIED
     hb = stack.recv("HEARTBEAT", 3.0)
-    assert hb.custom_mode == POSHOLD and hb.base_mode & cmd.MAV_MODE_FLAG_SAFETY_ARMED
+    assert hb.custom_mode == POSHOLD and hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
     assert ap.alive()
     assert (ap.stop(), sim.stop()) == (0, 0)
-    assert "failed messages 0;" in ap.output()
+    assert number(ap.output(), "failed messages") == 0
 
 
 def _param_set(stack, name: str, value: float):
     """PARAM_SET, resent until its PARAM_VALUE comes back (as ground stations do)."""
     m = stack.gcs()
     for _ in range(10):
-        m.mav.param_set_send(
-            stack.sysid, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32
-        )
+        m.mav.param_set_send(stack.sysid, 1, name.encode(), value, M.MAV_PARAM_TYPE_REAL32)
         reply = stack.recv("PARAM_VALUE", 1.0, lambda p: p.param_id == name)
         if reply is not None:
             return reply
@@ -303,26 +312,64 @@ def test_bad_parameter_values_are_refused_and_good_ones_persist(stack):
     assert kept.param_value == pytest.approx(3.0)
 
 
-def test_losing_the_ground_station_takes_the_configured_action(stack):
+def _armed(hb) -> bool:
+    return bool(hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED)
+
+
+def _listen(stack, seconds: float) -> list:
+    """HEARTBEAT and STATUSTEXT heard while the ground station says nothing for ``seconds``
+    of wall time (the GCS failsafe judges silence on the wall clock: this is its stimulus)."""
+    heard, end = [], time.monotonic() + seconds
+    while time.monotonic() < end:
+        msg = stack.gcs().recv_match(type=["HEARTBEAT", "STATUSTEXT"], blocking=True, timeout=0.2)
+        if msg is not None:
+            heard.append(msg)
+    return heard
+
+
+GCS_LOSS = [
+    (0, None),  # off: nothing happens
+    (1, (True, GUIDED)),  # warn: the text only
+    (2, (False, GUIDED)),  # disarm
+    (3, (True, POSHOLD)),  # hold
+    (4, (True, Mode.SURFACE)),  # surface
+]
+
+
+@pytest.mark.parametrize(
+    ("action", "after"), GCS_LOSS, ids=[f"FS_GCS_ENABLE {a}" for a, _ in GCS_LOSS]
+)
+def test_losing_the_ground_station_takes_the_configured_action(stack, action, after):
+    """Armed in GUIDED, the ground station falls silent for longer than FS_GCS_TIMEOUT: the
+    vehicle says so and acts as FS_GCS_ENABLE says, CRITICAL until the link is back."""
     stack.sitl("--lockstep")
     stack.autopilot()
     stack.wait_heartbeat()
-    _param_set(stack, "FS_GCS_TIMEOUT", 1.0)
-    assert _param_set(stack, "FS_GCS_ENABLE", 4).param_value == 4  # surface
+    assert _param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
+    assert _param_set(stack, "FS_GCS_ENABLE", action).param_value == action
     stack.send_gcs_heartbeat()
-    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.set_mode(GUIDED).result == 0
     assert stack.arm().result == 0
-    stack.send_gcs_heartbeat()
-    text = stack.recv("STATUSTEXT", 6.0, lambda m: "GCS lost" in m.text)
+    stack.send_gcs_heartbeat()  # then silence
+    if after is None:
+        heard = _listen(stack, 3.0)  # three timeouts
+        assert not [m.text for m in heard if m.get_type() == "STATUSTEXT" and "GCS" in m.text]
+        beats = [m for m in heard if m.get_type() == "HEARTBEAT"]
+        assert len(beats) >= 2
+        assert all(_armed(m) and m.custom_mode == GUIDED for m in beats)
+        assert all(m.system_status == M.MAV_STATE_ACTIVE for m in beats)
+        return
+    text = stack.recv("STATUSTEXT", 10.0, lambda m: "GCS lost" in m.text)
     assert text is not None
-    hb = stack.recv("HEARTBEAT", 3.0, lambda m: m.custom_mode == 9)
-    assert hb is not None  # SURFACE
-    assert hb.system_status == mavutil.mavlink.MAV_STATE_CRITICAL  # while the link is lost
-    deadline, back = time.time() + 6.0, None
-    while back is None and time.time() < deadline:
+    hb = stack.recv("HEARTBEAT", 3.0)
+    assert (_armed(hb), hb.custom_mode) == after
+    assert hb.system_status == M.MAV_STATE_CRITICAL  # while the link is lost
+    deadline, back = time.monotonic() + 10.0, None
+    while back is None and time.monotonic() < deadline:
         stack.send_gcs_heartbeat()  # the link comes back, and stays
-        back = stack.recv("HEARTBEAT", 0.3, lambda m: m.system_status != 5)
-    assert back is not None and back.system_status == mavutil.mavlink.MAV_STATE_ACTIVE
+        back = stack.recv("HEARTBEAT", 0.3, lambda m: m.system_status != M.MAV_STATE_CRITICAL)
+    assert back is not None
+    assert back.system_status == (M.MAV_STATE_ACTIVE if after[0] else M.MAV_STATE_STANDBY)
 
 
 def test_an_arm_after_a_silence_is_contact_and_is_not_undone_by_the_gcs_failsafe(stack):
@@ -345,6 +392,6 @@ def test_an_arm_after_a_silence_is_contact_and_is_not_undone_by_the_gcs_failsafe
         if msg is not None and msg.get_type() == "STATUSTEXT":
             assert "GCS lost" not in msg.text, msg.text
         elif msg is not None:
-            armed.append(bool(msg.base_mode & mavutil.mavlink.MAV_MODE_FLAG_SAFETY_ARMED))
+            armed.append(bool(msg.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED))
     assert armed and all(armed)
     assert (ap.stop(), sim.stop()) == (0, 0)

@@ -4,76 +4,12 @@ the MCAP log it records; kept across an autopilot restart."""
 import json
 import math
 import signal
-import subprocess
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-from pymavlink import mavutil
 
-from tools.stack import BIN
-
-M = mavutil.mavlink
-HELIX_SEQ = 4
-
-
-def groundstation(stack, *args, timeout=240):
-    return subprocess.run(
-        [str(BIN / "groundstation"), "--connect", f"udpin:127.0.0.1:{stack.gcs_port}", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-
-
-def plan(path, items):
-    """A QGroundControl .plan file of simple items (command, frame, params[7])."""
-    doc = {
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "test",
-        "mission": {
-            "items": [
-                {
-                    "type": "SimpleItem",
-                    "command": c,
-                    "frame": f,
-                    "params": p,
-                    "autoContinue": True,
-                    "doJumpId": i + 1,
-                }
-                for i, (c, f, p) in enumerate(items)
-            ]
-        },
-    }
-    path.write_text(json.dumps(doc))
-
-
-def survey_with_helix(path):
-    local, nan = M.MAV_FRAME_LOCAL_NED, None
-    plan(
-        path,
-        [
-            (M.MAV_CMD_NAV_WAYPOINT, local, [0, 0.3, 0, nan, 6.0, 0.0, 2.0]),
-            (M.MAV_CMD_NAV_WAYPOINT, local, [0, 0.3, 0, nan, 6.0, 6.0, 3.0]),
-            (M.MAV_CMD_DO_CHANGE_SPEED, local, [1, 0.4, -1, 0, 0, 0, 0]),
-            (M.MAV_CMD_CONDITION_YAW, local, [30, 0, 0, 0, 0, 0, 0]),
-            (M.MAV_CMD_NAV_LOITER_TURNS, local, [1, 0, 3.0, 0, 6.0, 9.0, 5.0]),
-        ],
-    )
-
-
-def read_log(path):
-    topics: dict[str, list[dict]] = {}
-    with open(path, "rb") as f:
-        for _, channel, message in make_reader(f).iter_messages():
-            topic = channel.topic.split("/", 2)[2]
-            topics.setdefault(topic, []).append(json.loads(message.data))
-    return topics
-
-
-def by_time(rows, *fields):
-    return {round(r["t"], 3): tuple(r[f] for f in fields) for r in rows}
+from tests.support.missions import HELIX_SEQ, by_time, read_topics, survey_with_helix
+from tests.support.processes import groundstation
 
 
 def test_waypoints_and_a_helix_fly_accurately_in_lockstep(stack, tmp_path):
@@ -85,7 +21,7 @@ def test_waypoints_and_a_helix_fly_accurately_in_lockstep(stack, tmp_path):
         stack, "run", str(mission), "--record", str(log), "--zenoh-endpoint", stack.zenoh
     )
     assert flown.returncode == 0, flown.stderr[-2000:]
-    topics = read_log(log)
+    topics = read_topics(log)
     truth = by_time(topics["sim/truth"], "x", "y", "z", "psi")
     tracked = [r for r in topics["control/setpoint"] if r["x"] is not None]  # null: disarmed
     setpoint = by_time(tracked, "x", "y", "z", "psi")

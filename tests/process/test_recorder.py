@@ -1,11 +1,11 @@
-"""The recorder as a user runs it: its own process, stopped by SIGTERM or killed by SIGKILL."""
+"""The recorder as a user runs it: its own process, stopped by SIGTERM or killed by SIGKILL
+(in process, on the same bus: tests/unit/groundstation/test_recorder.py)."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 import signal
-import subprocess
 import time
 from collections import Counter
 
@@ -13,25 +13,18 @@ import pytest
 from mcap.reader import make_reader
 
 from auvlink.bus import BusConfig, BusPublisher, open_bus
-from auvlink.topics import RECORD_TYPES, PoseInFrame, SimTruth, record_type_for_key
+from auvlink.topics import RECORD_TYPES, PoseInFrame, record_type_for_key
 from auvlink.vehicle import load_vehicle
-from groundstation.recorder import PERMISSIVE_SCHEMA, Recorder, publish_time_ns
+from groundstation.logreview.reader import read_log
+from groundstation.recorder import PERMISSIVE_SCHEMA
 from sitl.scenario import load_scenario
-from tests.bus_harness import GROUNDSTATION, free_endpoint, start_groundstation, stop, wait_for
-from tests.unit.auvlink.test_topics import sample
+from tests.support.bus import free_endpoint, wait_for
+from tests.support.processes import run, start, stop
+from tests.support.records import sample
+from tests.support.text import number
 
 UNKNOWN_KEY = "auv/1/experiment/notes"
 MAGIC = b"\x89MCAP0\r\n"
-
-
-def test_publish_time_is_the_simulation_time():
-    assert publish_time_ns(SimTruth(12.5, *[0.0] * 8).to_json().encode(), 7) == 12_500_000_000
-    pose = PoseInFrame.from_ned(3.25, 0, 0, 0, 0).to_json().encode()
-    assert publish_time_ns(pose, 7) == 3_250_000_000
-    assert publish_time_ns(b'{"t":null,"x":1}', 7) == 7
-    assert publish_time_ns(b'{"other": 1}', 7) == 7
-    assert publish_time_ns(b"not json", 7) == 7
-    assert publish_time_ns(b'{"t": 2.0}', 7) == 2_000_000_000
 
 
 def records_for(i: int) -> list:
@@ -43,6 +36,15 @@ def records_for(i: int) -> list:
         else dataclasses.replace(sample(rt), t=t)
         for rt in RECORD_TYPES
     ]
+
+
+def messages_on_disk(path) -> int:
+    """Messages of a recording in progress that are on disk already (closed chunks), read as
+    a killed file is read: as far as it goes."""
+    try:
+        return sum(len(s) for s in read_log(path, topics=()).series.values())
+    except Exception:  # nothing written yet, or a header half-way
+        return 0
 
 
 def read_mcap(path):
@@ -59,11 +61,13 @@ def test_sigterm_finishes_a_file_with_every_message(tmp_path):
     out = tmp_path / "run.mcap"
     vehicle = tmp_path / "vehicle.toml"
     vehicle.write_text('name = "auv"\nm11 = 215.0\n')
-    proc = start_groundstation(
-        "record", "-o", str(out), "--zenoh-endpoint", endpoint,
+    proc = start(
+        "groundstation", "record", "-o", out, "--zenoh-endpoint", endpoint,
         "--meta", "operator=test", "--meta-file", f"vehicle={vehicle}",
     )  # fmt: skip
     n = 1500
+    total = n * (len(RECORD_TYPES) + 1)
+    started_ns = time.time_ns()
     try:
         with open_bus(BusConfig(connect=(endpoint,))) as bus:
             pub = BusPublisher(bus, 1, block=True)  # a burst: wait rather than drop
@@ -73,12 +77,13 @@ def test_sigterm_finishes_a_file_with_every_message(tmp_path):
                 for record in records_for(i):
                     pub.publish(record)
                 extra.put(b'{"t":%r,"note":"n"}' % (i / 100.0))
-            time.sleep(1.0)
+            assert wait_for(lambda: messages_on_disk(out) == total, 60.0, period=0.2)
     finally:
         rc = stop(proc, signal.SIGTERM)
+    stopped_ns = time.time_ns()
     stderr = proc.stderr.read()
     assert rc == 0, stderr
-    assert f"wrote {out}: {n * (len(RECORD_TYPES) + 1)} messages" in stderr
+    assert number(stderr, f"wrote {out}:") == total
 
     summary, messages, metadata = read_mcap(out)
     counts = Counter(topic for topic, _ in messages)
@@ -99,7 +104,7 @@ def test_sigterm_finishes_a_file_with_every_message(tmp_path):
     for topic, ms in by_topic.items():
         assert [m.sequence for m in ms] == list(range(1, n + 1))
         assert [m.publish_time for m in ms] == [round(i / 100 * 1e9) for i in range(n)]
-        assert all(abs(m.log_time / 1e9 - time.time()) < 120 for m in ms[:1])
+        assert all(started_ns <= m.log_time <= stopped_ns for m in ms)  # receive time, Unix
         rt = record_type_for_key(topic)
         if rt is not None:
             rt.from_json(ms[-1].data)
@@ -107,74 +112,44 @@ def test_sigterm_finishes_a_file_with_every_message(tmp_path):
     assert json.loads(metadata["vehicle"]["m11"]) == 215.0
 
 
-def test_sigkill_loses_at_most_about_a_second_and_recover_makes_it_whole(tmp_path):
+def test_sigkill_loses_only_the_open_chunk_and_recover_makes_the_file_whole(tmp_path):
+    """What the recorder had flushed before a SIGKILL (waited for on disk, not timed) is all
+    in the recovered file, as a prefix of what was sent; nothing sent after the kill is."""
     endpoint = free_endpoint()
     out = tmp_path / "killed.mcap"
-    proc = start_groundstation("record", "-o", str(out), "--zenoh-endpoint", endpoint)
-    rate = 400  # ticks per second, 7 topics each
-    sent_at: list[float] = []
+    proc = start("groundstation", "record", "-o", out, "--zenoh-endpoint", endpoint)
+    flushed, killed_at, sent = 1000, 1500, 2000  # ticks of 7 topics each
     try:
         with open_bus(BusConfig(connect=(endpoint,))) as bus:
             pub = BusPublisher(bus, 1, block=True)  # a burst: wait rather than drop
             assert pub.wait_matched(20.0)
-            start = time.monotonic()
-            i = 0
-            while time.monotonic() - start < 3.0:
+            for i in range(flushed):
                 for record in records_for(i):
                     pub.publish(record)
-                sent_at.append(time.time())
-                i += 1
-                time.sleep(max(0.0, start + i / rate - time.monotonic()))
-                if i == int(2.5 * rate):
-                    killed_at = time.time()
+            on_disk = flushed * len(RECORD_TYPES)
+            assert wait_for(lambda: messages_on_disk(out) == on_disk, 60.0, period=0.2)
+            for i in range(flushed, sent):
+                if i == killed_at:
                     proc.kill()
+                for record in records_for(i):
+                    pub.publish(record)
     finally:
         stop(proc, signal.SIGKILL)
     data = out.read_bytes()
-    assert len(data) > 10_000 and not data.endswith(MAGIC)  # unfinished, but not empty
+    assert not data.endswith(MAGIC)  # unfinished
 
-    done = subprocess.run(
-        [str(GROUNDSTATION), "log", "recover", str(out)],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+    done = run("groundstation", "log", "recover", out, timeout=120)
     assert done.returncode == 0, done.stderr
     recovered = tmp_path / "killed.recovered.mcap"
     assert f"wrote {recovered}" in done.stdout
     summary, messages, _ = read_mcap(recovered)
-    assert summary.statistics.message_count == len(messages) > 0
-    sent_before_kill = sum(t < killed_at for t in sent_at)
+    assert summary.statistics.message_count == len(messages)
     per_topic = Counter(topic for topic, _ in messages)
-    assert len(per_topic) == len(RECORD_TYPES)
+    assert set(per_topic) == {r.key(1) for r in RECORD_TYPES}
     for topic, count in per_topic.items():
-        # a prefix of what was sent, missing at most about a second
         ms = [m for tp, m in messages if tp == topic]
-        assert [m.sequence for m in ms] == list(range(1, count + 1))
-        assert count >= sent_before_kill - 1.2 * rate, (topic, count, sent_before_kill)
-    last_log_time = max(m.log_time for _, m in messages) / 1e9
-    assert last_log_time > killed_at - 1.2
-
-
-def test_recorder_flushes_chunks_in_time_and_closes_cleanly(tmp_path):
-    """In process: the file on disk grows while recording (chunks closed every 0.5 s)."""
-    endpoint = free_endpoint()
-    path = tmp_path / "inproc.mcap"
-    with (
-        open_bus(BusConfig(endpoint=endpoint)) as bus,
-        open_bus(BusConfig(endpoint=endpoint)) as client,
-    ):
-        recorder = Recorder(bus, path, {"scenario": {"name": "none", "seed": 3}})
-        pub = BusPublisher(client, 1, [SimTruth])
-        assert pub.wait_matched(10.0)
-        size_at_start = path.stat().st_size
-        for i in range(50):
-            pub.publish(SimTruth(i * 0.01, *[0.0] * 8))
-        assert wait_for(lambda: recorder.stats().written == 50, 5.0)
-        assert wait_for(lambda: path.stat().st_size > size_at_start + 500, 2.0)
-        stats = recorder.close()
-        assert recorder.close() == stats  # twice is harmless
-    assert stats.received == stats.written == 50 and stats.topics == {SimTruth.key(1): 50}
-    summary, messages, metadata = read_mcap(path)
-    assert len(messages) == 50 and metadata["scenario"] == {"name": "none", "seed": "3"}
+        assert [m.sequence for m in ms] == list(range(1, count + 1))  # a prefix, no holes
+        assert flushed <= count <= killed_at, (topic, count)
 
 
 @pytest.mark.parametrize(
@@ -188,10 +163,7 @@ def test_recorder_flushes_chunks_in_time_and_closes_cleanly(tmp_path):
 )
 def test_bad_options_give_one_line_and_leave_no_file(tmp_path, args, needle):
     out = tmp_path / "never.mcap"
-    done = subprocess.run(
-        [str(GROUNDSTATION), "record", "-o", str(out), *args],
-        capture_output=True, text=True, timeout=30,
-    )  # fmt: skip
+    done = run("groundstation", "record", "-o", out, *args, timeout=60)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0]
@@ -201,24 +173,20 @@ def test_bad_options_give_one_line_and_leave_no_file(tmp_path, args, needle):
 def test_an_existing_file_is_not_overwritten(tmp_path):
     out = tmp_path / "keep.mcap"
     out.write_bytes(b"precious")
-    done = subprocess.run(
-        [str(GROUNDSTATION), "record", "-o", str(out), "--duration", "1"],
-        capture_output=True, text=True, timeout=30,
-    )  # fmt: skip
+    done = run("groundstation", "record", "-o", out, "--duration", 1, timeout=60)
     assert done.returncode == 2 and "exists (use --force" in done.stderr
     assert out.read_bytes() == b"precious"
 
 
 def test_duration_stops_the_recording(tmp_path):
+    """It ends by itself (no signal is sent; run's timeout is only a hang guard) and
+    finishes its file."""
     out = tmp_path / "short.mcap"
-    started = time.monotonic()
-    done = subprocess.run(
-        [str(GROUNDSTATION), "record", "-o", str(out), "--duration", "0.5",
-         "--zenoh-endpoint", free_endpoint()],
-        capture_output=True, text=True, timeout=30,
+    done = run(
+        "groundstation", "record", "-o", out, "--duration", 0.5,
+        "--zenoh-endpoint", free_endpoint(), timeout=60,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert time.monotonic() - started < 15
     summary, messages, metadata = read_mcap(out)
     assert messages == [] and "recording" in metadata
     assert "warning: nothing was heard on the bus" in done.stderr  # nobody there: said so

@@ -1,40 +1,52 @@
 """Scenarios on the real processes: a navigation dropout trips the failsafe, a lossy link
 does not stop a mission, a thruster that dies mid-mission is found and flown without."""
 
-import subprocess
 import time
 
 import numpy as np
+import pytest
 from pymavlink import mavutil
 
-from tests.process.test_missions import by_time, groundstation, plan, read_log, survey_with_helix
-from tools.stack import BIN
+from auvlink.mavlink.modes import Mode
+from tests.support.missions import by_time, plan, read_topics, survey_with_helix
+from tests.support.processes import groundstation, run
+from tests.support.text import number
 
 M = mavutil.mavlink
-
-POSHOLD = 16
+FS_NAV_TIMEOUT = 1.0
+"""The parameter's default, in seconds of simulation time in lockstep."""
 
 
 def test_a_dropout_longer_than_the_timeout_trips_the_failsafe_in_lockstep(stack, tmp_path):
+    """The dropout starts 3 s after arming; the failsafe trips FS_NAV_TIMEOUT later, counted on
+    the simulation clock of the bus records (the run is many times faster than real time)."""
     scenario = tmp_path / "dropout.toml"
     scenario.write_text(
         'name = "dropout"\n[[event]]\nat = 3.0\ntype = "nav-dropout"\nduration = 4.0\n'
     )
+    log = tmp_path / "dropout.mcap"
+    recorder = stack.recorder(log)
+    stack.wait_bus()
     sim = stack.sitl("--lockstep", "--scenario", str(scenario))
-    stack.autopilot()
+    ap = stack.autopilot()
     stack.wait_heartbeat()
-    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.set_mode(Mode.POSHOLD).result == 0
     assert stack.arm().result == 0
     lost = stack.recv("STATUSTEXT", 20.0, lambda m: "navigation fix lost" in m.text)
     assert lost is not None
     back = stack.recv("STATUSTEXT", 20.0, lambda m: "Navigation fix back" in m.text)
     assert back is not None
     hb = stack.recv("HEARTBEAT", 5.0)
-    assert hb.system_status == 5  # MAV_STATE_CRITICAL: latched until the pilot acts
-    assert stack.set_mode(POSHOLD).result == 0
-    assert stack.recv("HEARTBEAT", 5.0, lambda m: m.system_status == 4) is not None  # ACTIVE
-    sim.stop()
-    assert "dropped 400" in sim.output()  # 4 s at 100 Hz
+    assert hb.system_status == M.MAV_STATE_CRITICAL  # latched until the pilot acts
+    assert stack.set_mode(Mode.POSHOLD).result == 0
+    active = stack.recv("HEARTBEAT", 5.0, lambda m: m.system_status == M.MAV_STATE_ACTIVE)
+    assert active is not None
+    assert (ap.stop(), sim.stop(), recorder.stop()) == (0, 0, 0)
+    assert number(sim.output(), "dropped") == 400  # 4 s at 100 Hz
+    status = read_topics(log)["status"]
+    armed_at = min(r["t"] for r in status if r["armed"])
+    tripped_at = min(r["t"] for r in status if "nav" in r["failsafe"])
+    assert tripped_at - armed_at == pytest.approx(3.0 + FS_NAV_TIMEOUT, abs=0.05)  # 5 ticks
 
 
 def test_a_recorded_mission_cut_by_a_failsafe_has_the_failsafe_in_its_log(stack, tmp_path):
@@ -48,7 +60,7 @@ def test_a_recorded_mission_cut_by_a_failsafe_has_the_failsafe_in_its_log(stack,
         stack, "run", str(mission), "--record", str(log), "--zenoh-endpoint", stack.zenoh
     )
     assert flown.returncode == 2 and "mission interrupted" in flown.stderr
-    failsafes = {r["failsafe"] for r in read_log(log)["status"]}
+    failsafes = {r["failsafe"] for r in read_topics(log)["status"]}
     assert "nav" in failsafes, failsafes  # the log goes on past the moment it was cut
 
 
@@ -60,19 +72,16 @@ def test_a_mission_completes_over_a_lossy_simulator_link(stack, tmp_path):
     flown = groundstation(stack, "run", str(mission))
     assert flown.returncode == 0, flown.stderr[-2000:]
     sim.stop()
-    resends = int(sim.output().split("resends ")[1].split(",")[0])
-    assert resends > 100  # the loss was real, and lockstep rode through it
+    assert number(sim.output(), "resends") > 100  # the loss was real, and lockstep rode through it
 
 
 def test_a_scenario_file_with_a_mistake_is_refused_naming_the_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('name = "x"\n\n[[event]]\nat = 1.0\ntype = "current"\nnorht = 0.3\n')
-    run = subprocess.run(
-        [str(BIN / "sitl"), "--scenario", str(bad)], capture_output=True, text=True, timeout=30
-    )
-    assert run.returncode == 2
-    assert run.stderr.count("\n") == 1  # one clear line
-    assert f"{bad}:6" in run.stderr and "norht" in run.stderr
+    done = run("sitl", "--scenario", bad, timeout=60)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1  # one clear line
+    assert number(done.stderr, f"{bad}:") == 6 and "norht" in done.stderr
 
 
 def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
@@ -89,16 +98,14 @@ def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
     sim = stack.sitl("--speedup", "4", "--scenario", str(bad_link))
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    assert stack.set_mode(POSHOLD).result == 0
+    assert stack.set_mode(Mode.POSHOLD).result == 0
     assert stack.arm().result == 0
     time.sleep(4.0)
     assert (ap.stop(), sim.stop(), recorder.stop()) == (0, 0, 0)
-    late = int(ap.output().split(" late ")[1].split(",")[0])
-    assert late > 20  # the link did overtake fixes
+    assert number(ap.output(), "late") > 20  # the link did overtake fixes
     link = sim.output().split("link to autopilot ")[1].split(";")[0]  # the simulator says so
-    reordered = int(link.split("reordered ")[1])
-    assert link.startswith("lost 0,") and reordered > 20
-    estimate = read_log(log)["nav/estimate"]
+    assert number(link, "lost") == 0 and number(link, "reordered") > 20
+    estimate = read_topics(log)["nav/estimate"]
     times = [r["t"] for r in estimate]
     assert len(times) > 500 and all(b > a for a, b in zip(times, times[1:], strict=False))
 
@@ -134,7 +141,7 @@ def test_a_thruster_failing_mid_mission_is_reported_and_flown_without(stack, tmp
     )
     assert flown.returncode == 0, flown.stderr[-2000:]
     assert "thruster 1 (front-right) failed: allocation without it" in flown.stdout
-    topics = read_log(log)
+    topics = read_topics(log)
     status = topics["status"]
     armed_at = min(r["t"] for r in status if r["armed"])
     failed = [r["t"] - armed_at for r in status if r["failed_thrusters"] == ["front-right"]]

@@ -2,18 +2,21 @@
 replayed packets change nothing and are counted, and a key others can read is refused."""
 
 import os
-import subprocess
 import time
 
 import pytest
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink2
 
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.signing import write_signing_key
-from tools.stack import BIN, Stack
+from tests.support.processes import groundstation, run
+from tests.support.text import number
+from tools.stack import Stack
 
 M = mavutil.mavlink
 KEY = bytes(range(32))
+OTHER_KEY = bytes(reversed(KEY))
 
 
 @pytest.fixture
@@ -32,20 +35,19 @@ def stack(tmp_path, key_file):
     s.close()
 
 
-def groundstation(stack, key_file, *args):
-    return subprocess.run(
-        [
-            str(BIN / "groundstation"),
-            "--connect",
-            f"udpin:127.0.0.1:{stack.gcs_port}",
-            "--signing-key",
-            str(key_file),
-            *args,
-        ],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+def signed_sender(key: bytes, link_id: int) -> mavlink2.MAVLink:
+    """A MAVLink 2 sender signing with ``key``, its timestamp now (as a ground station's)."""
+    signer = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+    signer.signing.secret_key = key
+    signer.signing.sign_outgoing = True
+    signer.signing.timestamp = int((time.time() - 1420070400) * 1e5)
+    signer.signing.link_id = link_id
+    return signer
+
+
+def rejected(stack) -> int:
+    """Packets the stopped autopilot dropped as unsigned or badly signed (its exit line)."""
+    return int(number(stack.ap.output(), "unsigned or badly signed"))
 
 
 def armed(stack) -> bool:
@@ -71,47 +73,60 @@ def test_unsigned_and_replayed_commands_change_nothing(stack, key_file):
     assert m.recv_match(type="COMMAND_ACK", blocking=True, timeout=1.0) is None
     assert not armed(stack)
 
-    assert groundstation(stack, key_file, "mode", "POSHOLD").returncode == 0
-    armed_by_key = groundstation(stack, key_file, "arm")
+    assert groundstation(stack, "mode", "POSHOLD", signing_key=key_file).returncode == 0
+    armed_by_key = groundstation(stack, "arm", signing_key=key_file)
     assert armed_by_key.returncode == 0, armed_by_key.stderr
     assert armed(stack)
 
-    signer = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
-    signer.signing.secret_key = KEY
-    signer.signing.sign_outgoing = True
-    signer.signing.timestamp = int((time.time() - 1420070400) * 1e5)
-    signer.signing.link_id = 7
+    signer = signed_sender(KEY, link_id=7)
     disarm = signer.command_long_encode(
         stack.sysid, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 0, 0, 0, 0, 0, 0, 0
     ).pack(signer)
     target = next(iter(m.clients))  # the autopilot's ground-link socket
     m.port.sendto(disarm, target)
     assert stack.recv("HEARTBEAT", 5.0, lambda h: not h.base_mode & 128) is not None
-    assert groundstation(stack, key_file, "arm").returncode == 0
+    assert groundstation(stack, "arm", signing_key=key_file).returncode == 0
     assert armed(stack)
     for _ in range(5):
         m.port.sendto(disarm, target)  # the same signed bytes again: a replay
     time.sleep(1.0)
     assert armed(stack)
-    stack.ap.stop()
-    rejected = int(stack.ap.output().split("unsigned or badly signed ")[1].split(";")[0])
-    assert rejected >= 20 + 5
+    assert stack.ap.stop() == 0
+    assert rejected(stack) >= 20 + 5
+
+
+def test_commands_signed_with_another_key_change_nothing_and_are_counted(stack, key_file, tmp_path):
+    """A ground station whose key is not the vehicle's: it cannot even find the vehicle (its
+    signatures do not check), and its correctly formed, freshly signed commands are dropped."""
+    stack.wait_heartbeat()
+    other_key = tmp_path / "other.hex"
+    write_signing_key(other_key, OTHER_KEY)
+    lost = groundstation(stack, "arm", "--wait", 3, signing_key=other_key)
+    assert lost.returncode == 2 and "bad or missing signature" in lost.stderr
+    m = stack.gcs()
+    target = next(iter(m.clients))  # the autopilot's ground-link socket
+    impostor = signed_sender(OTHER_KEY, link_id=3)
+    commands = [
+        impostor.command_long_encode(
+            stack.sysid, 1, M.MAV_CMD_DO_SET_MODE, 0, 1, Mode.POSHOLD, 0, 0, 0, 0, 0
+        ),
+        impostor.command_long_encode(
+            stack.sysid, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0
+        ),
+    ]
+    for _ in range(10):
+        for command in commands:
+            m.port.sendto(command.pack(impostor), target)  # packed anew: fresh timestamps
+        time.sleep(0.02)
+    assert m.recv_match(type="COMMAND_ACK", blocking=True, timeout=1.0) is None
+    hb = stack.recv("HEARTBEAT", 5.0, lambda h: h.get_srcSystem() == stack.sysid)
+    assert hb.custom_mode == Mode.MANUAL and not armed(stack)
+    assert stack.ap.stop() == 0
+    assert rejected(stack) >= 2 * 10
 
 
 def test_a_key_file_others_can_read_is_refused(tmp_path, key_file):
     os.chmod(key_file, 0o644)
-    run = subprocess.run(
-        [
-            str(BIN / "autopilot"),
-            "--udp",
-            "--signing-key",
-            str(key_file),
-            "--state-dir",
-            str(tmp_path / "s"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=30,
-    )
-    assert run.returncode == 2
-    assert "readable by others" in run.stderr and run.stderr.count("\n") == 1
+    done = run("autopilot", "--udp", "--signing-key", key_file, "--state-dir", tmp_path / "s")
+    assert done.returncode == 2
+    assert "readable by others" in done.stderr and done.stderr.count("\n") == 1

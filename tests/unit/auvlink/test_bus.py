@@ -1,13 +1,11 @@
-"""The Zenoh bus on loopback: rendezvous in any start order, takeover, outside sessions."""
+"""The Zenoh bus on loopback, in process: rendezvous, outside sessions, batching and holding
+publishers (takeover from a listener process: tests/process/test_bus_rendezvous.py)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import subprocess
-import sys
-import threading
 import time
 
 import pytest
@@ -21,49 +19,10 @@ from auvlink.bus import (
     is_loopback,
     open_bus,
 )
+from auvlink.instances import claimed
 from auvlink.topics import RECORD_TYPES, SimTruth, VehicleStatus
-from tests.bus_harness import free_endpoint, outside_session, wait_for
-from tests.unit.auvlink.test_topics import sample
-
-BUS_PROCESS = """
-import sys
-from auvlink.bus import BusConfig, open_bus
-bus = open_bus(BusConfig(endpoint=sys.argv[1]))
-bus.subscribe("auv/**", lambda sample: None)
-print(bus.role, flush=True)
-sys.stdin.read()
-bus.close()
-"""
-
-
-class Inbox:
-    """Collects (key, payload) from a subscriber callback."""
-
-    def __init__(self) -> None:
-        self.items: list[tuple[str, bytes]] = []
-        self.lock = threading.Lock()
-
-    def __call__(self, s) -> None:
-        with self.lock:
-            self.items.append((str(s.key_expr), s.payload.to_bytes()))
-
-    def keys(self) -> set[str]:
-        with self.lock:
-            return {k for k, _ in self.items}
-
-    def count(self, key: str) -> int:
-        with self.lock:
-            return sum(k == key for k, _ in self.items)
-
-
-def bus_process(endpoint: str) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen(
-        [sys.executable, "-c", BUS_PROCESS, endpoint],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    return proc, proc.stdout.readline().strip()
+from tests.support.bus import Inbox, free_endpoint, outside_session, wait_for
+from tests.support.records import sample
 
 
 def listening_sockets_of_this_process() -> list[tuple[str, int]]:
@@ -165,58 +124,11 @@ def test_an_outside_session_sees_every_topic_both_ways(mode):
             outside.close()
 
 
-def test_any_start_order_and_takeover_when_the_listener_dies():
-    endpoint = free_endpoint()
-    first, role = bus_process(endpoint)
-    try:
-        assert role == "listener"
-        inbox = Inbox()
-        with (
-            open_bus(BusConfig(endpoint=endpoint)) as pub_bus,
-            open_bus(BusConfig(endpoint=endpoint)) as sub_bus,
-        ):
-            assert (pub_bus.role, sub_bus.role) == ("client", "client")
-            sub_bus.subscribe("auv/**", inbox)
-            pub = BusPublisher(pub_bus, 1, [SimTruth])
-            assert pub.wait_matched(10.0)
-            pub.publish(sample(SimTruth))
-            assert wait_for(lambda: inbox.count(SimTruth.key(1)) == 1, 10.0)
-
-            first.kill()  # SIGKILL: the listener is gone without a word
-            first.wait()
-            assert wait_for(lambda: pub_bus.listening or sub_bus.listening, 10.0)
-            assert wait_for(lambda: pub.matched(), 10.0)
-            pub.publish(sample(SimTruth))
-            assert wait_for(lambda: inbox.count(SimTruth.key(1)) == 2, 10.0)
-
-            outside, seen = outside_session(endpoint, "client"), Inbox()
-            try:
-                outside.declare_subscriber("auv/**", seen)
-                assert wait_for(lambda: _publish_until_seen(pub, seen), 10.0, period=0.1)
-            finally:
-                outside.close()
-
-            later, later_role = bus_process(endpoint)
-            try:
-                assert later_role == "client"
-            finally:
-                later.stdin.close()
-                assert later.wait(timeout=20) == 0
-    finally:
-        if first.poll() is None:
-            first.kill()
-            first.wait()
-
-
-def _publish_until_seen(pub: BusPublisher, inbox: Inbox) -> bool:
-    pub.publish(sample(SimTruth))
-    return inbox.count(SimTruth.key(1)) > 0
-
-
 def test_default_endpoint_is_7447_on_loopback():
-    """The documented default: an outside session on tcp/127.0.0.1:7447 sees the topics."""
+    """The documented default: an outside session on tcp/127.0.0.1:7447 sees the topics.
+    7447 is instance 0's: claimed, so no other test run or vehicle uses it meanwhile."""
     inbox = Inbox()
-    with open_bus() as bus:
+    with claimed(0), open_bus() as bus:
         outside = outside_session("tcp/127.0.0.1:7447", "peer")
         try:
             outside.declare_subscriber("auv/251/**", inbox)
@@ -271,14 +183,6 @@ def test_config_file_is_used_as_given(tmp_path):
     bad.write_text("{ mode: ")
     with pytest.raises(BusError, match="Zenoh config"):
         open_bus(BusConfig(config_file=str(bad)))
-
-
-def test_a_process_with_a_callback_subscriber_exits_after_close():
-    endpoint = free_endpoint()
-    proc, role = bus_process(endpoint)
-    assert role == "listener"
-    proc.stdin.close()  # the script closes its bus and returns
-    assert proc.wait(timeout=20) == 0
 
 
 def test_a_batching_publisher_holds_records_until_due_and_loses_none():

@@ -1,69 +1,56 @@
-"""The commands' contract for wrong command lines: one `error:` line on stderr, status 2,
-nothing started (errors are one clear line and a non-zero exit)."""
+"""The status line of long work (the commands' error contract as processes:
+tests/process/test_command_lines.py)."""
 
 from __future__ import annotations
 
 import io
-import subprocess
-import sys
+import re
+import threading
 import time
-from pathlib import Path
-
-import pytest
 
 from auvlink.cli import StatusLine
-
-BIN = Path(sys.executable).parent
-
-
-@pytest.mark.parametrize(
-    ("command", "needle"),
-    [
-        (["sitl", "--port", "99999"], "port 99999 is not a UDP port"),
-        (["sitl", "--port", "-1"], "port -1 is not a UDP port"),
-        (["sitl", "--instance", "99999"], "is not a UDP port"),
-        (["sitl", "--zenoh-endpoint", "garbage"], "not a Zenoh endpoint"),
-        (["autopilot", "--udp", "--zenoh-endpoint", "garbage"], "not a Zenoh endpoint"),
-        (["autopilot", "--udp", "--state-dir", "/proc/no-such/dir"], "state directory"),
-        (["autopilot", "--udp", "127.0.0.1:99999"], "99999"),
-        (["groundstation", "record", "-o", "x.mcap", "--zenoh-endpoint", "x"], "Zenoh endpoint"),
-        (["groundstation", "--connect", "udpin:127.0.0.1:9", "mode", "foo"], "unknown mode 'foo'"),
-    ],
-)
-def test_a_wrong_command_line_is_one_error_line_and_status_2(tmp_path, command, needle):
-    done = subprocess.run(
-        [str(BIN / command[0]), *command[1:]],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        cwd=tmp_path,
-    )
-    lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2, done.stderr
-    assert len(lines) == 1 and lines[0].startswith(f"{command[0]}"), lines
-    assert "error: " in lines[0]
-    assert needle in lines[0]
-    assert not list(tmp_path.iterdir())  # nothing written
+from tests.support.bus import wait_for
 
 
 class _Terminal(io.StringIO):
+    """A terminal the status thread writes to while the test reads it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.lock = threading.Lock()
+
     def isatty(self) -> bool:
         return True
+
+    def write(self, text: str) -> int:
+        with self.lock:
+            return super().write(text)
+
+    def text(self) -> str:
+        with self.lock:
+            return self.getvalue()
+
+
+def _seconds_shown(out: str, text: str) -> list[int]:
+    return [int(s) for s in re.findall(rf"{re.escape(text)} \((\d+) s\)", out)]
 
 
 def test_the_status_line_shows_on_a_terminal_what_long_work_does_and_clears_itself():
     terminal = _Terminal()
     with StatusLine("reading big.mcap", stream=terminal) as status:
-        time.sleep(1.2)
+        assert wait_for(
+            lambda: max(_seconds_shown(terminal.text(), "reading big.mcap"), default=0) >= 1, 30
+        )
         status.update("plotting")
-        time.sleep(0.7)
-    out = terminal.getvalue()
-    assert "reading big.mcap (1 s)" in out and "plotting (" in out
+        assert wait_for(lambda: _seconds_shown(terminal.text(), "plotting"), 30)
+    out = terminal.text()
+    shown = _seconds_shown(out, "reading big.mcap") + _seconds_shown(out, "plotting")
+    assert shown == sorted(shown)  # the time since the start, on one clock
     assert out.endswith("\r\033[K")  # the line is gone: what follows starts clean
 
 
 def test_the_status_line_says_nothing_into_a_pipe_or_a_file():
     piped = io.StringIO()
     with StatusLine("reading big.mcap", stream=piped):
-        time.sleep(0.7)
+        time.sleep(0.7)  # longer than the line's period: a terminal would have had one
     assert piped.getvalue() == ""

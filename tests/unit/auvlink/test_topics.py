@@ -13,8 +13,6 @@ from auvlink.topics import (
     BY_TOPIC,
     RECORD_TYPES,
     ControlCommand,
-    ControlSetpoint,
-    NavEstimate,
     PoseInFrame,
     SimTruth,
     TopicError,
@@ -24,24 +22,7 @@ from auvlink.topics import (
     topic_key,
     validate,
 )
-
-NAN = math.nan
-
-
-def sample(record_type):
-    """A record of each type with a NaN or infinity in it wherever a float can hold one."""
-    examples = {
-        SimTruth: SimTruth(1.5, 1.0, NAN, 3.0, 0.5, math.inf, 0.0, -math.inf, 0.1),
-        NavEstimate: NavEstimate(2.0, NAN, 2.0, 3.0, 0.1, 0.2, NAN, 0.0, 0.0),
-        ControlSetpoint: ControlSetpoint(3.0, *([0.25] * 11), NAN),
-        ControlCommand: ControlCommand(4.0, 1.0, 2.0, 3.0, NAN, (0.5, -1.0, NAN, 1.0), True),
-        VehicleStatus: VehicleStatus(5.0, "AUTO", 3, True, 2, "", 10.0, NAN, 4, ("front-right",)),
-        PoseInFrame: PoseInFrame.from_ned(6.25, 1.0, 2.0, 3.0, 0.0),
-    }
-    if record_type in examples:
-        return examples[record_type]
-    n = len(dataclasses.fields(record_type))
-    return record_type(7.0, *([NAN] * (n - 1)))
+from tests.support.records import sample
 
 
 def same(a, b) -> bool:

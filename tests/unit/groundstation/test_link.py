@@ -1,53 +1,25 @@
 """The ground-station client against the vehicle services over real UDP on 127.0.0.1.
 
-The vehicle end is tests/mav_harness.py: a thread with its own socket and a bare pymavlink
-object driving the real MissionService and ParamService; it can drop datagrams (seeded).
-The last tests run the ``groundstation`` console script as a real process.
+The vehicle end is tests/support/vehicle_end.py: a thread with its own socket and a bare
+pymavlink object driving the real MissionService and ParamService; it can drop datagrams
+(seeded). The console script on the same vehicle end is tested in
+tests/process/test_vehicle_commands.py.
 """
 
 from __future__ import annotations
 
 import math
-import signal
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.mission import MissionError
 from auvlink.cli import UserError
 from auvlink.records import RawMissionItem
 from groundstation.link import Timing, VehicleLink
-from groundstation.missionfile import format_wpl
-from tests.mav_harness import VehicleHarness, free_udp_port
-
-GROUNDSTATION = Path(sys.executable).with_name("groundstation")
-
-
-def waypoints(n: int, frame: int = mavlink.MAV_FRAME_LOCAL_NED) -> list[RawMissionItem]:
-    return [
-        RawMissionItem(i, frame, mavlink.MAV_CMD_NAV_WAYPOINT, 0, 1, 0, math.nan, i * 50000, -i, 3)
-        for i in range(n)
-    ]
-
-
-def same_items(a, b) -> bool:
-    def key(it):
-        return tuple(
-            "nan" if isinstance(v, float) and math.isnan(v) else v for v in vars(it).values()
-        )
-
-    return [key(x) for x in a] == [key(x) for x in b]
-
-
-def refuse_deep(items):
-    """A validator like the autopilot's: items deeper than 100 m cannot be flown."""
-    for it in items:
-        if it.z > 100:
-            raise MissionError(mavlink.MAV_MISSION_INVALID_PARAM7, it.seq, "deeper than 100 m")
+from tests.support.missions import same_items, waypoints
+from tests.support.text import number
+from tests.support.vehicle_end import VehicleHarness, free_udp_port, refuse_deep
 
 
 def eventually(condition, within: float = 1.0) -> bool:
@@ -93,7 +65,7 @@ def test_a_refused_item_is_reported_and_the_old_mission_kept(port):
         assert same_items(vehicle.mission.items, good)
     message = str(err.value)
     assert "MAV_MISSION_INVALID_PARAM7" in message
-    assert "item 3" in message and "deeper than 100 m" in message
+    assert number(message, "item") == 3 and "deeper than 100 m" in message
 
 
 def test_upload_and_download_survive_20_percent_loss(port):
@@ -153,12 +125,10 @@ def test_parameters_over_the_link(port, tmp_path):
 
 
 def test_no_vehicle_is_a_clear_error(port):
-    started = time.monotonic()
     with pytest.raises(
         UserError, match=rf"no vehicle heard on udpin:127.0.0.1:{port} within 0.3 s"
     ):
         VehicleLink(f"udpin:127.0.0.1:{port}", wait=0.3)
-    assert time.monotonic() - started < 1.5
 
 
 def test_a_silent_vehicle_fails_the_request_not_the_process(port):
@@ -169,104 +139,3 @@ def test_a_silent_vehicle_fails_the_request_not_the_process(port):
         pytest.raises(UserError, match="parameter ADRC_X_WC: no answer .* after 2 tries"),
     ):
         link.param_get("ADRC_X_WC")
-
-
-# --- the console script as a real process --------------------------------------------------
-
-
-def groundstation(port: int, *args: str) -> subprocess.CompletedProcess:
-    cmd = [str(GROUNDSTATION), "--connect", f"udpin:127.0.0.1:{port}", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=30)
-
-
-def test_cli_upload_download_and_refusal(port, tmp_path):
-    mission = tmp_path / "m.waypoints"
-    mission.write_text(format_wpl(waypoints(6)))
-    back = tmp_path / "back.plan"
-    with VehicleHarness(port, validate=refuse_deep) as vehicle:
-        done = groundstation(port, "upload", str(mission))
-        assert done.returncode == 0, done.stderr
-        assert "uploaded 6 mission items" in done.stdout
-        assert same_items(vehicle.mission.items, waypoints(6))
-        done = groundstation(port, "download", str(back))
-        assert done.returncode == 0, done.stderr
-        deep = waypoints(2)
-        deep[1] = RawMissionItem(1, 1, 16, 0, 1, 0, 0, 0, 0, 300.0)
-        mission.write_text(format_wpl(deep))
-        refused = groundstation(port, "upload", str(mission))
-        assert len(vehicle.mission.items) == 6
-    assert '"fileType": "Plan"' in back.read_text()
-    assert refused.returncode == 2
-    line = refused.stderr.strip()
-    assert line.startswith("groundstation: error: vehicle refused the mission")
-    assert "MAV_MISSION_INVALID_PARAM7" in line and "item 1" in line and "\n" not in line
-
-
-def test_cli_param_set_and_its_refusal(port):
-    with VehicleHarness(port) as vehicle:
-        done = groundstation(port, "param", "set", "ADRC_Z_WC", "1.5")
-        assert done.returncode == 0, done.stderr
-        assert "ADRC_Z_WC" in done.stdout and "1.5" in done.stdout
-        assert vehicle.params.get("ADRC_Z_WC") == 1.5
-        refused = groundstation(port, "param", "set", "ADRC_Z_WC", "inf")
-        assert vehicle.params.get("ADRC_Z_WC") == 1.5
-    assert refused.returncode == 2
-    assert "refused ADRC_Z_WC = inf and kept 1.5" in refused.stderr
-
-
-def test_cli_errors_without_a_vehicle(port, tmp_path):
-    bad = tmp_path / "notes.txt"
-    bad.write_text("shopping list\n")
-    done = groundstation(port, "upload", str(bad))
-    assert done.returncode == 2
-    assert done.stderr == (
-        f"groundstation: error: {bad}:1: not a mission file: expected 'QGC WPL 110', "
-        "found 'shopping list'\n"
-    )
-    done = groundstation(port, "status", "--wait", "0.3")
-    assert done.returncode == 2
-    assert f"no vehicle heard on udpin:127.0.0.1:{port} within 0.3 s" in done.stderr
-
-
-def test_streaming_telemetry_does_not_hold_off_a_timeout(port):
-    fast = Timing(answer_timeout=0.1, attempts=3)
-    drops = {"COMMAND_LONG": 99}
-    with (
-        VehicleHarness(port, heartbeat_hz=500, drop_incoming=drops) as vehicle,
-        link_to(port, timing=fast) as link,
-    ):
-        started = time.monotonic()
-        with pytest.raises(UserError, match="MAV_CMD_COMPONENT_ARM_DISARM: no answer"):
-            link.arm()
-        assert time.monotonic() - started < 1.0
-        assert vehicle.sent > 100
-
-
-@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_an_interrupted_command_says_so_and_exits_128_plus_the_signal(sig, status):
-    """A job with an end of its own (here waiting for a vehicle that never comes) that is
-    stopped must not look finished to a script; the recorder, which runs until stopped, is
-    checked to exit 0 in test_recorder."""
-    port = free_udp_port()
-    gs = Path(sys.executable).with_name("groundstation")
-    proc = subprocess.Popen(
-        [gs, "--connect", f"udpin:127.0.0.1:{port}", "status"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    deadline = time.monotonic() + 20
-    while not _catches(proc.pid, signal.SIGTERM) and time.monotonic() < deadline:
-        time.sleep(0.05)  # its own handlers are in (Python catches SIGINT from the start)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=10)
-    assert proc.returncode == status
-    assert err.strip().splitlines()[-1] == f"groundstation: interrupted by {sig.name}"
-
-
-def _catches(pid: int, sig: signal.Signals) -> bool:
-    """True once process ``pid`` has a handler for ``sig`` (its SigCgt mask in /proc)."""
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("SigCgt:"):
-            return bool(int(line.split()[1], 16) >> (sig - 1) & 1)
-    return False

@@ -1,12 +1,11 @@
-"""Log review on real MCAP files: known synthetic runs, damaged files, the CLI a user runs."""
+"""Log review on real MCAP files, in process: known synthetic runs and damaged files (the
+`groundstation log` commands on the same files: tests/process/test_log_commands.py)."""
 
 from __future__ import annotations
 
 import csv
-import json
 import math
-import shutil
-import subprocess
+import re
 
 import numpy as np
 import pytest
@@ -16,29 +15,13 @@ from mcap.writer import Writer
 import groundstation.logreview.reader as reader_module
 from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
 from groundstation.logreview.compare import align_at_arming
-from groundstation.logreview.export import csv_name, export_log
+from groundstation.logreview.export import export_log
 from groundstation.logreview.reader import LogError, read_log
 from groundstation.logreview.recover import recover
 from groundstation.logreview.summary import summarize
-from groundstation.logreview.synthetic import ERROR_TAU_S, INITIAL_ERROR, write_synthetic_log
+from groundstation.logreview.synthetic import ERROR_TAU_S, INITIAL_ERROR
 from groundstation.recorder import TopicChannels, publish_time_ns
-from tests.bus_harness import GROUNDSTATION
-
-DURATION, RATE = 60.0, 100.0
-N = int(DURATION * RATE)
-
-
-@pytest.fixture(scope="module")
-def synthetic(tmp_path_factory):
-    path = tmp_path_factory.mktemp("logs") / "synthetic.mcap"
-    write_synthetic_log(path, DURATION, RATE, extra_topic=True)
-    return path
-
-
-def groundstation(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [str(GROUNDSTATION), *map(str, args)], capture_output=True, text=True, timeout=120
-    )
+from tests.support.logs import DURATION, RATE, TOPICS, N, cut_copy, write_odd_types
 
 
 def chunk_spans(path) -> list[tuple[int, int]]:
@@ -47,9 +30,9 @@ def chunk_spans(path) -> list[tuple[int, int]]:
         return reader_module._scan(f, path.stat().st_size).spans
 
 
-def test_summary_of_a_known_run(synthetic):
-    s = summarize(synthetic)
-    assert s.finished and s.problems == [] and s.messages == 7 * N
+def test_summary_of_a_known_run(synthetic_log):
+    s = summarize(synthetic_log)
+    assert s.finished and s.problems == [] and s.messages == TOPICS * N
     assert s.duration_s == pytest.approx(DURATION - 1 / RATE)
     counts = {ts.key: ts.count for ts in s.topics}
     assert counts["auv/1/sim/truth"] == N and counts["auv/1/extra/unknown"] == N
@@ -76,7 +59,7 @@ def test_summary_of_a_known_run(synthetic):
     assert s.effort is not None
     assert s.effort.force_max["X"] == pytest.approx(200.0, rel=1e-3)
     assert 0.0 < s.effort.saturated_fraction < 1.0
-    log = read_log(synthetic, {"control/command"})
+    log = read_log(synthetic_log, {"control/command"})
     sat = np.abs(log.topic("control/command").columns["thrust"]).max(axis=1) > 0.95
     assert s.effort.saturated_fraction == pytest.approx(sat.mean(), abs=2 / N)
 
@@ -95,16 +78,6 @@ def test_summary_of_a_known_run(synthetic):
         "mode AUTO -> SURFACE",
     ]
     assert s.timing.p99_max_ms == pytest.approx(10.4) and s.timing.overruns == 0
-
-
-def test_summary_cli_text_and_json(synthetic):
-    done = groundstation("log", "summary", synthetic)
-    assert done.returncode == 0 and done.stderr == ""
-    assert "auv/1/extra/unknown" in done.stdout and "mode AUTO -> SURFACE" in done.stdout
-    done = groundstation("log", "summary", synthetic, "--json")
-    data = json.loads(done.stdout)
-    assert data["messages"] == 7 * N and data["finished"] is True
-    assert {t["key"] for t in data["topics"]} >= {"auv/1/status", "auv/1/extra/unknown"}
 
 
 def test_samples_are_matched_by_time_not_by_position(tmp_path):
@@ -128,36 +101,24 @@ def test_samples_are_matched_by_time_not_by_position(tmp_path):
     assert tracking["y"].rms == 0.0
 
 
-def test_a_killed_file_is_read_as_far_as_it_goes_and_recovered(synthetic, tmp_path):
-    cut = tmp_path / "cut.mcap"
-    data = synthetic.read_bytes()
-    cut.write_bytes(data[: int(len(data) * 0.6)])
+def test_a_killed_file_is_read_as_far_as_it_goes_and_recovered(synthetic_log, tmp_path):
+    cut = cut_copy(synthetic_log, tmp_path / "cut.mcap", 0.6)
     log = read_log(cut)
     assert not log.finished and len(log.problems) == 1 and "cut short" in log.problems[0]
     counts = {k: len(s) for k, s in log.series.items()}
     assert all(0.4 * N < c < 0.7 * N for c in counts.values()), counts
-
-    done = groundstation("log", "summary", cut)
-    assert done.returncode == 0
-    warnings = done.stderr.strip().splitlines()
-    assert len(warnings) == 1 and "warning" in warnings[0] and "log recover" in warnings[0]
-    assert "tracking (setpoint - truth)" in done.stdout
-
-    done = groundstation("log", "recover", cut, "-o", tmp_path / "whole.mcap")
-    assert done.returncode == 0, done.stderr
+    result = recover(cut, tmp_path / "whole.mcap")
+    assert not result.was_finished and result.messages == sum(counts.values())
     with open(tmp_path / "whole.mcap", "rb") as f:
         reader = make_reader(f)
-        stats = reader.get_summary().statistics
-        assert stats.message_count == sum(counts.values())
+        assert reader.get_summary().statistics.message_count == sum(counts.values())
         assert {m.name for m in reader.iter_metadata()} == {"vehicle", "scenario"}
-    again = groundstation("log", "recover", cut, "-o", tmp_path / "whole.mcap")
-    assert again.returncode == 2 and "exists" in again.stderr
 
 
-def test_a_corrupt_chunk_costs_only_itself(synthetic, tmp_path):
+def test_a_corrupt_chunk_costs_only_itself(synthetic_log, tmp_path):
     bad = tmp_path / "corrupt.mcap"
-    data = bytearray(synthetic.read_bytes())
-    offset, length = chunk_spans(synthetic)[2]
+    data = bytearray(synthetic_log.read_bytes())
+    offset, length = chunk_spans(synthetic_log)[2]
     middle = offset + 9 + length // 2
     data[middle : middle + 64] = bytes(64)
     bad.write_bytes(bytes(data))
@@ -165,108 +126,29 @@ def test_a_corrupt_chunk_costs_only_itself(synthetic, tmp_path):
     assert log.finished
     assert len(log.problems) == 1 and "corrupt" in log.problems[0]
     total = sum(len(s) for s in log.series.values())
-    assert 0.8 * 7 * N < total < 7 * N
+    assert 0.8 * TOPICS * N < total < TOPICS * N
     result = recover(bad, tmp_path / "fixed.mcap")
     assert result.skipped_chunks == 1 and result.messages == total
     with open(tmp_path / "fixed.mcap", "rb") as f:
         assert make_reader(f).get_summary().statistics.message_count == total
 
 
-def test_recovering_a_finished_file_keeps_everything(synthetic, tmp_path):
-    result = recover(synthetic, tmp_path / "copy.mcap")
-    assert result.was_finished and result.messages == 7 * N and result.channels == 7
-    assert summarize(tmp_path / "copy.mcap").messages == 7 * N
+def test_recovering_a_finished_file_keeps_everything(synthetic_log, tmp_path):
+    result = recover(synthetic_log, tmp_path / "copy.mcap")
+    assert result.was_finished and result.messages == TOPICS * N and result.channels == TOPICS
+    assert summarize(tmp_path / "copy.mcap").messages == TOPICS * N
     with pytest.raises(LogError, match="another file"):
-        recover(synthetic, synthetic)
-
-
-@pytest.mark.parametrize(
-    ("command", "content", "needle"),
-    [
-        ("summary", b"", "empty file"),
-        ("summary", b"hello, not mcap", "not an MCAP file"),
-        ("summary", None, "No such file"),
-        ("plot", b"hello, not mcap", "not an MCAP file"),
-        ("export", b"", "empty file"),
-        ("recover", b"hello, not mcap", "not an MCAP file"),
-        ("recover", None, "No such file"),
-        ("recover", "directory", "Is a directory"),
-        ("summary", "directory", "Is a directory"),
-    ],
-)
-def test_unreadable_files_give_one_line_and_status_2(tmp_path, content, needle, command):
-    path = tmp_path / "input.mcap"
-    if content == "directory":
-        path.mkdir()
-    elif content is not None:
-        path.write_bytes(content)
-    extra = ["-o", tmp_path / "out"] if command == "plot" else []
-    done = groundstation("log", command, path, *extra)
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle.lower() in lines[0].lower(), lines
-    assert not (tmp_path / "out").exists()
-
-
-@pytest.mark.parametrize(
-    "command",
-    [
-        ("plot", "{log}", "-o", "/proc/no-such-dir/figures"),
-        ("export", "{log}", "-o", "/proc/no-such-dir/csv"),
-        ("compare", "{log}", "{log}", "-o", "/proc/no-such-dir/cmp"),
-        ("recover", "{log}", "-o", "/proc/no-such-dir/out.mcap"),
-    ],
-)
-def test_an_output_that_cannot_be_written_is_one_line_and_status_2(synthetic, command):
-    done = groundstation("log", *(a.format(log=synthetic) for a in command))
-    assert done.returncode == 2
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and "cannot write /proc/no-such-dir" in lines[0], lines
-
-
-def test_a_recording_cut_right_after_its_magic_recovers_to_an_empty_whole_file(tmp_path):
-    cut = tmp_path / "cut.mcap"
-    with open(cut, "wb") as f:
-        Writer(f).start()
-    cut.write_bytes(cut.read_bytes()[:8])
-    done = groundstation("log", "recover", cut)
-    assert done.returncode == 0, done.stderr
-    assert "ends before its first record" in done.stdout
-    with open(tmp_path / "cut.recovered.mcap", "rb") as f:
-        reader = make_reader(f)
-        assert reader.get_summary() is not None
-        assert list(reader.iter_messages()) == []
-    assert not list(tmp_path.glob("*.part"))
+        recover(synthetic_log, synthetic_log)
 
 
 def test_values_of_the_wrong_type_on_a_known_topic_are_missing_not_a_crash(tmp_path):
     """Another writer's (or a hand-edited) file: a known topic whose numbers came as strings."""
-    path = tmp_path / "odd_types.mcap"
-    with open(path, "wb") as f:
-        w = Writer(f)
-        w.start()
-        channels = TopicChannels(w)
-        truth, setpoint, status = (
-            channels.channel_id(k)
-            for k in (SimTruth.key(1), ControlSetpoint.key(1), VehicleStatus.key(1))
-        )
-        for k in range(50):
-            t = 0.01 * k
-            ns = round(t * 1e9)
-            w.add_message(truth, ns, SimTruth(t, 0.1, 0, 0, 0, 0, 0, 0, 0).to_json().encode(), ns)
-            odd = {"t": t, "x": "0.0", "y": 0.0, "z": 0.0, "psi": 0.0}
-            w.add_message(setpoint, ns, json.dumps(odd).encode(), ns)
-            w.add_message(status, ns, json.dumps({"t": t, "mode": 3, "armed": "yes"}).encode(), ns)
-        w.finish()
-    log = read_log(path)
+    log = read_log(write_odd_types(tmp_path / "odd_types.mcap"))
     assert np.isnan(log.topic("control/setpoint").col("x")).all()
     assert log.topic("control/setpoint").col("y").tolist() == [0.0] * 50
-    assert any("50 values of x" in p and "number" in p for p in log.problems), log.problems
+    odd_x = [p for p in log.problems if re.search(r"(?<!\d)50 values of x\b", p)]
+    assert odd_x and "number" in odd_x[0], log.problems
     assert any("values of mode" in p for p in log.problems), log.problems
-    for command in (("summary",), ("plot", "-o", tmp_path / "figures"), ("compare", path)):
-        done = groundstation("log", command[0], path, *command[1:])
-        assert done.returncode == 0, done.stderr
-        assert "Traceback" not in done.stderr and "values of x" in done.stderr
 
 
 def test_bad_payloads_are_skipped_and_reported(tmp_path):
@@ -289,10 +171,10 @@ def test_bad_payloads_are_skipped_and_reported(tmp_path):
     assert log.problems == ["2 messages on auv/1/sim/truth are not JSON objects; skipped"]
 
 
-def test_parallel_decoding_gives_the_same_columns(synthetic, monkeypatch):
-    serial = read_log(synthetic)
+def test_parallel_decoding_gives_the_same_columns(synthetic_log, monkeypatch):
+    serial = read_log(synthetic_log)
     monkeypatch.setattr(reader_module, "PARALLEL_MIN_BYTES", 0)
-    parallel = read_log(synthetic)
+    parallel = read_log(synthetic_log)
     assert serial.series.keys() == parallel.series.keys()
     for key, a in serial.series.items():
         b = parallel.series[key]
@@ -305,67 +187,9 @@ def test_parallel_decoding_gives_the_same_columns(synthetic, monkeypatch):
                 np.testing.assert_array_equal(col, b.columns[name])
 
 
-def test_export_writes_one_csv_per_topic(synthetic, tmp_path):
-    out = tmp_path / "csv"
-    done = groundstation("log", "export", synthetic, "-o", out)
-    assert done.returncode == 0, done.stderr
-    files = sorted(p.name for p in out.iterdir())
-    assert len(files) == 7 and csv_name("auv/1/control/command") in files
-    with open(out / csv_name("auv/1/nav/estimate")) as f:
-        rows = list(csv.DictReader(f))
-    assert len(rows) == N
-    assert list(rows[0])[:3] == ["t", "log_time", "x"]
-    assert sum(r["x"] == "" for r in rows) == int(RATE)  # the dropout: null -> empty cell
-    with open(out / csv_name("auv/1/control/command")) as f:
-        header = next(csv.reader(f))
-    assert [h for h in header if h.startswith("thrust_")] == [f"thrust_{j}" for j in range(8)]
-    default = synthetic.with_name("copy.mcap")
-    shutil.copy(synthetic, default)
-    assert groundstation("log", "export", default).returncode == 0
-    assert (default.with_name("copy_csv") / csv_name("auv/1/status")).is_file()
-
-
-def test_plot_writes_the_figures(synthetic, tmp_path):
-    out = tmp_path / "figures"
-    done = groundstation("log", "plot", synthetic, "-o", out)
-    assert done.returncode == 0, done.stderr
-    names = {p.name for p in out.iterdir()}
-    assert names == {
-        "path.png",
-        "positions.png",
-        "velocities.png",
-        "errors.png",
-        "disturbance.png",
-        "forces.png",
-        "thrusters.png",
-    }
-    for p in out.iterdir():
-        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 10_000
-
-
-def test_compare_side_by_side_and_overlaid(synthetic, tmp_path):
-    other = tmp_path / "other.mcap"
-    write_synthetic_log(other, 30.0, RATE, seed=1)
-    done = groundstation("log", "compare", synthetic, other, "-o", tmp_path / "cmp")
-    assert done.returncode == 0, done.stderr
-    text = done.stdout
-    assert f"A: {synthetic}" in text and f"B: {other}" in text
-    line = next(ln for ln in text.splitlines() if ln.startswith("messages"))
-    assert line.split()[1:] == [
-        str(7 * N),
-        str(6 * int(30 * RATE)),
-        str(6 * int(30 * RATE) - 7 * N),
-    ]
-    line = next(ln for ln in text.splitlines() if ln.startswith("duration"))
-    assert [float(x) for x in line.split()[2:4]] == pytest.approx([DURATION - 0.01, 29.99])
-    assert "tracking (setpoint - truth) x RMS" in text
-    figures = {p.name for p in (tmp_path / "cmp").iterdir()}
-    assert figures >= {"path.png", "positions.png", "velocities.png", "errors.png", "forces.png"}
-
-
-def test_compare_lines_the_runs_up_at_arming(synthetic):
-    a = read_log(synthetic)
-    b = read_log(synthetic)
+def test_compare_lines_the_runs_up_at_arming(synthetic_log):
+    a = read_log(synthetic_log)
+    b = read_log(synthetic_log)
     status_a, status = a.topic("status"), b.topic("status")
     armed_a = status_a.t[np.flatnonzero(status_a.col("armed") > 0.5)[0]]
     status.columns["armed"] = np.where(status.t < armed_a + 5.0, 0.0, 1.0)  # 5 s after A

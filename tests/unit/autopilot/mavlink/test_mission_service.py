@@ -5,17 +5,24 @@ the vehicle's, every answer goes back the same way."""
 from __future__ import annotations
 
 import math
+from collections import Counter
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.mission import MissionError
+from autopilot.core.mission import MissionError, MissionLimits, interpret
 from autopilot.mavlink.mission_service import ITEM_RETRIES, ITEM_TIMEOUT_S, MissionService
+from auvlink.geo import GeoOrigin
 from auvlink.mavlink.mission_items import MISSION, item_to_message, xy_scale
 from auvlink.mavlink.statustext import statustext
 from auvlink.records import RawMissionItem
+from tests.support.missions import same_items
+from tests.support.text import number
 
 FENCE = mavlink.MAV_MISSION_TYPE_FENCE
+ALL = mavlink.MAV_MISSION_TYPE_ALL
 
 
 class Wire:
@@ -45,14 +52,6 @@ def waypoint(seq: int, north_m: float = 0.0, depth: float = 5.0) -> RawMissionIt
         x=round(north_m * 1e4),
         y=0,
         z=depth,
-    )
-
-
-def same(a: RawMissionItem, b: RawMissionItem) -> bool:
-    """Equality that lets NaN equal NaN (param4 'keep heading')."""
-    return all(
-        x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
-        for x, y in zip(vars(a).values(), vars(b).values(), strict=True)
     )
 
 
@@ -93,7 +92,7 @@ def test_upload_stores_the_items_and_acks():
     answers = upload(svc, Wire(), items)
     assert ack_of(answers) == mavlink.MAV_MISSION_ACCEPTED
     assert answers[0].target_system == 255 and answers[0].target_component == 190
-    assert all(same(a, b) for a, b in zip(svc.items, items, strict=True))
+    assert same_items(svc.items, items)
     assert changes == [svc.items]
     assert svc.state == mavlink.MISSION_STATE_NOT_STARTED and not svc.uploading
 
@@ -122,7 +121,7 @@ def test_missing_item_is_re_requested_then_the_upload_is_abandoned():
         assert kinds(again) == ["MISSION_REQUEST_INT"] and again[0].seq == 1
     answers = wire.back(svc.tick(t + ITEM_TIMEOUT_S))
     assert ack_of(answers) == mavlink.MAV_MISSION_OPERATION_CANCELLED
-    assert "item 1" in answers[0].text
+    assert number(answers[0].text, "item") == 1
     assert not svc.uploading and len(svc.items) == 1
 
 
@@ -154,7 +153,7 @@ def test_a_refused_item_keeps_the_old_mission_and_says_which():
     answers = upload(svc, wire, bad)
     assert ack_of(answers) == mavlink.MAV_MISSION_UNSUPPORTED_FRAME
     assert kinds(answers) == ["STATUSTEXT", "MISSION_ACK"]
-    assert "item 1" in answers[0].text and "frame 12" in answers[0].text
+    assert number(answers[0].text, "item") == 1 and number(answers[0].text, "frame") == 12
     assert len(svc.items) == 1 and svc.items[0].x == 10000
 
 
@@ -235,6 +234,91 @@ def test_a_second_ground_station_is_denied_during_an_upload():
     assert svc.uploading
 
 
+def ack(result: int, mission_type: int = MISSION):
+    """The MISSION_ACK a ground station sends the vehicle."""
+    return mavlink.MAVLink_mission_ack_message(1, 1, result, mission_type)
+
+
+def clear_all(mission_type: int = MISSION):
+    return mavlink.MAVLink_mission_clear_all_message(1, 1, mission_type)
+
+
+def assert_upload_over(svc: MissionService, wire: Wire, item_left: RawMissionItem, now: float):
+    """No upload goes on: a late item gets no answer, and no timer asks for anything."""
+    assert not svc.uploading
+    assert wire.send(svc, item(item_left), now) == []
+    assert wire.back(svc.tick(now + 10 * ITEM_TIMEOUT_S * ITEM_RETRIES)) == []
+
+
+def test_an_error_ack_from_the_ground_station_cancels_its_upload():
+    """A ground station gives up (its user cancelled) with an error MISSION_ACK: the vehicle
+    stops asking and keeps the old mission; other stations' ACKs and an ACCEPTED one do not."""
+    svc, wire, other = service(), Wire(255), Wire(254)
+    old = [waypoint(0, 1.0)]
+    upload(svc, wire, old)
+    wire.send(svc, count(3), now=1.0)
+    wire.send(svc, item(waypoint(0)), now=1.0)
+    assert other.send(svc, ack(mavlink.MAV_MISSION_OPERATION_CANCELLED), now=1.0) == []
+    assert wire.send(svc, ack(mavlink.MAV_MISSION_ACCEPTED), now=1.0) == []
+    assert wire.send(svc, ack(mavlink.MAV_MISSION_OPERATION_CANCELLED, FENCE), now=1.0) == []
+    assert svc.uploading  # none of those was this upload's cancellation
+    assert wire.send(svc, ack(mavlink.MAV_MISSION_OPERATION_CANCELLED), now=1.0) == []
+    assert_upload_over(svc, wire, waypoint(1), now=1.0)
+    assert same_items(svc.items, old)
+
+
+def test_a_new_count_mid_upload_starts_the_upload_again_with_the_new_items():
+    svc, wire = service(), Wire()
+    first = [waypoint(i, north_m=1.0) for i in range(3)]
+    wire.send(svc, count(3))
+    wire.send(svc, item(first[0]))
+    wire.send(svc, item(first[1]))
+    second = [waypoint(i, north_m=50.0) for i in range(2)]
+    answers = upload(svc, wire, second)  # from item 0 again: the first two are gone
+    assert ack_of(answers) == mavlink.MAV_MISSION_ACCEPTED
+    assert same_items(svc.items, second)
+
+
+@pytest.mark.parametrize("seq", [2, 3, 999])
+def test_an_item_at_or_beyond_the_count_is_not_stored_and_the_missing_one_asked_for(seq):
+    svc, wire = service(), Wire()
+    wire.send(svc, count(2))
+    answers = wire.send(svc, item(waypoint(seq, north_m=9.0)))
+    assert kinds(answers) == ["MISSION_REQUEST_INT"] and answers[0].seq == 0
+    items = [waypoint(0), waypoint(1)]
+    wire.send(svc, item(items[0]))
+    assert ack_of(wire.send(svc, item(items[1]))) == mavlink.MAV_MISSION_ACCEPTED
+    assert same_items(svc.items, items)
+
+
+def test_clear_all_during_an_upload_ends_it_and_empties_the_mission():
+    changes = []
+    svc, wire = service(on_change=changes.append), Wire()
+    upload(svc, wire, [waypoint(0)])
+    wire.send(svc, count(3), now=1.0)
+    wire.send(svc, item(waypoint(0)), now=1.0)
+    assert ack_of(wire.send(svc, clear_all(), now=1.0)) == mavlink.MAV_MISSION_ACCEPTED
+    assert svc.items == () and changes[-1] == ()
+    assert svc.state == mavlink.MISSION_STATE_NO_MISSION
+    assert_upload_over(svc, wire, waypoint(1), now=1.0)
+
+
+def test_mission_type_all_clears_the_mission_and_is_no_upload():
+    """MAV_MISSION_TYPE_ALL is for MISSION_CLEAR_ALL only: it clears the mission (this vehicle's
+    only type); an upload of type ALL is unsupported; clearing the fence keeps the mission."""
+    svc, wire = service(), Wire()
+    mission = [waypoint(0), waypoint(1)]
+    upload(svc, wire, mission)
+    assert ack_of(wire.send(svc, count(2, ALL))) == mavlink.MAV_MISSION_UNSUPPORTED
+    assert not svc.uploading and same_items(svc.items, mission)
+    fence = wire.send(svc, clear_all(FENCE))
+    assert ack_of(fence) == mavlink.MAV_MISSION_ACCEPTED and fence[0].mission_type == FENCE
+    assert same_items(svc.items, mission)
+    cleared = wire.send(svc, clear_all(ALL))
+    assert ack_of(cleared) == mavlink.MAV_MISSION_ACCEPTED and cleared[0].mission_type == ALL
+    assert svc.items == ()
+
+
 def test_too_many_items_is_no_space():
     svc = service(max_items=5)
     assert ack_of(Wire().send(svc, count(6))) == mavlink.MAV_MISSION_NO_SPACE
@@ -264,3 +348,138 @@ def test_xy_scale_per_frame():
     assert xy_scale(mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT) == 1e7
     assert xy_scale(mavlink.MAV_FRAME_LOCAL_NED) == 1e4
     assert xy_scale(mavlink.MAV_FRAME_MISSION) == 1.0
+
+
+# --- any message sequence -------------------------------------------------------------------
+
+LIMITS, ORIGIN = MissionLimits(), GeoOrigin()
+FLOAT32_MAX = 3.4028234663852886e38
+absurd = st.one_of(
+    st.floats(width=32),
+    st.sampled_from([0.0, -0.0, -1.0, 1e9, -1e9, FLOAT32_MAX, math.nan, math.inf]),
+)
+"""Float fields as the wire carries them (float32): what arrives is what was drawn."""
+
+
+def flyable(items) -> bool:
+    try:
+        interpret(list(items), ORIGIN, LIMITS)
+    except MissionError:
+        return False
+    return True
+
+
+E_LOCAL, E_WP, E_SPEED, E_YAW = (
+    mavlink.MAV_FRAME_LOCAL_NED,
+    mavlink.MAV_CMD_NAV_WAYPOINT,
+    mavlink.MAV_CMD_DO_CHANGE_SPEED,
+    mavlink.MAV_CMD_CONDITION_YAW,
+)
+sane_fields = (
+    st.just(E_LOCAL),
+    st.sampled_from([E_WP, E_WP, E_SPEED, E_YAW]),
+    *[st.floats(0.0, 1.0, width=32)] * 4,
+    *[st.integers(-500_000, 500_000)] * 2,
+    st.floats(0.0, 50.0, width=32),
+)
+"""frame, command, param1-4, x, y, z of an item the vehicle can fly."""
+absurd_fields = (
+    st.sampled_from([mavlink.MAV_FRAME_BODY_NED, mavlink.MAV_FRAME_GLOBAL_INT, 99]),
+    st.sampled_from([mavlink.MAV_CMD_NAV_LAND, 4242]),
+    *[absurd] * 4,
+    *[st.sampled_from([2**31 - 1, -(2**31)])] * 2,
+    absurd,
+)
+"""The same fields, each of a kind that may make the item unflyable."""
+
+
+@st.composite
+def uploads(draw):
+    """A whole upload of 1-4 items, sent in any order; an item in four has one field drawn
+    absurd, so that about half the uploads can be flown."""
+    items = []
+    for seq in range(draw(st.integers(1, 4))):
+        fields = [draw(f) for f in sane_fields]
+        if draw(st.integers(0, 3)) == 0:
+            k = draw(st.integers(0, len(fields) - 1))
+            fields[k] = draw(absurd_fields[k])
+        items.append(RawMissionItem(seq, *fields))
+    return ("upload", items, draw(st.permutations(range(len(items)))))
+
+
+def _int_field(v: float) -> int:
+    return int(v) if math.isfinite(v) and abs(v) < 2e9 else 0
+
+
+def noise_message(kind, seq, command, p1, p2, x, y, z):
+    """One mission-protocol message of the kind drawn, with the drawn (absurd) fields."""
+    if kind == "count":
+        return count(seq % 12)
+    if kind == "item":
+        return mavlink.MAVLink_mission_item_int_message(
+            1, 1, seq % 12, mavlink.MAV_FRAME_LOCAL_NED, command, 0, 1, p1, p2, 0.0, 0.0,
+            _int_field(x), _int_field(y), z,
+        )  # fmt: skip
+    if kind == "request":
+        return mavlink.MAVLink_mission_request_int_message(1, 1, seq, MISSION)
+    if kind == "clear":
+        return clear_all()
+    if kind == "ack":
+        return ack(seq % 16)
+    return mavlink.MAVLink_mission_request_list_message(1, 1, MISSION)
+
+
+noises = st.tuples(
+    st.just("noise"),
+    st.tuples(
+        st.sampled_from(["count", "item", "request", "clear", "ack", "list"]),
+        st.integers(0, 40),
+        st.integers(0, 65_535),
+        absurd,
+        absurd,
+        absurd,
+        absurd,
+        absurd,
+    ),
+)
+
+
+def test_any_message_sequence_leaves_the_uploaded_mission_if_flyable_or_the_old_one():
+    """Whole uploads (accepted exactly when the core can fly them, else the old mission stays)
+    between stray messages of every kind with absurd fields. Counted: a good share of the
+    generated cases stores a mission and a good share is refused, so both assertions run."""
+    seen = Counter()
+
+    @settings(max_examples=200, deadline=None)
+    @given(st.lists(st.one_of(uploads(), noises), min_size=1, max_size=8))
+    def check(steps):
+        seen["cases"] += 1
+        svc, wire, now = (
+            service(validate=lambda items: interpret(items, ORIGIN, LIMITS)),
+            Wire(),
+            0.0,
+        )
+        for step in steps:
+            if step[0] == "upload":
+                _, items, order = step
+                before = svc.items
+                answers = wire.send(svc, count(len(items)), now)
+                for seq in order:
+                    answers = wire.send(svc, item(items[seq]), now)
+                if flyable(items):
+                    assert ack_of(answers) == mavlink.MAV_MISSION_ACCEPTED
+                    assert same_items(svc.items, items)
+                    seen["stored"] += 1
+                else:
+                    assert ack_of(answers) != mavlink.MAV_MISSION_ACCEPTED
+                    assert same_items(svc.items, before)
+                    seen["refused"] += 1
+            else:
+                wire.send(svc, noise_message(*step[1]), now)
+            wire.back(svc.tick(now))
+            now += 0.1
+            assert flyable(svc.items)  # whatever is stored, the vehicle can fly
+
+    check()
+    assert seen["stored"] >= seen["cases"] // 4, seen
+    assert seen["refused"] >= seen["cases"] // 4, seen

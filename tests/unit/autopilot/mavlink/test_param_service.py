@@ -7,10 +7,12 @@ import math
 import struct
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.mavlink.onboard import Onboard
-from autopilot.mavlink.param_service import INT32, ParamService
+from autopilot.mavlink.param_service import INT32, ParamService, mav_type
 from auvlink.vehicle import load_vehicle
 
 
@@ -209,3 +211,25 @@ def test_list_is_streamed_a_few_per_tick(service):
     assert [m.param_index for m in got] == list(range(len(service.specs)))
     assert batches == math.ceil(len(service.specs) / service.per_tick)
     assert {m.param_count for m in got} == {len(service.specs)}
+
+
+AUV = load_vehicle("auv")
+absurd = st.one_of(
+    st.floats(width=32),
+    st.sampled_from([0.0, -0.0, -1.0, 1e9, -1e9, 3.4028234663852886e38, math.nan, math.inf]),
+)
+"""Values as PARAM_SET carries them (float32), the absurd ones often."""
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from([s.name for s in Onboard.build(AUV).params.specs]), absurd)
+def test_a_parameter_never_leaves_its_range(name, value):
+    service = Onboard.build(AUV).params
+    spec = next(s for s in service.specs if s.name == name)
+    old = service.get(name)
+    reply = Wire().ask(service, param_set(name, value, kind=mav_type(spec)))
+    assert values(reply, name)  # always answered
+    new = service.get(name)
+    assert spec.min <= new <= spec.max
+    if not (math.isfinite(value) and spec.min <= value <= spec.max):
+        assert new == old

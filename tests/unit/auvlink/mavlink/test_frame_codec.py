@@ -13,7 +13,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from auvlink.mavlink.endpoint import MavEndpoint, parse_url
 from auvlink.mavlink.frame_codec import FrameCodec
 from auvlink.mavlink.signing import setup_signing
-from tests.mav_harness import free_udp_port
+from tests.support.vehicle_end import free_udp_port
 
 ODOMETRY = FrameCodec(mavlink.MAVLink_odometry_message)
 HIL = FrameCodec(mavlink.MAVLink_hil_actuator_controls_message)
@@ -101,9 +101,10 @@ def _pair(sign: bool = False) -> tuple[MavEndpoint, MavEndpoint]:
     return listener, talker
 
 
-def _receive(endpoint: MavEndpoint, n: int) -> list:
-    got, deadline = [], time.monotonic() + 2.0
-    while len(got) < n and time.monotonic() < deadline:
+def _receive(endpoint: MavEndpoint, n: int, until=None) -> list:
+    """Messages received until there are ``n`` (or ``until()`` holds), for at most 30 s."""
+    got, deadline = [], time.monotonic() + 30.0
+    while len(got) < n and not (until and until()) and time.monotonic() < deadline:
         got += endpoint.wait_recv(0.05)
     return got
 
@@ -132,7 +133,7 @@ def test_a_signed_link_keeps_checking_signatures_on_the_hot_messages():
         got = _receive(listener, 1)
         assert [m.get_type() for m in got] == ["HIL_ACTUATOR_CONTROLS"] and got[0]._signed
         stranger.send(controls)  # unsigned: what the fast path would have taken
-        assert _receive(listener, 1) == []
+        assert _receive(listener, 1, until=lambda: listener.bad_datagrams) == []
         assert listener.bad_datagrams == 1
     finally:
         for e in (listener, talker, stranger):

@@ -10,7 +10,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from auvlink.cli import UserError
 from auvlink.mavlink.signing import load_signing_key, setup_signing, write_signing_key
 from groundstation.link import Timing, VehicleLink
-from tests.mav_harness import VehicleHarness, free_udp_port
+from tests.support.vehicle_end import VehicleHarness, free_udp_port
 
 KEY = bytes(range(32))
 

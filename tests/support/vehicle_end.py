@@ -1,4 +1,4 @@
-"""A vehicle end of the ground-station link for tests: real UDP, real MAVLink 2 bytes.
+"""The vehicle end of the ground-station link for tests: real UDP, real MAVLink 2 bytes.
 
 A thread owns a UDP socket and a bare pymavlink MAVLink object and drives the real
 MissionService and ParamService the way the autopilot loop does: every received message goes
@@ -18,6 +18,7 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.core.mission import MissionError
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.onboard import Onboard
 from autopilot.state_dir import StateDir
@@ -35,6 +36,13 @@ def free_udp_port() -> int:
 
 def accept_all(items: list[RawMissionItem]) -> None:
     """A validator that takes every mission."""
+
+
+def refuse_deep(items: list[RawMissionItem]) -> None:
+    """A validator like the autopilot's: items deeper than 100 m cannot be flown."""
+    for it in items:
+        if it.z > 100:
+            raise MissionError(mavlink.MAV_MISSION_INVALID_PARAM7, it.seq, "deeper than 100 m")
 
 
 class _Wire:
