@@ -5,10 +5,11 @@ import json
 import time
 
 import pytest
-import zenoh
 from mcap.reader import make_reader
 
-from tools.stack import published_counts
+from auvlink.mavlink.modes import Mode
+from tests.support.bus import outside_session
+from tools.stack import Stack, published_counts
 
 TOPICS = {
     "sim/truth",
@@ -19,17 +20,6 @@ TOPICS = {
     "status",
     "viz/pose",
 }
-
-
-def outside_session(endpoint: str) -> zenoh.Session:
-    """A user's own Zenoh peer, multicast scouting off, connecting to the rendezvous (it retries
-    until something listens there, so it may start first)."""
-    cfg = zenoh.Config()
-    cfg.insert_json5("mode", json.dumps("peer"))
-    cfg.insert_json5("scouting/multicast/enabled", "false")
-    cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    cfg.insert_json5("listen/endpoints", json.dumps(["tcp/127.0.0.1:0"]))
-    return zenoh.open(cfg)
 
 
 @pytest.mark.parametrize("order", ["sim-autopilot-session", "session-autopilot-sim"])
@@ -57,7 +47,7 @@ def test_an_outside_session_sees_every_topic(stack, order):
         session, sub = start_session()
     try:
         stack.wait_heartbeat()
-        stack.set_mode(16)
+        stack.set_mode(Mode.POSHOLD)
         assert stack.arm().result == 0
         deadline = time.time() + 10
         expected = {f"auv/{stack.sysid}/{t}" for t in TOPICS}
@@ -106,7 +96,7 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     sim = stack.sitl("--lockstep", "--current", "0.2,0,0")
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    stack.set_mode(16)
+    stack.set_mode(Mode.POSHOLD)
     assert stack.arm().result == 0
     time.sleep(4.0)
     assert ap.stop() == 0 and sim.stop() == 0
@@ -147,3 +137,40 @@ def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(sta
                 first_truth = json.loads(message.data)["t"]
     assert first_truth == 0.0
     assert counts == published
+
+
+def test_two_vehicles_share_one_bus_each_under_its_own_system_id(stack, tmp_path):
+    """Two stacks of different --instance on one --zenoh-endpoint (the first process there
+    listens, the other three connect): an outside session sees every topic of both, under
+    auv/<sysid>/..., and each vehicle's records carry its own simulation clock."""
+    (tmp_path / "second").mkdir()
+    second = Stack(tmp_path / "second")
+    second.zenoh = stack.zenoh
+    seen: dict[str, list[float]] = {}
+
+    def on_sample(sample):
+        record = json.loads(sample.payload.to_bytes())  # viz/pose is stamped otherwise
+        seen.setdefault(str(sample.key_expr), []).append(record.get("t"))
+
+    session = outside_session(stack.zenoh)
+    sub = session.declare_subscriber("auv/**", on_sample)
+    try:
+        for s in (stack, second):
+            s.sitl("--lockstep")
+            s.autopilot()
+        for s in (stack, second):
+            s.wait_heartbeat()
+        assert second.sysid != stack.sysid
+        expected = {f"auv/{s.sysid}/{t}" for s in (stack, second) for t in TOPICS}
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not expected <= set(seen):
+            time.sleep(0.1)
+    finally:
+        sub.undeclare()
+        session.close()
+        second.close()
+    assert expected <= set(seen), f"missing {expected - set(seen)}"
+    assert {key.split("/")[1] for key in seen} == {str(stack.sysid), str(second.sysid)}
+    for key, stamps in seen.items():
+        if key.endswith("/sim/truth"):
+            assert stamps == sorted(stamps), key  # one clock per key: no vehicle's in another's

@@ -11,6 +11,7 @@ import pytest
 from pymavlink import mavutil
 
 from auvlink.mavlink.modes import Mode
+from tests.support.gcs import param_set
 from tests.support.text import number
 
 M = mavutil.mavlink
@@ -277,27 +278,16 @@ def test_commands_with_nan_or_infinite_parameters_are_refused_and_change_nothing
     assert number(ap.output(), "failed messages") == 0
 
 
-def _param_set(stack, name: str, value: float):
-    """PARAM_SET, resent until its PARAM_VALUE comes back (as ground stations do)."""
-    m = stack.gcs()
-    for _ in range(10):
-        m.mav.param_set_send(stack.sysid, 1, name.encode(), value, M.MAV_PARAM_TYPE_REAL32)
-        reply = stack.recv("PARAM_VALUE", 1.0, lambda p: p.param_id == name)
-        if reply is not None:
-            return reply
-    return None
-
-
 def test_bad_parameter_values_are_refused_and_good_ones_persist(stack):
     stack.sitl("--lockstep")
     ap = stack.autopilot()
     stack.wait_heartbeat()
     for bad in (float("nan"), float("inf"), -3.0, 1e9):
-        reply = _param_set(stack, "ADRC_Z_WC", bad)
+        reply = param_set(stack, "ADRC_Z_WC", bad)
         assert reply is not None and reply.param_value == pytest.approx(2.0)
-    reply = _param_set(stack, "ADRC_Z_W0", 1e4)  # beyond the sample rate: the loop refuses it
+    reply = param_set(stack, "ADRC_Z_W0", 1e4)  # beyond the sample rate: the loop refuses it
     assert reply.param_value == pytest.approx(10.0)
-    reply = _param_set(stack, "ADRC_Z_WC", 3.0)
+    reply = param_set(stack, "ADRC_Z_WC", 3.0)
     assert reply.param_value == pytest.approx(3.0)
     assert ap.stop() == 0
     stack.autopilot()
@@ -345,8 +335,8 @@ def test_losing_the_ground_station_takes_the_configured_action(stack, action, af
     stack.sitl("--lockstep")
     stack.autopilot()
     stack.wait_heartbeat()
-    assert _param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
-    assert _param_set(stack, "FS_GCS_ENABLE", action).param_value == action
+    assert param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
+    assert param_set(stack, "FS_GCS_ENABLE", action).param_value == action
     stack.send_gcs_heartbeat()
     assert stack.set_mode(GUIDED).result == 0
     assert stack.arm().result == 0
@@ -379,8 +369,8 @@ def test_an_arm_after_a_silence_is_contact_and_is_not_undone_by_the_gcs_failsafe
     sim = stack.sitl("--lockstep")
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    assert _param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
-    assert _param_set(stack, "FS_GCS_ENABLE", 2).param_value == 2
+    assert param_set(stack, "FS_GCS_TIMEOUT", 1.0).param_value == 1.0
+    assert param_set(stack, "FS_GCS_ENABLE", 2).param_value == 2
     stack.set_mode(POSHOLD)
     stack.send_gcs_heartbeat()  # heard once (a `groundstation param set` run), then
     time.sleep(2.5)  # silence

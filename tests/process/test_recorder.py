@@ -15,10 +15,10 @@ from mcap.reader import make_reader
 from auvlink.bus import BusConfig, BusPublisher, open_bus
 from auvlink.topics import RECORD_TYPES, PoseInFrame, record_type_for_key
 from auvlink.vehicle import load_vehicle
-from groundstation.logreview.reader import read_log
 from groundstation.recorder import PERMISSIVE_SCHEMA
 from sitl.scenario import load_scenario
 from tests.support.bus import free_endpoint, wait_for
+from tests.support.logs import messages_on_disk
 from tests.support.processes import run, start, stop
 from tests.support.records import sample
 from tests.support.text import number
@@ -36,15 +36,6 @@ def records_for(i: int) -> list:
         else dataclasses.replace(sample(rt), t=t)
         for rt in RECORD_TYPES
     ]
-
-
-def messages_on_disk(path) -> int:
-    """Messages of a recording in progress that are on disk already (closed chunks), read as
-    a killed file is read: as far as it goes."""
-    try:
-        return sum(len(s) for s in read_log(path, topics=()).series.values())
-    except Exception:  # nothing written yet, or a header half-way
-        return 0
 
 
 def read_mcap(path):

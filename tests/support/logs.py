@@ -9,6 +9,7 @@ from pathlib import Path
 from mcap.writer import Writer
 
 from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
+from groundstation.logreview.reader import read_log
 from groundstation.logreview.synthetic import write_synthetic_log
 from groundstation.recorder import TopicChannels
 
@@ -51,3 +52,12 @@ def write_odd_types(path: Path) -> Path:
             w.add_message(status, ns, json.dumps({"t": t, "mode": 3, "armed": "yes"}).encode(), ns)
         w.finish()
     return path
+
+
+def messages_on_disk(path) -> int:
+    """Messages of a recording in progress that are on disk already (closed chunks), read as
+    a killed file is read: as far as it goes."""
+    try:
+        return sum(len(s) for s in read_log(path, topics=()).series.values())
+    except Exception:  # nothing written yet, or a header half-way
+        return 0
