@@ -8,7 +8,9 @@ import pytest
 from mcap.reader import make_reader
 
 from auvlink.mavlink.modes import Mode
-from tests.support.bus import outside_session
+from tests.support.bus import outside_session, wait_for
+from tests.support.gcs import fly_until
+from tests.support.logs import messages_on_disk
 from tools.stack import Stack, published_counts
 
 TOPICS = {
@@ -98,12 +100,13 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     stack.wait_heartbeat()
     stack.set_mode(Mode.POSHOLD)
     assert stack.arm().result == 0
-    time.sleep(4.0)
+    fly_until(stack, 30.0)
     assert ap.stop() == 0 and sim.stop() == 0
-    time.sleep(1.0)
-    assert recorder.stop() == 0
     published = published_counts(sim.output()) | published_counts(ap.output())
-    assert published["nav/estimate"] > 1000  # a real lockstep run, not a trickle
+    assert published["nav/estimate"] >= 3000  # 30 s at 100 Hz: a real run, not a trickle
+    total = sum(published.values())
+    assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)
+    assert recorder.stop() == 0
     with open(path, "rb") as f:
         counts: dict[str, int] = {}
         for _, channel, _ in make_reader(f).iter_messages():
@@ -121,12 +124,13 @@ def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(sta
     sim = stack.sitl()
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    time.sleep(2.0)
+    fly_until(stack, 2.0)
     assert ap.stop() == 0 and sim.stop() == 0
-    time.sleep(0.5)
-    assert recorder.stop() == 0
     published = published_counts(sim.output()) | published_counts(ap.output())
-    assert published["sim/truth"] > 100
+    assert published["sim/truth"] >= 200  # 2 s at 100 Hz
+    total = sum(published.values())
+    assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)
+    assert recorder.stop() == 0
     with open(path, "rb") as f:
         counts: dict[str, int] = {}
         first_truth = None

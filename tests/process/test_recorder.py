@@ -18,6 +18,7 @@ from auvlink.vehicle import load_vehicle
 from groundstation.recorder import PERMISSIVE_SCHEMA
 from sitl.scenario import load_scenario
 from tests.support.bus import free_endpoint, wait_for
+from tests.support.gcs import fly_until
 from tests.support.logs import messages_on_disk
 from tests.support.processes import run, start, stop
 from tests.support.records import sample
@@ -192,7 +193,7 @@ def test_a_recording_names_the_vehicle_file_scenario_and_parameters_the_processe
     sim = stack.sitl("--lockstep", "--scenario", "current-0.3", "--seed", "7")
     ap = stack.autopilot("--controller", "pid")
     stack.wait_heartbeat()
-    time.sleep(1.0)
+    fly_until(stack, 5.0)  # the processes published, and were asked to describe themselves
     assert ap.stop() == 0 and sim.stop() == 0
     assert recorder.stop() == 0
     with open(path, "rb") as f:

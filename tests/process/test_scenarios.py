@@ -1,13 +1,12 @@
 """Scenarios on the real processes: a navigation dropout trips the failsafe, a lossy link
 does not stop a mission, a thruster that dies mid-mission is found and flown without."""
 
-import time
-
 import numpy as np
 import pytest
 from pymavlink import mavutil
 
 from auvlink.mavlink.modes import Mode
+from tests.support.gcs import fly_until
 from tests.support.missions import by_time, plan, read_topics, survey_with_helix
 from tests.support.processes import groundstation, run
 from tests.support.text import number
@@ -100,7 +99,7 @@ def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
     stack.wait_heartbeat()
     assert stack.set_mode(Mode.POSHOLD).result == 0
     assert stack.arm().result == 0
-    time.sleep(4.0)
+    fly_until(stack, 16.0)
     assert (ap.stop(), sim.stop(), recorder.stop()) == (0, 0, 0)
     assert number(ap.output(), "late") > 20  # the link did overtake fixes
     link = sim.output().split("link to autopilot ")[1].split(";")[0]  # the simulator says so

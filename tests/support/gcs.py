@@ -17,3 +17,11 @@ def param_set(stack, name: str, value: float):
         if reply is not None:
             return reply
     return None
+
+
+def fly_until(stack, sim_seconds: float, timeout: float = 120.0) -> None:
+    """Let the vehicle run until its telemetry says ``sim_seconds`` of simulation time have
+    passed (LOCAL_POSITION_NED.time_boot_ms): a run of a known length whatever the wall clock
+    and the machine's load; ``timeout`` (wall) is only a hang guard."""
+    msg = stack.recv("LOCAL_POSITION_NED", timeout, lambda m: m.time_boot_ms >= 1000 * sim_seconds)
+    assert msg is not None, f"simulation time did not reach {sim_seconds:g} s"
