@@ -9,8 +9,9 @@ import time
 
 from pymavlink import mavutil
 
-from autopilot.mavlink.param_service import standard_parameters
+from autopilot.mavlink.onboard import Onboard
 from auvlink.geo import GeoOrigin
+from auvlink.vehicle import load_vehicle
 from tests.support.text import number
 from tools.stack import BIN
 
@@ -120,7 +121,7 @@ def test_mavproxy_gets_the_parameters_without_waiting_for_ftp(stack, tmp_path):
         assert mp.wait_for("Detected vehicle", 30)
         received = mp.wait_for(r"Received \d+ parameters", 60)
         assert received is not None
-        assert number(received, "Received") == len(standard_parameters())
+        assert number(received, "Received") == len(Onboard.build(load_vehicle("auv")).params.specs)
         assert not any("FTP: request timed out" in line for line in mp.lines)
         assert not any("fence breach" in line for line in mp.lines)  # there is no fence
     finally:

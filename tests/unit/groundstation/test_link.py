@@ -9,7 +9,6 @@ tests/process/test_vehicle_commands.py.
 from __future__ import annotations
 
 import math
-import time
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
@@ -17,19 +16,16 @@ from pymavlink.dialects.v20 import common as mavlink
 from auvlink.cli import UserError
 from auvlink.records import RawMissionItem
 from groundstation.link import Timing, VehicleLink
+from tests.support.bus import wait_for
 from tests.support.missions import same_items, waypoints
 from tests.support.text import number
 from tests.support.vehicle_end import VehicleHarness, free_udp_port, refuse_deep
 
 
-def eventually(condition, within: float = 1.0) -> bool:
-    """Whether ``condition()`` becomes true soon: the vehicle thread reads its socket later."""
-    deadline = time.monotonic() + within
-    while not condition():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.005)
-    return True
+def eventually(condition) -> bool:
+    """Whether ``condition()`` becomes true (the vehicle thread reads its socket later); 10 s
+    is only a hang guard."""
+    return wait_for(condition, 10.0, period=0.005)
 
 
 @pytest.fixture
