@@ -13,7 +13,7 @@ WRONG = [
     (["sitl", "--port", "-1"], "port -1 is not a UDP port"),
     (["sitl", "--instance", "99999"], "is not a UDP port"),
     (["sitl", "--port", "{free_port}", "--zenoh-endpoint", "garbage"], "not a Zenoh endpoint"),
-    (["autopilot", "--udp", "--zenoh-endpoint", "garbage"], "not a Zenoh endpoint"),
+    (["autopilot", "--udp", "--state-dir", "{state}", "--zenoh-endpoint", "x"], "Zenoh endpoint"),
     (["autopilot", "--udp", "--state-dir", "/proc/no-such/dir"], "state directory"),
     (["autopilot", "--udp", "127.0.0.1:99999"], "99999"),
     (["autopilot", "--udp", "--origin", "36.7"], "origin must be LAT,LON"),
@@ -28,9 +28,13 @@ WRONG = [
 
 
 @pytest.mark.parametrize(("command", "needle"), WRONG, ids=[" ".join(c) for c, _ in WRONG])
-def test_a_wrong_command_line_is_one_error_line_and_status_2(tmp_path, command, needle):
-    """Ports are free ones where the command would bind before it finds the mistake."""
-    name, *args = (a.format(free_port=free_udp_port()) for a in command)
+def test_a_wrong_command_line_is_one_error_line_and_status_2(
+    tmp_path, tmp_path_factory, command, needle
+):
+    """Ports are free ones, and the state directory a temporary one, where the command would
+    use them before it finds the mistake (never instance 0's, which a user may be flying)."""
+    state = tmp_path_factory.mktemp("state")
+    name, *args = (a.format(free_port=free_udp_port(), state=state) for a in command)
     done = run(name, *args, timeout=60, cwd=tmp_path)
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 2, done.stderr
