@@ -11,6 +11,7 @@ from auvlink.mavlink.modes import Mode
 from tests.support.bus import outside_session, wait_for
 from tests.support.gcs import fly_until
 from tests.support.logs import messages_on_disk
+from tests.support.missions import topic_counts
 from tools.stack import Stack, published_counts
 
 TOPICS = {
@@ -107,12 +108,7 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     total = sum(published.values())
     assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)
     assert recorder.stop() == 0
-    with open(path, "rb") as f:
-        counts: dict[str, int] = {}
-        for _, channel, _ in make_reader(f).iter_messages():
-            topic = channel.topic.split("/", 2)[2]
-            counts[topic] = counts.get(topic, 0) + 1
-    assert counts == published
+    assert topic_counts(path) == published
 
 
 def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(stack, tmp_path):

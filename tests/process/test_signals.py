@@ -11,6 +11,7 @@ from mcap.reader import make_reader
 from tests.support.bus import wait_for
 from tests.support.gcs import param_set
 from tests.support.logs import messages_on_disk
+from tests.support.missions import topic_counts
 from tests.support.processes import wait_until_it_catches
 from tests.support.text import number
 from tools.stack import published_counts
@@ -43,10 +44,6 @@ def test_sitl_autopilot_and_record_exit_0_on_sigint_and_close_their_files(stack,
         reader = make_reader(f)
         summary = reader.get_summary()  # finished: summary and indexes written
         assert summary is not None and summary.statistics.message_count == total
-        counts: dict[str, int] = {}
-        for _, channel, _ in reader.iter_messages():
-            topic = channel.topic.split("/", 2)[2]
-            counts[topic] = counts.get(topic, 0) + 1
-    assert counts == published
+    assert topic_counts(path) == published
     stored = json.loads((stack.state_dir / "params.json").read_text())  # whole JSON
     assert stored["params"]["ADRC_Z_WC"] == 3.0

@@ -63,6 +63,11 @@ def read_topics(path) -> dict[str, list[dict]]:
     return topics
 
 
+def topic_counts(path) -> dict[str, int]:
+    """Messages per topic (the key without ``auv/<sysid>/``) of an MCAP log."""
+    return {topic: len(rows) for topic, rows in read_topics(path).items()}
+
+
 def by_time(rows, *fields):
     """Records keyed by their simulation time (to the millisecond): the fields asked for."""
     return {round(r["t"], 3): tuple(r[f] for f in fields) for r in rows}
