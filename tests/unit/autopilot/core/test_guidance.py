@@ -103,7 +103,13 @@ def assert_consistent_and_limited(f: Flight, limits: MissionLimits, max_speed: f
     vel_rate = central_difference(f.t, f.vel)
     np.testing.assert_allclose(pos_rate, f.vel[1:-1, :3], atol=1e-4)
     np.testing.assert_allclose(yaw_rate, f.vel[1:-1, 3:], atol=1e-4)
-    np.testing.assert_allclose(vel_rate, f.acc[1:-1], atol=2e-3)
+    # Where the jerk reverses (a profile ending as the next begins), the central difference
+    # of velocity differs from the acceleration by up to jerk * dt / 2 although both are
+    # exact: allow that, and no less than 2e-3.
+    dt = float(np.diff(f.t).max())
+    for axes, jerk in ((slice(0, 3), limits.jerk), (slice(3, 4), limits.yaw_jerk)):
+        atol = max(2e-3, 1.05 * jerk * dt / 2)
+        np.testing.assert_allclose(vel_rate[:, axes], f.acc[1:-1, axes], atol=atol)
     eps = 1e-9
     assert np.linalg.norm(f.vel[:, :3], axis=1).max() <= max_speed + eps
     assert np.linalg.norm(f.acc[:, :3], axis=1).max() <= limits.acceleration + eps
