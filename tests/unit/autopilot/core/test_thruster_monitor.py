@@ -50,20 +50,27 @@ def steady_flight(force, fault=None, k=1.0, t_fault=20.0, duration=30.0, extra=N
     monitor = ThrusterMonitor(GEOMETRY, H)
     alloc = ThrustAllocator(GEOMETRY)
     base = np.array([-f for f in force])  # in steady flight the force balances the disturbance
-    for n in range(int(duration / H)):
-        t = n * H
+
+    def flight(after_fault: bool) -> tuple[tuple, tuple]:
+        """(thrust, disturbance) before or after t_fault: each is steady, so worked out once."""
         d = base.copy()
-        if t >= t_fault and extra is not None:
+        if after_fault and extra is not None:
             d = d + np.asarray(extra)
         thrust = alloc.allocate(tuple(-d)).thrust
-        if t >= t_fault and fault is not None:
+        if after_fault and fault is not None:
             # the loops settle where the produced force balances d: solve for the command
             lost = np.zeros(4)
             for _ in range(50):
                 thrust = alloc.allocate(tuple(-d - lost)).thrust
                 lost = -k * np.asarray(GEOMETRY[fault].column) * thrust[fault]
             d = d + lost
-        failure = monitor.update(t, thrust, tuple(d), 0.0, ref)
+        return thrust, tuple(d)
+
+    steady = {False: flight(False), True: flight(True)}
+    for n in range(int(duration / H)):
+        t = n * H
+        thrust, d = steady[t >= t_fault]
+        failure = monitor.update(t, thrust, d, 0.0, ref)
         if failure is not None:
             return monitor, failure
     return monitor, None
