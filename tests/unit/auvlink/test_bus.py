@@ -126,9 +126,10 @@ def test_an_outside_session_sees_every_topic_both_ways(mode):
 
 def test_default_endpoint_is_7447_on_loopback():
     """The documented default: an outside session on tcp/127.0.0.1:7447 sees the topics.
-    7447 is instance 0's: claimed, so no other test run or vehicle uses it meanwhile."""
+    7447 is instance 0's: claimed, so no other test run or vehicle uses it meanwhile (waited
+    for while one does, for less than the layer's timeout so that the failure says why)."""
     inbox = Inbox()
-    with claimed(0), open_bus() as bus:
+    with claimed(0, timeout=40.0), open_bus() as bus:
         outside = outside_session("tcp/127.0.0.1:7447", "peer")
         try:
             outside.declare_subscriber("auv/251/**", inbox)
