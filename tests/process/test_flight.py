@@ -118,7 +118,7 @@ def test_a_faster_than_real_time_run_controls_at_the_rate_of_simulation_time(sta
         p = _position(stack, settled)
         assert p is not None
         worst = max(worst, abs(p.x - 3.0), abs(p.y - 2.0), abs(p.z - 5.0))
-    assert worst < 0.02
+    assert worst < 0.02, (p, ap.output()[-2000:])
     assert (ap.stop(), sim.stop()) == (0, 0)
     ticks = int(re.findall(r"overruns \d+/(\d+)", ap.output())[-1])
     sim_t = number(sim.output(), "stopped at t")
@@ -152,7 +152,7 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
     )
     assert status.onboard_control_sensors_present & fix_bits == fix_bits
     assert status.onboard_control_sensors_health & fix_bits == fix_bits  # fixes arrive: armable
-    sim_s = stack.sim_time()
+    sim_s = stack.sim_time() + 0.001  # its time_boot_ms is whole ms; time_usec finer
     for name, stamp in (
         ("GPS_GLOBAL_ORIGIN", got["GPS_GLOBAL_ORIGIN"].time_usec / 1e6),
         ("HOME_POSITION", got["HOME_POSITION"].time_usec / 1e6),
@@ -321,7 +321,7 @@ GCS_LOSS = [
     (0, None),  # off: nothing happens
     (1, (True, GUIDED)),  # warn: the text only
     (2, (False, GUIDED)),  # disarm
-    (3, (True, POSHOLD)),  # hold
+    (3, (True, Mode.ALT_HOLD)),  # depth hold, as ArduSub
     (4, (True, Mode.SURFACE)),  # surface
 ]
 
