@@ -8,9 +8,9 @@ import pytest
 from mcap.reader import make_reader
 
 from auvlink.mavlink.modes import Mode
-from tests.support.bus import outside_session, wait_for
+from tests.support.bus import outside_session
 from tests.support.gcs import fly_until
-from tests.support.logs import messages_on_disk
+from tests.support.logs import wait_until_recorded
 from tests.support.missions import topic_counts
 from tools.stack import Stack, published_counts
 
@@ -106,7 +106,7 @@ def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["nav/estimate"] >= 3000  # 30 s at 100 Hz: a real run, not a trickle
     total = sum(published.values())
-    assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)
+    wait_until_recorded(path, total)
     assert recorder.stop() == 0
     assert topic_counts(path) == published
 
@@ -125,7 +125,7 @@ def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(sta
     published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["sim/truth"] >= 200  # 2 s at 100 Hz
     total = sum(published.values())
-    assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)
+    wait_until_recorded(path, total)
     assert recorder.stop() == 0
     with open(path, "rb") as f:
         counts: dict[str, int] = {}

@@ -8,9 +8,8 @@ import signal
 
 from mcap.reader import make_reader
 
-from tests.support.bus import wait_for
 from tests.support.gcs import param_set
-from tests.support.logs import messages_on_disk
+from tests.support.logs import wait_until_recorded
 from tests.support.missions import topic_counts
 from tests.support.processes import wait_until_it_catches
 from tests.support.text import number
@@ -34,16 +33,15 @@ def test_sitl_autopilot_and_record_exit_0_on_sigint_and_close_their_files(stack,
     published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["nav/estimate"] > 100
     total = sum(published.values())
-    assert wait_for(lambda: messages_on_disk(path) == total, 60.0, period=0.2)  # all arrived
+    wait_until_recorded(path, total)
     assert recorder.stop(signal.SIGINT) == 0
 
+    assert topic_counts(path) == published  # everything published, topic by topic
     assert number(ap.output(), "fixes") > 0  # the exit lines: the way out ran to its end
     assert number(sim.output(), "stopped at t") > 0
     assert number(recorder.output(), f"wrote {path}:") == total
     with open(path, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()  # finished: summary and indexes written
-        assert summary is not None and summary.statistics.message_count == total
-    assert topic_counts(path) == published
+        summary = make_reader(f).get_summary()  # finished: summary and indexes written
+    assert summary is not None and summary.statistics.message_count == total
     stored = json.loads((stack.state_dir / "params.json").read_text())  # whole JSON
     assert stored["params"]["ADRC_Z_WC"] == 3.0

@@ -12,6 +12,7 @@ from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
 from groundstation.logreview.reader import read_log
 from groundstation.logreview.synthetic import write_synthetic_log
 from groundstation.recorder import TopicChannels
+from tests.support.bus import wait_for
 
 DURATION, RATE = 60.0, 100.0
 N = int(DURATION * RATE)
@@ -61,3 +62,10 @@ def messages_on_disk(path) -> int:
         return sum(len(s) for s in read_log(path, topics=()).series.values())
     except Exception:  # nothing written yet, or a header half-way
         return 0
+
+
+def wait_until_recorded(path, total: int, timeout: float = 60.0) -> None:
+    """Wait until a recording in progress holds ``total`` messages on disk (the processes
+    have stopped; what they published is still on its way), at most ``timeout`` s. It does
+    not assert: the comparison of the finished file, topic by topic, says what is missing."""
+    wait_for(lambda: messages_on_disk(path) >= total, timeout, period=0.2)
