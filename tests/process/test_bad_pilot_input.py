@@ -9,10 +9,12 @@ import time
 import pytest
 from pymavlink import mavutil
 
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.statustext import TextAssembler
+from tests.support.text import number
 
 M = mavutil.mavlink
-POSHOLD = 16
+POSHOLD = Mode.POSHOLD
 
 
 def position(stack, after_ms=0):
@@ -77,4 +79,4 @@ def test_a_flood_of_hostile_pilot_input_leaves_a_holding_vehicle_where_it_is(sta
     )
     assert disarmed is not None
     assert ap.stop() == 0
-    assert "failed messages 0;" in ap.output()  # each refused by a check, none by luck
+    assert number(ap.output(), "failed messages") == 0  # each refused by a check, not by luck
