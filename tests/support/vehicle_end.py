@@ -22,6 +22,7 @@ from autopilot.core.mission import MissionError
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.onboard import Onboard
 from autopilot.state_dir import StateDir
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.signing import setup_signing
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import load_vehicle
@@ -94,7 +95,7 @@ class VehicleHarness(threading.Thread):
         self.heartbeat_period = 1.0 / heartbeat_hz
         self.progress_step_s = progress_step_s
         self.armed = False
-        self.custom_mode = 19
+        self.custom_mode = Mode.MANUAL
         self.received: list[str] = []
         self.commands: list[tuple[int, int]] = []  # (command, confirmation)
         self._flying_since: float | None = None
@@ -168,7 +169,7 @@ class VehicleHarness(threading.Thread):
             if not self.mission.items or not self.armed:
                 result = mavlink.MAV_RESULT_DENIED
             else:
-                self.custom_mode = 3
+                self.custom_mode = Mode.AUTO
                 self.mission.set_current(0)
                 self.mission.state = mavlink.MISSION_STATE_ACTIVE
                 self._flying_since = now

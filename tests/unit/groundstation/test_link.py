@@ -14,6 +14,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
 from auvlink.cli import UserError
+from auvlink.mavlink.modes import Mode
 from auvlink.records import RawMissionItem
 from groundstation.link import Timing, VehicleLink
 from tests.support.bus import wait_for
@@ -81,7 +82,7 @@ def test_commands_resend_with_confirmation_incremented(port):
         assert vehicle.armed
         assert vehicle.commands == [(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 2)]
         link.set_mode("poshold")
-        assert vehicle.custom_mode == 16
+        assert vehicle.custom_mode == Mode.POSHOLD
         with pytest.raises(UserError, match="unknown mode 'FLY'"):
             link.set_mode("FLY")
         link.disarm()
@@ -96,7 +97,7 @@ def test_a_flown_mission_is_followed_to_its_end(port):
         link.arm()
         link.start_mission()
         events = list(link.follow_mission(len(items), idle_timeout=2))
-        assert vehicle.custom_mode == 3
+        assert vehicle.custom_mode == Mode.AUTO
         status = link.status(wait=0.3)
     reached = [e.seq for e in events if e.kind == "reached"]
     assert reached == [0, 1, 2, 3]
