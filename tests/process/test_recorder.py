@@ -18,7 +18,7 @@ from auvlink.vehicle import load_vehicle
 from groundstation.recorder import PERMISSIVE_SCHEMA
 from sitl.scenario import load_scenario
 from tests.support.bus import free_endpoint, wait_for
-from tests.support.gcs import fly_until
+from tests.support.gcs import fly_until, start_recorder
 from tests.support.logs import messages_on_disk
 from tests.support.processes import run, start, stop
 from tests.support.records import sample
@@ -188,8 +188,7 @@ def test_a_recording_names_the_vehicle_file_scenario_and_parameters_the_processe
     stack, tmp_path
 ):
     path = tmp_path / "described.mcap"
-    recorder = stack.recorder(path)
-    stack.wait_bus()
+    recorder = start_recorder(stack, path)
     sim = stack.sitl("--lockstep", "--scenario", "current-0.3", "--seed", "7")
     ap = stack.autopilot("--controller", "pid")
     stack.wait_heartbeat()

@@ -6,7 +6,7 @@ import pytest
 from pymavlink import mavutil
 
 from auvlink.mavlink.modes import Mode
-from tests.support.gcs import fly_until
+from tests.support.gcs import fly_until, start_recorder
 from tests.support.missions import by_time, plan, read_topics, survey_with_helix
 from tests.support.processes import groundstation, run
 from tests.support.text import number
@@ -24,8 +24,7 @@ def test_a_dropout_longer_than_the_timeout_trips_the_failsafe_in_lockstep(stack,
         'name = "dropout"\n[[event]]\nat = 3.0\ntype = "nav-dropout"\nduration = 4.0\n'
     )
     log = tmp_path / "dropout.mcap"
-    recorder = stack.recorder(log)
-    stack.wait_bus()
+    recorder = start_recorder(stack, log)
     sim = stack.sitl("--lockstep", "--scenario", str(scenario))
     ap = stack.autopilot()
     stack.wait_heartbeat()
@@ -92,8 +91,7 @@ def test_late_and_reordered_fixes_are_dropped_not_flown_on(stack, tmp_path):
         'delay = 0.02\nduplicate = 0.1\nreorder = 0.2\ndirection = "to-autopilot"\n'
     )
     log = tmp_path / "run.mcap"
-    recorder = stack.recorder(log)
-    stack.wait_bus()
+    recorder = start_recorder(stack, log)
     sim = stack.sitl("--speedup", "4", "--scenario", str(bad_link))
     ap = stack.autopilot()
     stack.wait_heartbeat()

@@ -8,7 +8,7 @@ import signal
 
 from mcap.reader import make_reader
 
-from tests.support.gcs import param_set
+from tests.support.gcs import param_set, start_recorder
 from tests.support.logs import wait_until_recorded
 from tests.support.missions import topic_counts
 from tests.support.processes import wait_until_it_catches
@@ -18,8 +18,7 @@ from tools.stack import published_counts
 
 def test_sitl_autopilot_and_record_exit_0_on_sigint_and_close_their_files(stack, tmp_path):
     path = tmp_path / "run.mcap"
-    recorder = stack.recorder(path)
-    stack.wait_bus()
+    recorder = start_recorder(stack, path)
     sim = stack.sitl("--lockstep")
     ap = stack.autopilot()
     stack.wait_heartbeat()
