@@ -18,7 +18,7 @@ from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
 from sitl.scenario import load_scenario
-from tests.bus_harness import free_endpoint, wait_for
+from tests.support.bus import free_endpoint, wait_for
 
 CAMPAIGN = Path(sys.executable).with_name("campaign")
 

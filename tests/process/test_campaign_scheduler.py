@@ -15,7 +15,7 @@ from pathlib import Path
 from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
-from tests.bus_harness import wait_for
+from tests.support.bus import wait_for
 
 BIN = Path(sys.executable).parent
 HERE = Path(__file__).parent

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-from tests.bus_harness import wait_for
+from tests.support.bus import wait_for
 from tools.stack import BIN, Process, Stack, published_counts
 
 DEPTH_M = 2.0
