@@ -38,6 +38,12 @@ def link_to(port: int, **kwargs) -> VehicleLink:
     return VehicleLink(f"udpin:127.0.0.1:{port}", wait=3, **kwargs)
 
 
+BRISK = Timing(answer_timeout=0.2, item_timeout=0.1, upload_silence=0.4, param_list_idle=0.3)
+"""The default timing's proportions at 2.5 times the pace (the upload's silence still longer
+than the vehicle's item timeout), so that a lossy link's many resends take less waiting; the
+resend logic is the same, and ten tries without progress still fail an operation."""
+
+
 def test_upload_then_download_round_trips(port):
     items = waypoints(12)
     with VehicleHarness(port) as vehicle, link_to(port) as link:
@@ -67,7 +73,7 @@ def test_a_refused_item_is_reported_and_the_old_mission_kept(port):
 
 def test_upload_and_download_survive_20_percent_loss(port):
     items = waypoints(15, mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
-    with VehicleHarness(port, loss=0.2, seed=3) as vehicle, link_to(port) as link:
+    with VehicleHarness(port, loss=0.2, seed=3) as vehicle, link_to(port, timing=BRISK) as link:
         link.upload_mission(items)
         assert same_items(vehicle.mission.items, items)
         assert same_items(link.download_mission(), items)
@@ -106,7 +112,8 @@ def test_a_flown_mission_is_followed_to_its_end(port):
 
 def test_parameters_over_the_link(port, tmp_path):
     path = tmp_path / "params.json"
-    with VehicleHarness(port, param_path=path, loss=0.1, seed=5) as vehicle, link_to(port) as link:
+    lossy = VehicleHarness(port, param_path=path, loss=0.1, seed=5)
+    with lossy as vehicle, link_to(port, timing=BRISK) as link:
         listed = link.param_list()
         assert [p.name for p in listed] == [s.name for s in vehicle.params.specs]
         assert link.param_set("ADRC_X_W0", 12.5).value == 12.5
