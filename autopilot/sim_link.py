@@ -28,6 +28,10 @@ from auvlink.records import NavFix
 
 SIM_RESTART_S = 2.0
 """A sample this much older than the newest comes from a restarted simulator."""
+SIM_DEAD_S = 5.0
+"""On the simulation clock, wall seconds of silence after which the simulator is taken for
+dead (its clock stopped with it). Shorter silences are stalls of a loaded machine, which
+stop the vehicle's time too, so they must not trip the navigation failsafe."""
 CONTROL_CHANNELS = 16
 """HIL_ACTUATOR_CONTROLS carries 16 channels; the thrusters take the first ones."""
 ARMED_HIL = mavlink.MAV_MODE_FLAG_SAFETY_ARMED | mavlink.MAV_MODE_FLAG_HIL_ENABLED
@@ -118,12 +122,13 @@ class SimulatorLink:
 
     def fix_age(self, wall: float) -> float:
         """Seconds since the last fix: in simulation time on the simulation clock (however
-        fast it runs), and never less than the wall-clock silence of the simulator (a dead
-        simulator); on the wall clock otherwise."""
+        fast it runs), or the wall-clock silence of a simulator silent for ``SIM_DEAD_S``
+        (a dead one); on the wall clock otherwise."""
         if self.fix is None:
             return 0.0
         if self.sim_clock:
-            return max(self.sim_t - self.fix.t, wall - self.last_wall)
+            silence = wall - self.last_wall
+            return max(self.sim_t - self.fix.t, silence if silence > SIM_DEAD_S else 0.0)
         return wall - self.fix_wall
 
     def answer(self, controls: list[float], armed: bool) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import re
 import signal
 import sys
 import threading
@@ -22,12 +23,31 @@ class UserError(Exception):
         self.status = status
 
 
+SIGNED_LIST = re.compile(r"^-\d[\d.]*(,-?[\d.]+)*$")
+"""A value that starts with a minus: -33.86,151.21 (a southern origin), -0.2,0,0 (a current)."""
+
+
 class Parser(argparse.ArgumentParser):
-    """argparse with --version and a one-line error format."""
+    """argparse with --version, a one-line error format, and values that start with '-'.
+
+    argparse takes ``--origin -33.86,151.21`` for two options (it knows negative numbers, not
+    lists of them); such a value after an option that expects one is given to that option.
+    """
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse hook
+        tokens: list[str] = []
+        for token in sys.argv[1:] if args is None else args:
+            if tokens and SIGNED_LIST.match(token):
+                action = self._option_string_actions.get(tokens[-1])
+                if action is not None and action.nargs is None:
+                    tokens[-1] = f"{tokens[-1]}={token}"
+                    continue
+            tokens.append(token)
+        return super().parse_known_args(tokens, namespace)
 
     def error(self, message: str) -> None:  # noqa: D102 - argparse hook
         self.exit(2, f"{self.prog}: error: {message}\n")

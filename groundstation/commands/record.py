@@ -13,8 +13,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from auvlink.bus import BusConfig, BusError, add_bus_arguments, open_bus
-from auvlink.cli import UserError
+from auvlink.bus import Bus, BusConfig, BusError, add_bus_arguments, open_bus
+from auvlink.cli import Stop, UserError
 from auvlink.files import read_user_text
 from groundstation.recorder import Recorder, RecorderStats
 
@@ -98,26 +98,13 @@ def _status(path: Path, s: RecorderStats) -> str:
 def run(args: argparse.Namespace) -> int:
     """Record until the duration elapses or a signal (Stop) arrives; always finish the file."""
     out = Path(args.output)
-    if args.duration is not None and not args.duration > 0:
-        raise UserError("--duration must be a positive number of seconds")
-    if out.exists() and not args.force:
-        raise UserError(f"{out} exists (use --force to overwrite)")
-    if not out.parent.is_dir():
-        raise UserError(f"directory {out.parent} does not exist")
     try:
-        config = BusConfig.from_args(args)
-    except BusError as exc:
-        raise UserError(str(exc)) from None
-    metadata = build_metadata(args, config)
-    try:
-        bus = open_bus(config)
-    except BusError as exc:
-        raise UserError(str(exc)) from None
-    try:
-        recorder = Recorder(bus, out, metadata)
-    except OSError as exc:
-        bus.close()
-        raise UserError(f"cannot write {out}: {exc.strerror}") from None
+        bus, recorder, config = _start(args, out)
+    except Stop as stop:  # before any file: a script must not take this for a recording
+        status = 128 + signal.Signals[str(stop)].value
+        raise UserError(
+            f"stopped by {stop} before the recording started: {out} not written", status
+        ) from None
     tty = sys.stderr.isatty()
     try:
         _record(recorder, args.duration, tty)
@@ -143,6 +130,33 @@ def run(args: argparse.Namespace) -> int:
     if recorder.error is not None:
         raise UserError(f"recording stopped early: {recorder.error}")
     return 0
+
+
+def _start(args: argparse.Namespace, out: Path) -> tuple[Bus, Recorder, BusConfig]:
+    """The checks, the bus and the open file; UserError for what the user can fix."""
+    if args.duration is not None and not args.duration > 0:
+        raise UserError("--duration must be a positive number of seconds")
+    if out.exists() and not args.force:
+        raise UserError(f"{out} exists (use --force to overwrite)")
+    if not out.parent.is_dir():
+        raise UserError(f"directory {out.parent} does not exist")
+    try:
+        config = BusConfig.from_args(args)
+    except BusError as exc:
+        raise UserError(str(exc)) from None
+    metadata = build_metadata(args, config)
+    try:
+        bus = open_bus(config)
+    except BusError as exc:
+        raise UserError(str(exc)) from None
+    try:
+        return bus, Recorder(bus, out, metadata), config
+    except OSError as exc:
+        bus.close()
+        raise UserError(f"cannot write {out}: {exc.strerror}") from None
+    except Stop:
+        bus.close()
+        raise
 
 
 @contextlib.contextmanager

@@ -46,11 +46,6 @@ def test_the_global_messages_follow_the_origin_given(stack):
     _assert_about(stack, SYDNEY)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="autopilot/main.py: argparse takes '--origin -33.86,151.21' for an option "
-    "('expected one argument'): a southern origin must be written --origin=-33.86,151.21",
-)
 def test_a_southern_origin_can_be_given_as_a_separate_argument(stack):
     stack.sitl("--lockstep")
     ap = stack.autopilot("--origin", f"{SYDNEY.lat},{SYDNEY.lon}")

@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import json
 import signal
+import socket
 
 from mcap.reader import make_reader
 
 from tests.support.gcs import param_set, start_recorder
 from tests.support.logs import wait_until_recorded
 from tests.support.missions import topic_counts
-from tests.support.processes import wait_until_it_catches
+from tests.support.processes import start, stop, wait_until_it_catches
 from tests.support.text import number
 from tools.stack import published_counts
 
@@ -44,3 +45,19 @@ def test_sitl_autopilot_and_record_exit_0_on_sigint_and_close_their_files(stack,
     assert summary is not None and summary.statistics.message_count == total
     stored = json.loads((stack.state_dir / "params.json").read_text())  # whole JSON
     assert stored["params"]["ADRC_Z_WC"] == 3.0
+
+
+def test_a_recorder_stopped_before_it_records_says_so_and_writes_nothing(tmp_path):
+    """A listener that is not a Zenoh router holds the recorder in its start-up (it retries
+    for seconds); a SIGTERM then must not pass for a finished recording (exit 0, no file)."""
+    with socket.socket() as blocker:
+        blocker.bind(("127.0.0.1", 0))
+        blocker.listen()
+        endpoint = f"tcp/127.0.0.1:{blocker.getsockname()[1]}"
+        out = tmp_path / "never.mcap"
+        proc = start("groundstation", "record", "-o", out, "--zenoh-endpoint", endpoint)
+        wait_until_it_catches(proc.pid, signal.SIGTERM)  # its handlers are in: it is opening
+        code = stop(proc, signal.SIGTERM)
+    assert code == 128 + signal.SIGTERM
+    assert "before the recording started" in proc.stderr.read()
+    assert not out.exists()

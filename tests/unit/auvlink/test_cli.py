@@ -8,7 +8,7 @@ import re
 import threading
 import time
 
-from auvlink.cli import StatusLine
+from auvlink.cli import Parser, StatusLine
 from tests.support.bus import wait_for
 
 
@@ -54,3 +54,13 @@ def test_the_status_line_says_nothing_into_a_pipe_or_a_file():
     with StatusLine("reading big.mcap", stream=piped):
         time.sleep(0.7)  # longer than the line's period: a terminal would have had one
     assert piped.getvalue() == ""
+
+
+def test_a_value_that_starts_with_a_minus_is_taken_by_its_option():
+    """argparse alone takes '--origin -33.86,151.21' for two options."""
+    parser = Parser(prog="x")
+    parser.add_argument("--origin")
+    parser.add_argument("--force", action="store_true")
+    parser.add_argument("value", nargs="?")
+    args = parser.parse_args(["--origin", "-33.86,151.21", "--force", "-1"])
+    assert (args.origin, args.force, args.value) == ("-33.86,151.21", True, "-1")
