@@ -139,12 +139,14 @@ def test_reference_is_consistent_and_within_limits(tour: Flight):
     assert_consistent_and_limited(tour, LIMITS, max_speed=0.8)
 
 
-def test_every_item_starts_and_is_reached_in_order(tour: Flight):
-    kinds = [(e.kind, e.seq) for e in tour.events if e.kind is not ReportKind.NOTICE]
-    expected = []
-    for seq in range(10):
-        expected += [(ReportKind.ITEM_STARTED, seq), (ReportKind.ITEM_REACHED, seq)]
-    assert kinds == [*expected, (ReportKind.MISSION_FINISHED, 9)]
+def test_every_item_is_done_in_order_and_navigation_items_start_in_turn(tour: Flight):
+    """MISSION_CURRENT follows the navigation items (AP_Mission's current nav index); every
+    item, DO items too, is reported reached once done, in order, as ArduSub does."""
+    started = [e.seq for e in tour.events if e.kind is ReportKind.ITEM_STARTED]
+    assert started == [0, 2, 4, 6, 7, 9]
+    reached = [e.seq for e in tour.events if e.kind is ReportKind.ITEM_REACHED]
+    assert reached == list(range(10))
+    assert tour.events[-1].kind is ReportKind.MISSION_FINISHED and tour.events[-1].seq == 9
     progress = tour.guidance.progress
     assert progress.finished and progress.current_seq == 9
     assert [r.seq for r in progress.reached] == list(range(10))
@@ -152,7 +154,10 @@ def test_every_item_starts_and_is_reached_in_order(tour: Flight):
 
 def test_waypoint_hold_delays_the_next_item(tour: Flight):
     reached, started = tour.times(ReportKind.ITEM_REACHED), tour.times(ReportKind.ITEM_STARTED)
-    assert started[1] >= reached[0] + 1.0
+    there = np.linalg.norm(tour.pos[:, :3] - [-6.0, -1.0, 2.0], axis=1) < 1e-9
+    arrived = tour.t[np.argmax(there)]
+    assert reached[0] >= arrived + 1.0  # done (MISSION_ITEM_REACHED) after its 1 s hold
+    assert started[2] == reached[0]  # and only then the next navigation item
 
 
 def test_heading_turns_the_short_way_across_pi(tour: Flight):
@@ -240,11 +245,11 @@ def test_waypoint_is_reached_only_inside_its_radius_after_the_reference_arrives(
     assert g.reference(60.0, far).pos[0] == pytest.approx(2.0)  # arrived, vehicle 1 m short
     assert g.reference(61.0, NavFix(61.0, NAN, 0.0, 0.0, 0.0)).pos[0] == pytest.approx(2.0)
     assert g.progress.reached == ()
-    g.reference(62.0, NavFix(62.0, 1.6, 0.0, 0.0, 0.0))
-    assert [(r.seq, r.t) for r in g.progress.reached] == [(0, 62.0)]
+    g.reference(62.0, NavFix(62.0, 1.6, 0.0, 0.0, 0.0))  # inside: the 3 s hold begins
     g.reference(64.9, at_target)
-    assert g.progress.current_seq == 0
+    assert g.progress.reached == () and g.progress.current_seq == 0
     g.reference(65.0, at_target)
+    assert [(r.seq, r.t) for r in g.progress.reached] == [(0, 65.0), (1, 65.0)]
     assert g.progress.finished
 
 

@@ -11,13 +11,25 @@ from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.mission import (
+    REFUSED,
+    SKIPPED,
     ChangeSpeed,
+    ConditionDelay,
     ConditionYaw,
+    Jump,
+    Land,
+    Loiter,
     LoiterTurns,
+    Mission,
     MissionError,
     MissionLimits,
+    NavDelay,
+    ReturnToLaunch,
+    SetHome,
+    Skipped,
     Waypoint,
     interpret,
+    is_nav,
 )
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.spiral import paper_spiral_mission
@@ -31,6 +43,7 @@ WP = mavlink.MAV_CMD_NAV_WAYPOINT
 LOITER = mavlink.MAV_CMD_NAV_LOITER_TURNS
 SPEED = mavlink.MAV_CMD_DO_CHANGE_SPEED
 YAW = mavlink.MAV_CMD_CONDITION_YAW
+JUMP = mavlink.MAV_CMD_DO_JUMP
 LOCAL = mavlink.MAV_FRAME_LOCAL_NED
 GLOBAL_FRAMES = (
     mavlink.MAV_FRAME_GLOBAL,
@@ -134,7 +147,13 @@ def test_do_items_take_any_frame(frame):
 
 E = mavlink
 BAD_ITEMS = {
-    "unsupported command": (raw(mavlink.MAV_CMD_NAV_LAND), E.MAV_MISSION_UNSUPPORTED, "NAV_LAND"),
+    "unknown command": (raw(mavlink.MAV_CMD_NAV_FOLLOW), E.MAV_MISSION_UNSUPPORTED, "NAV_FOLLOW"),
+    "spline waypoint": (
+        raw(mavlink.MAV_CMD_NAV_SPLINE_WAYPOINT),
+        E.MAV_MISSION_UNSUPPORTED,
+        "straight legs",
+    ),
+    "region of interest": (raw(mavlink.MAV_CMD_DO_SET_ROI), E.MAV_MISSION_UNSUPPORTED, "mount"),
     "body frame": (raw(frame=mavlink.MAV_FRAME_BODY_NED), E.MAV_MISSION_UNSUPPORTED_FRAME, "frame"),
     "ENU frame": (raw(frame=mavlink.MAV_FRAME_LOCAL_ENU), E.MAV_MISSION_UNSUPPORTED_FRAME, "frame"),
     "terrain frame": (
@@ -213,7 +232,100 @@ BAD_ITEMS = {
         "exceeds",
     ),
     "yaw heading NaN": (raw(YAW, (NAN, 0.0, 0.0, 0.0)), E.MAV_MISSION_INVALID_PARAM1, "heading"),
-    "relative yaw": (raw(YAW, (10.0, 0.0, 1.0, 1.0)), E.MAV_MISSION_INVALID_PARAM4, "absolute"),
+    "yaw neither absolute nor relative": (
+        raw(YAW, (10.0, 0.0, 1.0, 2.0)),
+        E.MAV_MISSION_INVALID_PARAM4,
+        "relative",
+    ),
+    "yaw rate negative": (raw(YAW, (10.0, -5.0, 1.0, 0.0)), E.MAV_MISSION_INVALID_PARAM2, "rate"),
+    "yaw direction NaN": (raw(YAW, (10.0, 0.0, NAN, 1.0)), E.MAV_MISSION_INVALID_PARAM3, "dir"),
+    "loiter time negative": (
+        raw(mavlink.MAV_CMD_NAV_LOITER_TIME, (-5.0, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        ">= 0 s",
+    ),
+    "loiter time NaN": (
+        raw(mavlink.MAV_CMD_NAV_LOITER_TIME, (NAN, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "number",
+    ),
+    "loiter too deep": (
+        raw(mavlink.MAV_CMD_NAV_LOITER_UNLIM, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 400.0)),
+        E.MAV_MISSION_INVALID_PARAM7,
+        "depth",
+    ),
+    "land above the surface": (
+        raw(mavlink.MAV_CMD_NAV_LAND, xyz=(0.0, 0.0, -2.0)),
+        E.MAV_MISSION_INVALID_PARAM7,
+        "surface",
+    ),
+    "nav delay NaN": (
+        raw(mavlink.MAV_CMD_NAV_DELAY, (NAN, -1.0, -1.0, -1.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "number",
+    ),
+    "nav delay at a time of day": (
+        raw(mavlink.MAV_CMD_NAV_DELAY, (-1.0, 12.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "UTC clock",
+    ),
+    "nav delay negative": (
+        raw(mavlink.MAV_CMD_NAV_DELAY, (-3.0, -1.0, -1.0, -1.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        ">= 0 s",
+    ),
+    "condition delay NaN": (
+        raw(mavlink.MAV_CMD_CONDITION_DELAY, (NAN, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "number",
+    ),
+    "condition delay negative": (
+        raw(mavlink.MAV_CMD_CONDITION_DELAY, (-0.5, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        ">= 0 s",
+    ),
+    "condition delay infinite": (
+        raw(mavlink.MAV_CMD_CONDITION_DELAY, (math.inf, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "number",
+    ),
+    "jump to itself": (raw(JUMP, (2.0, 1.0, 0.0, 0.0)), E.MAV_MISSION_INVALID_PARAM1, "itself"),
+    "jump to a missing item": (
+        raw(JUMP, (7.0, 1.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "does not have",
+    ),
+    "jump target a fraction": (
+        raw(JUMP, (0.5, 1.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "whole number",
+    ),
+    "jump target NaN": (raw(JUMP, (NAN, 1.0, 0.0, 0.0)), E.MAV_MISSION_INVALID_PARAM1, "number"),
+    "jump repeat below -1": (
+        raw(JUMP, (0.0, -2.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM2,
+        "-1 to 32767",
+    ),
+    "jump repeat a fraction": (
+        raw(JUMP, (0.0, 1.5, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM2,
+        "whole number",
+    ),
+    "jump forever over no navigation item": (
+        raw(JUMP, (1.0, -1.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "no navigation item",
+    ),
+    "set home neither here nor there": (
+        raw(mavlink.MAV_CMD_DO_SET_HOME, (2.0, 0.0, 0.0, 0.0)),
+        E.MAV_MISSION_INVALID_PARAM1,
+        "use current",
+    ),
+    "set home above the surface": (
+        raw(mavlink.MAV_CMD_DO_SET_HOME, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, -3.0)),
+        E.MAV_MISSION_INVALID_PARAM7,
+        "surface",
+    ),
 }
 
 
@@ -263,3 +375,138 @@ def test_paper_spiral_mission_reproduces_eq36():
     assert helix.radius == -10.0  # eq. 36's bearing decreases: counter-clockwise from above
     assert helix.end_depth == 1000.0
     assert helix.turns * 2 * math.pi == pytest.approx(1000.0 * 0.01)
+
+
+# --- the items ArduSub flies, and item 0 ------------------------------------------------------
+
+LOITER_UNLIM = mavlink.MAV_CMD_NAV_LOITER_UNLIM
+LOITER_TIME = mavlink.MAV_CMD_NAV_LOITER_TIME
+GLOBAL_REL_INT = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+
+
+def test_loiters_keep_station_for_a_time_or_until_moved_on():
+    assert only(raw(LOITER_UNLIM, (0.0, 0.0, 5.0, 0.0), local_int(3.0, 4.0, 6.0))) == Loiter(
+        0, pytest.approx((3.0, 4.0, 6.0)), None
+    )
+    timed = only(raw(LOITER_TIME, (12.5, 0.0, 5.0, 0.0), local_int(3.0, 4.0, 6.0)))
+    assert timed.duration == 12.5 and is_nav(timed)
+
+
+def test_zero_latitude_and_longitude_mean_where_the_vehicle_is():
+    """ArduSub's convention for a nav item without a location (do_loiter_unlimited and kin);
+    in the local frame (0, 0) is the origin and stays a place."""
+    here = raw(LOITER_UNLIM, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, -7.0), frame=GLOBAL_REL_INT)
+    x, y, depth = only(here).position
+    assert math.isnan(x) and math.isnan(y) and depth == pytest.approx(7.0)
+    land = only(raw(mavlink.MAV_CMD_NAV_LAND, xyz=(0.0, 0.0, 0.0), frame=GLOBAL_REL_INT))
+    assert isinstance(land, Land) and all(math.isnan(v) for v in land.position)
+    assert only(raw(LOITER_UNLIM, (0.0,) * 4, (0.0, 0.0, 7.0))).position == (0.0, 0.0, 7.0)
+
+
+def test_return_to_launch_land_and_delays():
+    assert only(raw(mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)) == ReturnToLaunch(0)
+    land = only(raw(mavlink.MAV_CMD_NAV_LAND, xyz=local_int(2.0, -3.0, 9.0)))
+    assert land == Land(0, pytest.approx((2.0, -3.0)))  # the depth is not used: it surfaces
+    assert only(raw(mavlink.MAV_CMD_NAV_DELAY, (4.0, -1.0, -1.0, -1.0))) == NavDelay(0, 4.0)
+    delay = only(raw(mavlink.MAV_CMD_CONDITION_DELAY, (2.5, 0.0, 0.0, 0.0)))
+    assert delay == ConditionDelay(0, 2.5) and not is_nav(delay)
+
+
+def test_condition_yaw_relative_direction_and_rate_as_ardusub_reads_them():
+    ccw = only(raw(YAW, (30.0, 10.0, -1.0, 1.0)))
+    assert ccw == ConditionYaw(
+        0, pytest.approx(math.radians(-30.0)), True, pytest.approx(0.1745, abs=1e-4)
+    )
+    assert only(raw(YAW, (30.0, 0.0, 1.0, 1.0))) == ConditionYaw(
+        0, pytest.approx(math.radians(30.0)), True, None
+    )
+    absolute = only(raw(YAW, (90.0, 0.0, -1.0, 0.0)))  # direction ignored when absolute
+    assert absolute == ConditionYaw(0, pytest.approx(math.pi / 2), False, None)
+
+
+def test_jump_targets_and_repeats():
+    items = [
+        raw(seq=0),
+        raw(seq=1, xyz=(1e4, 0.0, 5.0)),
+        raw(JUMP, (0.0, 3.0, 0.0, 0.0), seq=2),
+        raw(JUMP, (4.0, -1.0, 0.0, 0.0), seq=3),  # forward, forever: a go-to
+        raw(seq=4),
+    ]
+    m = interpret(items, ORIGIN, LIMITS)
+    assert m.items[2] == Jump(2, 0, 3) and m.items[3] == Jump(3, 4, -1)
+
+
+def test_set_home_here_or_at_a_place():
+    assert only(raw(mavlink.MAV_CMD_DO_SET_HOME, (1.0, 0.0, 0.0, 0.0))) == SetHome(0, None)
+    nowhere = raw(mavlink.MAV_CMD_DO_SET_HOME, (0.0,) * 4, (0.0, 0.0, 0.0), frame=GLOBAL_REL_INT)
+    assert only(nowhere) == SetHome(0, None)  # ArduSub: no location is "here" too
+    there = only(raw(mavlink.MAV_CMD_DO_SET_HOME, (0.0,) * 4, local_int(5.0, 6.0, 2.0)))
+    assert there == SetHome(0, pytest.approx((5.0, 6.0, 2.0)))
+
+
+@pytest.mark.parametrize("command", sorted(SKIPPED))
+def test_what_ardusub_stores_and_skips_is_accepted_and_marked_skipped(command):
+    item = only(raw(command, (0.0, 0.0, 0.0, 0.0)))
+    assert isinstance(item, Skipped) and item.command == command and item.reason
+    assert item.nav == (command <= mavlink.MAV_CMD_NAV_LAST or command == 213)
+
+
+@pytest.mark.parametrize("command", sorted(REFUSED))
+def test_what_ardusub_flies_and_this_vehicle_cannot_is_refused(command):
+    with pytest.raises(MissionError) as caught:
+        only(raw(command))
+    assert caught.value.code == mavlink.MAV_MISSION_UNSUPPORTED
+    assert REFUSED[command] in caught.value.message
+
+
+def qgc_home(alt: float = 12.0) -> RawMissionItem:
+    """QGC's planned home: NAV_WAYPOINT in MAV_FRAME_GLOBAL, a land altitude above the sea."""
+    return raw(
+        WP,
+        (0.0, 0.0, 0.0, 0.0),
+        (ORIGIN.lat * 1e7, ORIGIN.lon * 1e7, alt),
+        mavlink.MAV_FRAME_GLOBAL_INT,
+    )
+
+
+def test_under_ardupilots_convention_item_0_is_home_and_not_flown():
+    items = [
+        qgc_home(),
+        raw(seq=1, xyz=local_int(4.0, 0.0, 2.0)),
+        raw(JUMP, (1.0, 2.0, 0, 0), seq=2),
+    ]
+    m = interpret(items, ORIGIN, LIMITS, home_item=True)
+    assert m.first_seq == 1 and [i.seq for i in m.items] == [1, 2]
+    assert m.items[0].position == pytest.approx((4.0, 0.0, 2.0))
+    assert m.index_of(1) == 0 and m.index_of(0) is None
+    assert m.start_index(0) == 0  # a start at home is a start at the first item
+    generic = interpret([replace(items[1], seq=0)], ORIGIN, LIMITS)
+    assert generic.first_seq == 0 and generic.items[0].seq == 0
+
+
+def test_home_is_checked_as_ardupilot_checks_it_and_never_as_a_place_to_go():
+    interpret([qgc_home(alt=300.0)], ORIGIN, LIMITS, home_item=True)  # above the sea: fine
+    interpret([raw(mavlink.MAV_CMD_NAV_FOLLOW)], ORIGIN, LIMITS, home_item=True)  # replaced
+    bad = replace(qgc_home(), x=95e7)
+    with pytest.raises(MissionError) as caught:
+        interpret([bad, raw(seq=1)], ORIGIN, LIMITS, home_item=True)
+    assert (caught.value.code, caught.value.seq) == (mavlink.MAV_MISSION_INVALID_PARAM5_X, 0)
+    with pytest.raises(MissionError) as caught:
+        interpret([replace(qgc_home(), z=NAN)], ORIGIN, LIMITS, home_item=True)
+    assert caught.value.code == mavlink.MAV_MISSION_INVALID_PARAM7
+
+
+def test_a_jump_to_home_is_refused_under_ardupilots_convention():
+    items = [qgc_home(), raw(seq=1), raw(JUMP, (0.0, 1.0, 0.0, 0.0), seq=2)]
+    with pytest.raises(MissionError) as caught:
+        interpret(items, ORIGIN, LIMITS, home_item=True)
+    assert (caught.value.code, caught.value.seq) == (mavlink.MAV_MISSION_INVALID_PARAM1, 2)
+    assert "home" in caught.value.message
+    items[0] = qgc_home(alt=-1.0)
+    assert len(interpret(items, ORIGIN, LIMITS)) == 3  # generic: item 0 is a waypoint to jump to
+
+
+def test_an_empty_mission_is_empty_under_either_convention():
+    for home_item in (False, True):
+        assert interpret([], ORIGIN, LIMITS, home_item) == Mission()
+    assert len(interpret([qgc_home()], ORIGIN, LIMITS, home_item=True)) == 0
