@@ -31,7 +31,7 @@ last pose is held.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Protocol
 
@@ -222,6 +222,19 @@ class RestToRestProfile:
             return self.length - s, v, -a
         return self.speed * (tau - self.ramp / 2.0), self.speed, 0.0
 
+    def phase_boundaries(self) -> tuple[float, ...]:
+        """Times (s after the start) where the acceleration may change from zero to not."""
+        return (0.0, self.ramp, self.duration - self.ramp, self.duration)
+
+    def steady(self, tau: float) -> bool:
+        """True where the acceleration is zero: before, after, and while cruising."""
+        eps = 1e-9
+        return (
+            tau <= eps
+            or tau >= self.duration - eps
+            or self.ramp - eps <= tau <= self.duration - self.ramp + eps
+        )
+
     def _ramp_up(self, tau: float) -> tuple[float, float, float]:
         V, T = self.speed, self.ramp
         w = math.pi / T
@@ -272,6 +285,14 @@ class HeadingTarget(Protocol):
 
     def at(self, t: float) -> tuple[float, float, float]: ...
 
+    def steady(self, t: float) -> bool:
+        """True where the target's acceleration is zero."""
+        ...
+
+    def phase_boundaries(self) -> tuple[float, ...]:
+        """Times where the target's acceleration may change from zero to not."""
+        ...
+
 
 @dataclass(frozen=True)
 class FixedHeading:
@@ -283,6 +304,12 @@ class FixedHeading:
 
     def at(self, t: float) -> tuple[float, float, float]:
         return self.psi, 0.0, 0.0
+
+    def steady(self, t: float) -> bool:
+        return True
+
+    def phase_boundaries(self) -> tuple[float, ...]:
+        return ()
 
 
 @dataclass(frozen=True)
@@ -308,6 +335,12 @@ class PathHeading:
         psi, k = self.traverse.path.heading(s)
         return psi, k * sd, k * sdd
 
+    def steady(self, t: float) -> bool:
+        return self.traverse.profile.steady(t - self.traverse.t0)
+
+    def phase_boundaries(self) -> tuple[float, ...]:
+        return tuple(self.traverse.t0 + b for b in self.traverse.profile.phase_boundaries())
+
 
 @dataclass(frozen=True)
 class HeadingPlan:
@@ -315,7 +348,9 @@ class HeadingPlan:
 
     The offset first loses its rate ``brake_rate`` (the heading's rate relative to the target
     when the plan began) over ``brake`` s, along a raised cosine, then the rest of it is removed
-    from rest to rest by ``turn``, the short way.
+    from rest to rest by ``turn``, the short way. Before ``t0`` the heading is ``previous``'s:
+    a plan begins where the heading's acceleration is zero (``steady_after``), so that rate and
+    acceleration stay continuous through the change.
     """
 
     target: HeadingTarget
@@ -325,6 +360,7 @@ class HeadingPlan:
     remaining: float
     turn: RestToRestProfile
     t0: float
+    previous: HeadingPlan | None = None
 
     @classmethod
     def onto(
@@ -335,9 +371,11 @@ class HeadingPlan:
         limits: MissionLimits,
         rate: float = 0.0,
         max_rate: float | None = None,
+        previous: HeadingPlan | None = None,
     ) -> HeadingPlan:
-        """Turn from heading ``psi`` (turning at ``rate``) onto ``target`` the short way,
-        within the limits and ``max_rate`` (rad/s; the yaw-rate limit by default)."""
+        """Turn from heading ``psi`` (turning at ``rate``, not accelerating) at ``t`` onto
+        ``target`` the short way, within the limits and ``max_rate`` (rad/s; the yaw-rate
+        limit by default); ``previous`` flies the heading until ``t``."""
         target_psi, target_rate, _ = target.at(t)
         offset = wrap_angle(psi - target_psi)
         relative = rate - target_rate
@@ -351,13 +389,33 @@ class HeadingPlan:
         turn = RestToRestProfile.plan(
             abs(remaining), max(top - target.max_rate, 1e-6), acc, limits.yaw_jerk
         )
-        return cls(target, offset, relative, brake, remaining, turn, t)
+        if previous is not None and previous.previous is not None and t >= previous.t0:
+            previous = replace(previous, previous=None)  # long over: no chain of plans
+        return cls(target, offset, relative, brake, remaining, turn, t, previous)
 
     @property
     def t_end(self) -> float:
         return self.t0 + self.brake + self.turn.duration
 
+    def steady_after(self, t: float) -> float:
+        """The first time from ``t`` on when the heading's acceleration is zero."""
+        if t < self.t0:
+            return self.t0
+        start = self.t0 + self.brake
+        own = (self.t0, start, *(start + b for b in self.turn.phase_boundaries()))
+        for candidate in sorted({t, *(b for b in own + self.target.phase_boundaries() if b > t)}):
+            in_brake = self.t0 + 1e-9 < candidate < start - 1e-9
+            if (
+                not in_brake
+                and self.turn.steady(candidate - start)
+                and self.target.steady(candidate)
+            ):
+                return candidate
+        return max(t, self.t_end)
+
     def at(self, t: float) -> tuple[float, float, float]:
+        if self.previous is not None and t < self.t0:
+            return self.previous.at(t)
         psi, rate, acc = self.target.at(t)
         tau = t - self.t0
         if 0.0 <= tau < self.brake:
@@ -517,15 +575,18 @@ class Guidance:
         self._fix = fix
         if not self._started:
             self._start(t)
-        elif not self._finished and self._nav_done(t, fix):
+            return self._sample(t)
+        if not self._finished:
+            # The do queue first: a navigation item waits for a heading turn in progress, so a
+            # CONDITION_YAW done in this instant is not dropped with its leg.
+            self._run_do_items(t)
+        if not self._finished and self._nav_done(t, fix):
             # One navigation item a tick, as AP_Mission verifies one per update: a loop of
             # items that are done at once cannot hold up the tick.
             nav = self._nav
             assert nav is not None
             self._reach(t, nav.item.seq)
             self._advance_nav(t, nav.index + 1)
-        if not self._finished:
-            self._run_do_items(t)
         return self._sample(t)
 
     # -- the two queues ----------------------------------------------------------------------
@@ -782,8 +843,8 @@ class Guidance:
         item = running.item
         assert isinstance(item, ConditionYaw)
         st = self._state
-        psi, rate, _ = st.heading.at(t)
-        heading = wrap_angle(psi + item.heading) if item.relative else item.heading
+        plan = st.heading
+        heading = wrap_angle(plan.at(t)[0] + item.heading) if item.relative else item.heading
         rate_limit = item.rate
         if rate_limit is not None and rate_limit > self.limits.yaw_rate:
             self._emit(
@@ -795,8 +856,10 @@ class Guidance:
             )
         st.absolute_heading = heading
         running.heading = heading
+        begin = plan.steady_after(t)  # a turn under way first ends its ramp
+        psi, rate, _ = plan.at(begin)
         target = FixedHeading(heading)
-        st.heading = HeadingPlan.onto(target, psi, t, self.limits, rate, rate_limit)
+        st.heading = HeadingPlan.onto(target, psi, begin, self.limits, rate, rate_limit, plan)
 
     def _set_home(self, t: float, item: SetHome) -> None:
         if item.position is not None:

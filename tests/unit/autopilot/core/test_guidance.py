@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.controller import make_controller
 from autopilot.core.guidance import (
@@ -25,10 +26,18 @@ from autopilot.core.guidance import (
 )
 from autopilot.core.mission import (
     ChangeSpeed,
+    ConditionDelay,
     ConditionYaw,
+    Jump,
+    Land,
+    Loiter,
     LoiterTurns,
     Mission,
     MissionLimits,
+    NavDelay,
+    ReturnToLaunch,
+    SetHome,
+    Skipped,
     Waypoint,
     interpret,
 )
@@ -403,3 +412,266 @@ def test_closed_loop_helix_within_5_cm_and_heading_within_1_degree():
     heading_error = np.abs(wrapped(log.truth[settled, 3] - heading))
     assert settled.sum() > 1000
     assert heading_error.max() < 1.0 * DEG, f"heading error {heading_error.max() / DEG:.3f} deg"
+
+
+# The items ArduSub flies, each with the property that makes it what it is.
+
+
+def run(guidance: Guidance, until: float, dt: float = 0.02) -> Flight:
+    """``fly_ideal`` for missions that may never finish (LOITER_UNLIM, endless jumps)."""
+    rows, events, fix = [], [], NavFix(0.0, *guidance._start_pose)
+    for t in np.arange(0.0, until, dt):
+        ref = guidance.reference(float(t), fix)
+        rows.append((t, *ref.pos, *ref.vel, *ref.acc))
+        events += guidance.pop_reports()
+        fix = NavFix(float(t), *ref.pos)
+    a = np.array(rows)
+    return Flight(a[:, 0], a[:, 1:5], a[:, 5:9], a[:, 9:13], events, guidance)
+
+
+def started_in_order(f: Flight) -> list[int]:
+    return [e.seq for e in f.events if e.kind is ReportKind.ITEM_STARTED]
+
+
+def texts(f: Flight, kind: ReportKind) -> list[str]:
+    return [e.text for e in f.events if e.kind is kind]
+
+
+def test_loiter_time_keeps_station_for_its_time_after_arriving():
+    mission = Mission((Loiter(0, (4.0, 0.0, 2.0), 7.5), Waypoint(1, (4.0, 4.0, 2.0), 0.0, 0.5)))
+    f = fly_ideal(mission, (0.0, 0.0, 2.0, 0.0))
+    there = np.linalg.norm(f.pos[:, :3] - [4.0, 0.0, 2.0], axis=1) < 1e-9
+    arrived, left = f.t[np.argmax(there)], f.times(ReportKind.ITEM_STARTED)[1]
+    assert left - arrived == pytest.approx(7.5, abs=0.02)
+    assert np.all(there[(f.t >= arrived) & (f.t <= left)])
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_loiter_unlimited_holds_until_the_mission_is_moved_on():
+    mission = Mission((Loiter(0, (NAN, NAN, 3.0), None), Waypoint(1, (9.0, 9.0, 2.0), 0.0, 0.5)))
+    f = run(Guidance(mission, (1.0, 2.0, 0.0, 0.5), LIMITS), 300.0)
+    assert not f.guidance.finished and f.guidance.progress.current_seq == 0
+    assert f.guidance.progress.reached == ()  # ArduSub never verifies it
+    assert f.pos[-1] == pytest.approx([1.0, 2.0, 3.0, 0.5])  # "here" horizontally, at 3 m
+
+
+def test_return_to_launch_goes_straight_home_and_a_set_home_moves_it():
+    mission = Mission(
+        (
+            Waypoint(0, (10.0, 0.0, 5.0), 0.0, 0.5),
+            ReturnToLaunch(1),
+            SetHome(2, (3.0, 4.0, 6.0)),
+            Waypoint(3, (10.0, 10.0, 5.0), 0.0, 0.5),
+            SetHome(4, None),  # here: (10, 10, 5)
+            Waypoint(5, (0.0, 10.0, 8.0), 0.0, 0.5),
+            ReturnToLaunch(6),
+        )
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 0.0, 0.0))
+    started = f.times(ReportKind.ITEM_STARTED)
+    first_rtl = (f.t >= started[1]) & (f.t <= f.times(ReportKind.ITEM_REACHED)[1])
+    p = f.pos[first_rtl, :3]
+    off_line = p - np.outer(p @ [1.0, 0.0, 0.5] / 1.25, [1.0, 0.0, 0.5])
+    assert np.abs(off_line).max() < 1e-9  # on the line to home: the origin at the surface
+    homes = [(e.seq, e.position) for e in f.events if e.kind is ReportKind.HOME_SET]
+    assert homes == [(2, (3.0, 4.0, 6.0)), (4, pytest.approx((10.0, 10.0, 5.0)))]
+    assert f.pos[-1, :3] == pytest.approx([10.0, 10.0, 5.0])  # the second RTL: the new home
+    assert f.guidance.home == pytest.approx((10.0, 10.0, 5.0))
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_land_crosses_at_its_depth_then_rises_straight_to_the_surface():
+    mission = Mission((Waypoint(0, (0.0, 0.0, 6.0), 0.0, 0.5), Land(1, (8.0, -6.0))))
+    f = fly_ideal(mission, (0.0, 0.0, 6.0, 0.0))
+    landing = f.t >= f.times(ReportKind.ITEM_STARTED)[1]
+    p = f.pos[landing, :3]
+    horizontal = np.linalg.norm(p[:, :2] - [8.0, -6.0], axis=1)
+    crossing = horizontal > 1e-9
+    assert np.all(p[crossing, 2] == pytest.approx(6.0))  # depth held while crossing
+    assert np.all(np.diff(p[~crossing, 2]) <= 1e-12)  # then only up
+    assert f.pos[-1, :3] == pytest.approx([8.0, -6.0, 0.0])
+    assert f.pos[-1, 3] == pytest.approx(math.atan2(-6.0, 8.0))  # faced the crossing leg
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_nav_delay_holds_where_the_last_item_left_the_vehicle():
+    mission = Mission(
+        (Waypoint(0, (5.0, 0.0, 1.0), 0.0, 0.5), NavDelay(1, 12.0), ReturnToLaunch(2))
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
+    started = f.times(ReportKind.ITEM_STARTED)
+    assert started[2] - started[1] == pytest.approx(12.0, abs=0.02)
+    waiting = (f.t >= started[1]) & (f.t < started[2])
+    assert np.ptp(f.pos[waiting], axis=0) == pytest.approx([0.0] * 4, abs=1e-12)
+
+
+def test_condition_delay_holds_back_the_items_after_it_while_the_next_leg_flies():
+    """AP_Mission's do queue: CONDITION_DELAY delays DO_CHANGE_SPEED, not the waypoint after
+    it; the speed arrives during that leg, so it applies from the next one on."""
+    mission = Mission(
+        (
+            Waypoint(0, (2.0, 0.0, 1.0), 0.0, 0.5),
+            ConditionDelay(1, 5.0),
+            ChangeSpeed(2, 1.0),
+            Waypoint(3, (22.0, 0.0, 1.0), 0.0, 0.5),
+            Waypoint(4, (22.0, 30.0, 1.0), 0.0, 0.5),
+        )
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
+    started, reached = f.times(ReportKind.ITEM_STARTED), f.times(ReportKind.ITEM_REACHED)
+    assert started[3] == reached[0]  # the waypoint did not wait
+    assert reached[1] - started[3] == pytest.approx(5.0, abs=0.02)
+    assert reached[2] == reached[1]  # the speed change followed the delay at once
+    speed = np.linalg.norm(f.vel[:, :3], axis=1)
+    assert speed[(f.t > started[3]) & (f.t < started[4])].max() == pytest.approx(0.5)
+    assert speed[f.t > started[4]].max() == pytest.approx(1.0)
+    assert any("next leg" in t for t in texts(f, ReportKind.NOTICE))
+
+
+def test_do_items_still_waiting_when_their_leg_is_done_are_dropped_and_said():
+    mission = Mission(
+        (
+            Waypoint(0, (1.0, 0.0, 0.0), 0.0, 0.5),
+            ConditionDelay(1, 100.0),
+            ChangeSpeed(2, 1.0),
+            Waypoint(3, (2.0, 0.0, 0.0), 0.0, 0.5),
+            Waypoint(4, (30.0, 0.0, 0.0), 0.0, 0.5),
+        )
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 0.0, 0.0))
+    assert 2 not in f.times(ReportKind.ITEM_REACHED)  # never ran
+    assert np.linalg.norm(f.vel[:, :3], axis=1).max() == pytest.approx(0.5)
+    assert any("item 1" in t and "cut short" in t for t in texts(f, ReportKind.WARNING))
+
+
+@pytest.mark.parametrize("turn, rate", [(150.0, None), (-150.0, 5.0), (400.0, None)])
+def test_relative_yaw_turns_from_the_heading_being_tracked(turn, rate):
+    rate_rad = None if rate is None else rate * DEG
+    mission = Mission(
+        (
+            ConditionYaw(0, turn * DEG, relative=True, rate=rate_rad),
+            ChangeSpeed(1, 0.3),
+            Waypoint(2, (2.0, 0.0, 0.0), 0.0, 0.5),
+        )
+    )
+    start_heading = 20.0 * DEG
+    f = fly_ideal(mission, (0.0, 0.0, 0.0, start_heading))
+    expected = wrapped(np.array(start_heading + turn * DEG))
+    assert f.pos[-1, 3] == pytest.approx(float(expected))
+    assert np.abs(f.vel[:, 3]).max() <= (rate_rad or LIMITS.yaw_rate) + 1e-9
+    reached = f.times(ReportKind.ITEM_REACHED)
+    assert reached[1] == reached[0]  # the speed change waited for the heading
+    done = f.t >= reached[0]
+    assert np.all(np.abs(wrapped(f.pos[done, 3] - expected)) <= 2.0 * DEG)
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_a_heading_change_during_a_turning_path_is_smooth():
+    """A CONDITION_YAW after a delay lands mid-helix, while the heading follows the path:
+    the turn onto it first brings the heading's rate to zero, within the limits."""
+    mission = Mission(
+        (
+            ConditionDelay(0, 20.0),
+            ConditionYaw(1, 100.0 * DEG),
+            LoiterTurns(2, (0.0, 0.0), 1.0, 4.0, 3.0),
+        )
+    )
+    f = fly_ideal(mission, (4.0, 0.0, 1.0, 90.0 * DEG))
+    turned = f.times(ReportKind.ITEM_REACHED)[1]
+    assert 20.0 < turned < f.times(ReportKind.ITEM_REACHED)[2]
+    assert f.pos[-1, 3] == pytest.approx(100.0 * DEG)
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_jumps_repeat_their_loop_and_say_so():
+    mission = Mission(
+        (
+            Waypoint(0, (3.0, 0.0, 1.0), 0.0, 0.5),
+            Waypoint(1, (3.0, 3.0, 1.0), 0.0, 0.5),
+            Jump(2, 0, 2),
+            Waypoint(3, (0.0, 0.0, 1.0), 0.0, 0.5),
+        )
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
+    assert started_in_order(f) == [0, 1, 0, 1, 0, 1, 3]
+    assert texts(f, ReportKind.NOTICE) == ["Mission: 2 Jump 1/2", "Mission: 2 Jump 2/2"]
+    assert f.guidance.jumps == {2: 2}
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_a_jump_repeated_forever_flies_its_loop_without_end():
+    loop = (Waypoint(0, (3.0, 0.0, 1.0), 0.0, 0.5), Waypoint(1, (0.0, 0.0, 1.0), 0.0, 0.5))
+    f = run(Guidance(Mission((*loop, Jump(2, 0, -1))), (0.0, 0.0, 1.0, 0.0), LIMITS), 400.0)
+    laps = started_in_order(f)
+    assert len(laps) > 10 and laps == [0, 1] * (len(laps) // 2) + [0] * (len(laps) % 2)
+    assert not f.guidance.finished and f.guidance.jumps == {}  # never counted
+
+
+def test_jump_counts_survive_a_resume_and_home_item_missions_fly_from_seq_1():
+    mission = Mission(
+        (
+            Waypoint(1, (2.0, 0.0, 1.0), 0.0, 0.5),
+            Jump(2, 1, 1),
+            Waypoint(3, (0.0, 0.0, 1.0), 0.0, 0.5),
+        ),
+        first_seq=1,
+    )
+    fresh = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
+    assert started_in_order(fresh) == [1, 1, 3]  # jumps once
+    counts = {2: 1}  # the jump was spent before a pause
+    resumed = run(Guidance(mission, (0.0, 0.0, 1.0, 0.0), LIMITS, start_seq=1, jumps=counts), 60)
+    assert started_in_order(resumed) == [1, 3]  # the spent jump stays spent
+    with pytest.raises(ValueError, match="start_seq"):
+        Guidance(mission, (0.0, 0.0, 0.0, 0.0), LIMITS, start_seq=4)
+
+
+def test_skipped_items_are_said_and_the_mission_flies_on():
+    mission = Mission(
+        (
+            Skipped(0, mavlink.MAV_CMD_NAV_TAKEOFF, True, "ArduSub does not fly it"),
+            Skipped(1, mavlink.MAV_CMD_DO_SET_SERVO, False, "no servo outputs"),
+            Waypoint(2, (2.0, 0.0, 1.0), 0.0, 0.5),
+        )
+    )
+    f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
+    assert started_in_order(f) == [2]
+    warnings = texts(f, ReportKind.WARNING)
+    assert warnings == [
+        "Mission: skipping item 0 (NAV_TAKEOFF): ArduSub does not fly it",
+        "Mission: skipping item 1 (DO_SET_SERVO): no servo outputs",
+    ]
+    assert f.pos[-1, :3] == pytest.approx([2.0, 0.0, 1.0])
+
+
+@given(
+    st.lists(
+        st.sampled_from(["wp", "loiter", "rtl", "land", "delay", "cdelay", "yaw", "ryaw", "home"]),
+        min_size=1,
+        max_size=6,
+    ),
+    st.floats(-150.0, 150.0),
+)
+@settings(max_examples=25, deadline=None)
+def test_any_mix_of_the_new_items_gives_a_consistent_limited_reference(kinds, angle):
+    items: list = []
+    for k, kind in enumerate(kinds):
+        seq = len(items)
+        x, y, z = 3.0 * math.cos(k), 3.0 * math.sin(k), 1.0 + k % 3
+        items.append(
+            {
+                "wp": Waypoint(seq, (x, y, z), 0.0, 0.5),
+                "loiter": Loiter(seq, (x, -y, z), 1.0),
+                "rtl": ReturnToLaunch(seq),
+                "land": Land(seq, (y, x)),
+                "delay": NavDelay(seq, 1.5),
+                "cdelay": ConditionDelay(seq, 2.0),
+                "yaw": ConditionYaw(seq, angle * DEG),
+                "ryaw": ConditionYaw(seq, angle * DEG, relative=True, rate=0.1),
+                "home": SetHome(seq, None),
+            }[kind]
+        )
+    items.append(Waypoint(len(items), (1.0, 1.0, 1.0), 0.0, 0.5))
+    # 10 ms: where one turn ends as the next begins the jerk reverses, which a central
+    # difference over 40 ms would read as a 2e-3 acceleration error
+    f = fly_ideal(Mission(tuple(items)), (0.0, 0.0, 2.0, 0.0), dt=0.01, after=1.0)
+    assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
