@@ -18,7 +18,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.bus_output import BusOutput
 from autopilot.core.controller import ControlOutput
-from autopilot.core.mission import MissionError, interpret
+from autopilot.core.mission import MissionError
 from autopilot.core.trajectory import ReferenceSample
 from autopilot.mavlink import reports, telemetry
 from autopilot.mavlink.ground_station import GroundStationService
@@ -103,7 +103,7 @@ class AutopilotProcess:
         warnings += [f"stored parameter: {w}" for w in v.params.load(stored)]
         try:
             items = self.state.load_mission()
-            interpret(items, v.origin, v.limits)
+            v.interpret(items)
         except (StateFileError, MissionError) as exc:
             warnings.append(f"stored mission ignored: {exc}")
             items = []

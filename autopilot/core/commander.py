@@ -6,6 +6,13 @@ the time; ``reference(t, fix)`` gives what the loops track, or None for zero thr
 Every mode that moves the vehicle (GUIDED targets, SURFACE, AUTO missions) is flown by
 Guidance from the pose being tracked at that moment, so no mode change steps the references
 the observers see. POSHOLD holds the pose held when it was entered.
+
+Missions as ArduPilot runs them: ``mission_seq`` is a MAVLink seq (where AUTO resumes and what
+the status topic shows); entering AUTO resumes there (MIS_RESTART 0, ArduPilot's default) and
+MAV_CMD_MISSION_START restarts; DO_JUMP counts (``jumps``) survive a resume or a move to another
+item and are cleared by a restart, a new mission or a move to item 0, as AP_Mission's
+set_current_cmd(0) clears them. ``home`` (NED m; the origin at the surface until a DO_SET_HOME
+moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports.
 """
 
 from __future__ import annotations
@@ -14,9 +21,10 @@ import math
 from dataclasses import dataclass
 
 from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction
-from autopilot.core.guidance import Guidance, MissionReport, ReportKind
+from autopilot.core.guidance import Guidance, MissionReport, ReportKind, Vec3
 from autopilot.core.mission import Mission, MissionLimits, Waypoint
 from autopilot.core.parameters import ParamSpec, declare
+from autopilot.core.sequencing import JumpCounts
 from autopilot.core.trajectory import Axes, HoldPose, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
@@ -54,6 +62,10 @@ class Commander:
         self.armed = False
         self.mission = Mission()
         self.mission_seq = 0
+        self.jumps: JumpCounts = {}
+        self.home: Vec3 = (0.0, 0.0, 0.0)
+        self._complete = False
+        """The mission ran to its end: AUTO entered again starts it over (AP_Mission::resume)."""
         self._source: Guidance | HoldPose | None = None
         self._guided: tuple[Waypoint, Guidance | HoldPose | None] | None = None
         """The GUIDED target being flown and the guidance flying it (a target sent again
@@ -103,21 +115,41 @@ class Commander:
         return Outcome(True, f"Mode {mode.name}")
 
     def start_mission(self, seq: int = 0) -> Outcome:
+        """MAV_CMD_MISSION_START: AUTO from item ``seq`` (0: the first item), jumps cleared."""
         if not len(self.mission):
             return Outcome(False, "Mission start refused: no mission")
+        if not self._is_start(seq):
+            return Outcome(False, f"Mission start refused: the mission has no item {seq}")
         self.mission_seq = seq
+        self.jumps.clear()
+        self._complete = False
         self.mode = Mode.AUTO
         self.failsafes.clear_latch()
-        self._enter(Mode.AUTO, restart=True)
+        self._enter(Mode.AUTO)
         return Outcome(True, f"Mission started at item {seq}")
+
+    def set_current(self, seq: int, reset_jumps: bool = False) -> Outcome:
+        """MISSION_SET_CURRENT and DO_SET_MISSION_CURRENT: go on from item ``seq``, at once in
+        AUTO, else when AUTO is entered; item 0 (or ``reset_jumps``) clears the jump counts."""
+        if not self._is_start(seq):
+            return Outcome(False, f"the mission has no item {seq}")
+        self.mission_seq = seq
+        self._complete = False
+        if seq == 0 or reset_jumps:
+            self.jumps.clear()
+        if self.mode is Mode.AUTO and self.armed:
+            self._enter(Mode.AUTO)
+        return Outcome(True)
 
     def set_mission(self, mission: Mission) -> None:
         """A new mission was accepted: AUTO flies it from the start (the old one is gone)."""
         self.mission = mission
         self.mission_seq = 0
+        self.jumps.clear()
+        self._complete = False
         if self.mode is Mode.AUTO and self.armed:
             if len(mission):
-                self._enter(Mode.AUTO, restart=True)
+                self._enter(Mode.AUTO)
             else:
                 self._hold()
 
@@ -170,7 +202,9 @@ class Commander:
             if self.mode is Mode.AUTO:
                 self._reports.extend(reports)
                 self.mission_seq = self._source.progress.current_seq
+                self.home = self._source.home
                 finished = any(e.kind is ReportKind.MISSION_FINISHED for e in reports)
+                self._complete = self._complete or finished
                 if finished and self.surface_at_end:
                     self.set_mode(Mode.SURFACE)
         else:
@@ -191,7 +225,7 @@ class Commander:
     def _start_pose(self) -> Axes:
         return self._last_ref.pos if self._last_ref is not None else self._pose
 
-    def _enter(self, mode: Mode, restart: bool = False) -> None:
+    def _enter(self, mode: Mode) -> None:
         if not self.armed:
             return
         if mode is Mode.MANUAL:
@@ -205,10 +239,17 @@ class Commander:
             up = Waypoint(0, (x, y, SURFACE_DEPTH), 0.0, self.limits.acceptance_radius)
             self._fly(Mission((up,)))
         elif mode is Mode.AUTO:
-            seq = 0 if restart else self.mission_seq
-            if seq >= len(self.mission):
-                seq = 0
-            self._source = Guidance(self.mission, self._start_pose(), self.limits, seq)
+            if self._complete:
+                self.mission_seq, self._complete = 0, False
+                self.jumps.clear()
+            seq = self.mission_seq if self._is_start(self.mission_seq) else 0
+            self._source = Guidance(
+                self.mission, self._start_pose(), self.limits, seq, self.home, self.jumps
+            )
+
+    def _is_start(self, seq: int) -> bool:
+        """An item a mission may start or go on at: one of its items, or 0 (the first)."""
+        return seq == 0 or self.mission.index_of(seq) is not None
 
     def _hold(self) -> None:
         self._source = HoldPose(self._start_pose())

@@ -9,6 +9,10 @@ MISSION_ITEM) ... -> MISSION_ACK. The vehicle always asks for the lowest missing
 after ``ITEM_TIMEOUT_S`` up to ``ITEM_RETRIES`` times (1.5 s of silence in all), ignores
 duplicates, and keeps early (out-of-order) items. The stored mission is replaced only when
 every item has arrived and the validator accepts the whole list; otherwise the old one stays.
+
+Under ArduPilot's convention (``home`` given) item 0 is home: stored as uploaded, but a
+download of item 0 gets the vehicle's home as it is now, and can be read even without a
+mission, as MissionItemProtocol_Waypoints::get_item answers it.
 """
 
 from __future__ import annotations
@@ -70,7 +74,8 @@ class MissionService:
     The mission executor reads ``items`` and keeps ``current``, ``state`` (MISSION_STATE_*) and
     ``mission_mode`` up to date so that ``mission_current()`` reports them; ``on_change`` is
     called with the new items after an accepted upload or a clear, ``on_set_current`` with the
-    new seq after MISSION_SET_CURRENT.
+    new seq (and whether to clear the jump counts) after MISSION_SET_CURRENT and
+    DO_SET_MISSION_CURRENT. ``home`` gives item 0 for downloads (ArduPilot's convention).
     """
 
     def __init__(
@@ -80,7 +85,8 @@ class MissionService:
         system_id: int = 1,
         component_id: int = 1,
         on_change: Callable[[tuple[RawMissionItem, ...]], None] | None = None,
-        on_set_current: Callable[[int], None] | None = None,
+        on_set_current: Callable[[int, bool], None] | None = None,
+        home: Callable[[], RawMissionItem] | None = None,
         item_timeout: float = ITEM_TIMEOUT_S,
         retries: int = ITEM_RETRIES,
         max_items: int = MAX_ITEMS,
@@ -90,6 +96,7 @@ class MissionService:
         self.component_id = component_id
         self.on_change = on_change
         self.on_set_current = on_set_current
+        self.home = home
         self.item_timeout = item_timeout
         self.retries = retries
         self.max_items = max_items
@@ -148,13 +155,13 @@ class MissionService:
         up.retries += 1
         return [self._request(up, up.requested, now)]
 
-    def set_current(self, seq: int) -> bool:
+    def set_current(self, seq: int, reset_jumps: bool = False) -> bool:
         """Make ``seq`` the current item (MISSION_SET_CURRENT, DO_SET_MISSION_CURRENT)."""
         if not 0 <= seq < len(self._items):
             return False
         self.current = seq
         if self.on_set_current is not None:
-            self.on_set_current(seq)
+            self.on_set_current(seq, reset_jumps)
         return True
 
     def mission_current(self) -> mavlink.MAVLink_mission_current_message:
@@ -248,13 +255,17 @@ class MissionService:
     def _on_request(self, msg: mavlink.MAVLink_message, now: float) -> list:
         partner = _partner(msg)
         items = self._items if msg.mission_type == MISSION else ()
+        as_int = msg.get_type() == "MISSION_REQUEST_INT"
+        if msg.mission_type == MISSION and msg.seq == 0 and self.home is not None:
+            home = self.home()
+            return [item_to_message(home, *partner, as_int=as_int, current=self.current == 0)]
         if not 0 <= msg.seq < len(items):
             return [self._ack(partner, mavlink.MAV_MISSION_INVALID_SEQUENCE, msg.mission_type)]
         return [
             item_to_message(
                 items[msg.seq],
                 *partner,
-                as_int=msg.get_type() == "MISSION_REQUEST_INT",
+                as_int=as_int,
                 current=msg.seq == self.current,
             )
         ]

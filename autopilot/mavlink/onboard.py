@@ -5,6 +5,10 @@ and parameter services, wiring each parameter to the object that reads it and ea
 mission to the commander. It does no I/O: the process shell adds the links, the clock and
 the files around it, and the tests build one on its own.
 
+``home_item`` chooses the mission convention: ArduPilot's (item 0 is home, not flown, and a
+download of it gives the vehicle's home) or the generic one (item 0 is the first real item,
+as PX4 has it). It goes with the vehicle's identity: the ArduPilot identity sets it.
+
 The shell updates the live fields (simulation time, the last control output, the loop's
 load) as it runs; the telemetry builders and the command handlers read them.
 """
@@ -23,14 +27,14 @@ from autopilot.core.controller import (
     make_controller,
 )
 from autopilot.core.failsafe import Failsafes
-from autopilot.core.mission import MissionLimits, interpret
+from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
-from auvlink.geo import GeoOrigin
-from auvlink.mavlink.modes import Mode
+from auvlink.geo import GeoOrigin, GeoPoint
+from auvlink.mavlink.mission_items import home_item as home_mission_item
 from auvlink.records import RawMissionItem
 
 if TYPE_CHECKING:
@@ -50,6 +54,8 @@ class Onboard:
     commander: Commander
     missions: MissionService
     params: ParamService
+    home_item: bool = False
+    """ArduPilot's mission convention: item 0 is home and is not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
@@ -75,9 +81,11 @@ class Onboard:
         origin: GeoOrigin | None = None,
         on_mission_stored: Callable[[tuple[RawMissionItem, ...]], None] | None = None,
         on_params_stored: Callable[[dict[str, float]], None] | None = None,
+        home_item: bool = False,
     ) -> Onboard:
         """The vehicle's core and services, wired: parameters to their owners, accepted
-        missions to the commander (and to ``on_mission_stored``, to keep them)."""
+        missions to the commander (and to ``on_mission_stored``, to keep them); with
+        ``home_item``, ArduPilot's mission convention."""
         origin = origin or GeoOrigin()
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
@@ -85,10 +93,10 @@ class Onboard:
         commander = Commander(limits, failsafes)
 
         def validate(items: Sequence[RawMissionItem]) -> None:
-            interpret(list(items), origin, limits)
+            interpret(list(items), origin, limits, home_item)
 
         def stored(items: tuple[RawMissionItem, ...]) -> None:
-            commander.set_mission(interpret(list(items), origin, limits))
+            commander.set_mission(interpret(list(items), origin, limits, home_item))
             if on_mission_stored is not None:
                 on_mission_stored(items)
 
@@ -97,16 +105,38 @@ class Onboard:
             (motion, failsafes, commander), system_id=sysid, on_stored_change=on_params_stored
         )
         onboard = cls(
-            sysid, vehicle, origin, limits, motion, failsafes, commander, missions, params
+            sysid,
+            vehicle,
+            origin,
+            limits,
+            motion,
+            failsafes,
+            commander,
+            missions,
+            params,
+            home_item=home_item,
         )
         missions.on_set_current = onboard.set_current_item
+        if home_item:
+            missions.home = onboard.home_mission_item
         return onboard
 
-    def set_current_item(self, seq: int) -> None:
+    def interpret(self, items: Sequence[RawMissionItem]) -> Mission:
+        """Raw items as this vehicle flies them; MissionError for one it cannot fly."""
+        return interpret(list(items), self.origin, self.limits, self.home_item)
+
+    def set_current_item(self, seq: int, reset_jumps: bool = False) -> None:
         """MISSION_SET_CURRENT and DO_SET_MISSION_CURRENT: AUTO goes on from ``seq``."""
-        self.commander.mission_seq = seq
-        if self.commander.mode is Mode.AUTO:
-            self.commander.start_mission(seq)
+        self.commander.set_current(seq, reset_jumps)
+
+    @property
+    def home(self) -> GeoPoint:
+        """Home (the commander's, NED about the origin) as latitude, longitude and altitude."""
+        return self.origin.to_geodetic(*self.commander.home)
+
+    def home_mission_item(self) -> RawMissionItem:
+        """Item 0 as an ArduPilot vehicle answers its download: the home it has now."""
+        return home_mission_item(*self.home)
 
     @property
     def time_boot_ms(self) -> int:

@@ -1,8 +1,9 @@
 """What the vehicle tells the ground station after a control tick, unasked.
 
 Mission progress becomes MISSION_CURRENT, MISSION_ITEM_REACHED and STATUSTEXT, as ArduSub
-reports it; a thruster the monitor convicted becomes a CRITICAL STATUSTEXT numbered from 1,
-as ArduSub numbers motors, with the vehicle file's name of it.
+reports it, every seq the MAVLink one; a DO_SET_HOME flown sends HOME_POSITION at once, as
+ArduPilot does when home moves; a thruster the monitor convicted becomes a CRITICAL
+STATUSTEXT numbered from 1, as ArduSub numbers motors, with the vehicle file's name of it.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from typing import TYPE_CHECKING
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.guidance import ReportKind
+from autopilot.mavlink.telemetry import home_position
 from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.statustext import statustext
 
@@ -35,6 +37,11 @@ def mission_progress(v: Onboard) -> list[mavlink.MAVLink_message]:
             surfacing = v.commander.mode is Mode.SURFACE  # MIS_END_ACTION 1
             action = "surfacing (MIS_END_ACTION 1)" if surfacing else "holding position"
             out += statustext(f"{report.text}: {action}", mavlink.MAV_SEVERITY_INFO)
+        elif report.kind is ReportKind.HOME_SET:
+            out.append(home_position.build(v))
+            out += statustext(report.text, mavlink.MAV_SEVERITY_INFO)
+        elif report.kind is ReportKind.WARNING:
+            out += statustext(report.text, mavlink.MAV_SEVERITY_WARNING)
         else:
             out += statustext(report.text, mavlink.MAV_SEVERITY_INFO)
     return out

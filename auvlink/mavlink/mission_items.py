@@ -1,8 +1,14 @@
-"""Mission items on the wire: frames, the x/y scaling of MISSION_ITEM_INT, item <-> message.
+"""Mission items on the wire: frames, the x/y scaling of MISSION_ITEM_INT, item <-> message,
+and ArduPilot's home item.
 
 MISSION_ITEM_INT carries x/y as integers: latitude/longitude x 1e7 in global frames, metres
 x 1e4 in local ones (the MAVLink spec); the float MISSION_ITEM carries them as they are. A
 ``RawMissionItem`` keeps them as received, and these functions convert both ways.
+
+Under ArduPilot's mission convention item 0 is home: QGroundControl and Mission Planner send it
+in row 0 of every upload, and an ArduPilot vehicle answers a download of item 0 with its own
+home, a NAV_WAYPOINT in MAV_FRAME_GLOBAL (AP_Mission::read_cmd_from_storage(0), then
+mission_cmd_to_mavlink_int). Vehicle and ground station make it with ``home_item``.
 """
 
 from __future__ import annotations
@@ -50,6 +56,25 @@ def xy_scale(frame: int) -> float:
     if frame in LOCAL_FRAMES:
         return 1e4
     return 1.0
+
+
+def home_item(lat: float, lon: float, alt: float) -> RawMissionItem:
+    """Item 0 of an ArduPilot mission: home at ``lat``, ``lon`` (degrees), ``alt`` (m above the
+    sea surface: negative below it), as a NAV_WAYPOINT in MAV_FRAME_GLOBAL_INT's integers."""
+    return RawMissionItem(
+        seq=0,
+        frame=mavlink.MAV_FRAME_GLOBAL,
+        command=mavlink.MAV_CMD_NAV_WAYPOINT,
+        param1=0.0,
+        param2=0.0,
+        param3=0.0,
+        param4=0.0,
+        x=float(round(lat * 1e7)),
+        y=float(round(lon * 1e7)),
+        z=alt,
+        autocontinue=1,
+        is_int=True,
+    )
 
 
 def result_name(code: int) -> str:

@@ -1,4 +1,5 @@
-"""HOME_POSITION: home is the origin of the local frame, at the surface."""
+"""HOME_POSITION: the vehicle's home (the origin of the local frame at the surface, until a
+mission's DO_SET_HOME moves it), in both frames; altitude negative below the surface."""
 
 from __future__ import annotations
 
@@ -16,14 +17,15 @@ STREAM = Stream(MESSAGE, 0.2, 0.5)
 
 
 def build(v: Onboard) -> mavlink.MAVLink_home_position_message:
-    o = v.origin
+    home = v.home
+    x, y, z = v.commander.home
     return mavlink.MAVLink_home_position_message(
-        round(o.lat * 1e7),
-        round(o.lon * 1e7),
-        0,
-        0.0,
-        0.0,
-        0.0,
+        round(home.lat * 1e7),
+        round(home.lon * 1e7),
+        round(home.alt * 1e3),
+        x,
+        y,
+        z,
         [1.0, 0.0, 0.0, 0.0],
         0.0,
         0.0,

@@ -7,7 +7,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.commander import Commander
 from autopilot.core.failsafe import Failsafes, GcsAction
-from autopilot.core.mission import Mission, MissionLimits, Waypoint
+from autopilot.core.mission import Jump, Mission, MissionLimits, ReturnToLaunch, SetHome, Waypoint
 from autopilot.mavlink.mode_requests import ModeRequestError, decode_set_mode
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
@@ -190,3 +190,97 @@ def test_what_auto_does_at_the_end_is_a_setting(surface, mode):
     assert c.mode is mode
     late = c.reference(200.0, FIX)
     assert late.pos[2] == pytest.approx(0.0 if surface else 3.5, abs=1e-6)
+
+
+# Missions as ArduPilot runs them: seqs, resumes, restarts, jump counts and home.
+
+
+def flown(c: Commander, until: float, dt: float = 0.05) -> list:
+    """Fly the commander's reference with an ideal vehicle; every report on the way."""
+    reports, fix, t = [], FIX, 0.0
+    while t < until:
+        ref = c.reference(t, fix)
+        reports += c.pop_reports()
+        if ref is not None:
+            fix = NavFix(t, *ref.pos)
+        t += dt
+    return reports
+
+
+def loop_mission() -> Mission:
+    """Home is item 0 (not here); 1 -> 2 -> jump to 1 once -> 4."""
+    return Mission(
+        (
+            Waypoint(1, (3.0, 2.0, 3.0), 0.0, 0.5),
+            Waypoint(2, (3.0, 5.0, 3.0), 0.0, 0.5),
+            Jump(3, 1, 1),
+            Waypoint(4, (1.0, 2.0, 3.0), 0.0, 0.5),
+        ),
+        first_seq=1,
+    )
+
+
+def started(reports) -> list[int]:
+    return [r.seq for r in reports if r.kind.name == "ITEM_STARTED"]
+
+
+def armed_with(mission: Mission):
+    c, fs = commander()
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mission(mission)
+    return c, fs
+
+
+def test_mission_start_takes_a_seq_and_refuses_one_the_mission_has_not():
+    c, _ = armed_with(loop_mission())
+    assert not c.start_mission(7).accepted and c.mode is not Mode.AUTO
+    assert c.start_mission(2).accepted and c.mode is Mode.AUTO
+    assert started(flown(c, 5.0))[0] == 2
+    assert c.start_mission(0).accepted  # home: the first item, as set_current_cmd(0)
+    assert started(flown(c, 1.0)) == [1] and c.mission_seq == 1
+
+
+def test_a_resume_keeps_the_jump_counts_and_a_restart_clears_them():
+    c, _ = armed_with(loop_mission())
+    c.start_mission()
+    assert started(flown(c, 60.0))[:3] == [1, 2, 1]  # the jump spent
+    assert c.jumps == {3: 1}
+    c.set_mode(Mode.POSHOLD)
+    assert c.set_current(2).accepted and c.mission_seq == 2  # where AUTO will go on
+    c.set_mode(Mode.AUTO)
+    assert started(flown(c, 60.0)) == [2, 4]  # no second jump
+    c.start_mission()
+    assert c.jumps == {} and started(flown(c, 60.0))[:3] == [1, 2, 1]
+
+
+def test_set_current_refuses_what_is_no_item_and_changes_nothing():
+    c, _ = armed_with(loop_mission())
+    c.start_mission()
+    flown(c, 2.0)
+    before = (c.mission_seq, c.mode, c._source)
+    assert not c.set_current(9).accepted
+    assert (c.mission_seq, c.mode, c._source) == before
+
+
+def test_auto_after_a_completed_mission_starts_it_over():
+    c, _ = armed_with(Mission((Waypoint(0, (1.5, 2.0, 3.0), 0.0, 0.5),)))
+    c.start_mission()
+    assert any(r.kind.name == "MISSION_FINISHED" for r in flown(c, 30.0))
+    c.set_mode(Mode.POSHOLD)
+    c.set_mode(Mode.AUTO)
+    assert started(flown(c, 1.0)) == [0] and c.mission_seq == 0
+
+
+def test_a_mission_set_home_moves_the_commanders_home_and_rtl_goes_there():
+    mission = Mission(
+        (SetHome(1, (4.0, 4.0, 2.0)), Waypoint(2, (1.0, 2.0, 5.0), 0.0, 0.5), ReturnToLaunch(3)),
+        first_seq=1,
+    )
+    c, _ = armed_with(mission)
+    assert c.home == (0.0, 0.0, 0.0)
+    c.start_mission()
+    reports = flown(c, 120.0)
+    assert c.home == (4.0, 4.0, 2.0)
+    assert [r.seq for r in reports if r.kind.name == "HOME_SET"] == [1]
+    assert c.last_reference.pos[:3] == pytest.approx((4.0, 4.0, 2.0))

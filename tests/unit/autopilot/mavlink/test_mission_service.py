@@ -242,7 +242,7 @@ def test_too_many_items_is_no_space():
 
 def test_set_current_and_mission_current():
     jumps = []
-    svc, wire = service(on_set_current=jumps.append), Wire()
+    svc, wire = service(on_set_current=lambda seq, reset: jumps.append(seq)), Wire()
     upload(svc, wire, [waypoint(i) for i in range(3)])
     answers = wire.send(svc, mavlink.MAVLink_mission_set_current_message(1, 1, 2))
     assert kinds(answers) == ["MISSION_CURRENT"] and answers[0].seq == 2 and answers[0].total == 3
