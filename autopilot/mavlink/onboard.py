@@ -5,9 +5,9 @@ and parameter services, wiring each parameter to the object that reads it and ea
 mission to the commander. It does no I/O: the process shell adds the links, the clock and
 the files around it, and the tests build one on its own.
 
-``home_item`` chooses the mission convention: ArduPilot's (item 0 is home, not flown, and a
-download of it gives the vehicle's home) or the generic one (item 0 is the first real item,
-as PX4 has it). It goes with the vehicle's identity: the ArduPilot identity sets it.
+The identity chooses the mission convention: with ``ardupilot`` (``home_item``) item 0 is
+home, not flown, and a download of it gives the vehicle's home, as ArduPilot's; with
+``generic`` item 0 is the first real item, as PX4 has it.
 
 The shell updates the live fields (simulation time, the last control output, the loop's
 load) as it runs; the telemetry builders and the command handlers read them.
@@ -29,11 +29,13 @@ from autopilot.core.controller import (
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
+from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
 from auvlink.geo import GeoOrigin, GeoPoint
+from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.mission_items import home_item as home_mission_item
 from auvlink.records import RawMissionItem
 
@@ -46,6 +48,7 @@ class Onboard:
     """Everything the ground-station services read and act on, in one place."""
 
     sysid: int
+    identity: Identity
     vehicle: VehicleParams
     origin: GeoOrigin
     limits: MissionLimits
@@ -55,7 +58,7 @@ class Onboard:
     missions: MissionService
     params: ParamService
     home_item: bool = False
-    """ArduPilot's mission convention: item 0 is home and is not flown."""
+    """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
@@ -76,21 +79,22 @@ class Onboard:
         vehicle: VehicleParams,
         *,
         sysid: int = 1,
+        identity: Identity = "generic",
         controller: ControllerKind = "ladrc",
         rate_hz: float = 100.0,
         origin: GeoOrigin | None = None,
         on_mission_stored: Callable[[tuple[RawMissionItem, ...]], None] | None = None,
         on_params_stored: Callable[[dict[str, float]], None] | None = None,
-        home_item: bool = False,
     ) -> Onboard:
         """The vehicle's core and services, wired: parameters to their owners, accepted
-        missions to the commander (and to ``on_mission_stored``, to keep them); with
-        ``home_item``, ArduPilot's mission convention."""
+        missions to the commander (and to ``on_mission_stored``, to keep them)."""
         origin = origin or GeoOrigin()
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
         failsafes = Failsafes()
-        commander = Commander(limits, failsafes)
+        pilot = PilotInput()
+        commander = Commander(limits, failsafes, pilot, motion.capacity)
+        home_item = identity == "ardupilot"
 
         def validate(items: Sequence[RawMissionItem]) -> None:
             interpret(list(items), origin, limits, home_item)
@@ -102,10 +106,13 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, commander), system_id=sysid, on_stored_change=on_params_stored
+            (motion, failsafes, commander, pilot),
+            system_id=sysid,
+            on_stored_change=on_params_stored,
         )
         onboard = cls(
             sysid,
+            identity,
             vehicle,
             origin,
             limits,

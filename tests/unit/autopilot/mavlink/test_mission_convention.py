@@ -28,7 +28,7 @@ class Link:
     """A ground station (255/190) and the vehicle's service, as bytes both ways."""
 
     def __init__(self, home_item: bool) -> None:
-        self.v = Onboard.build(VEHICLE, home_item=home_item)
+        self.v = Onboard.build(VEHICLE, identity="ardupilot" if home_item else "generic")
         self.service = GroundStationService(self.v)
         self.gcs = M.MAVLink(None, 255, 190)
         self.vehicle = M.MAVLink(None, 1, 1)
@@ -174,13 +174,13 @@ def test_a_refused_upload_says_why_and_the_mission_flying_is_unchanged(bad):
     link.v.commander.arm()
     link.command(M.MAV_CMD_MISSION_START, 0, 0)
     link.fly(3.0)
-    flying = (link.v.commander.mission, link.v.commander._source, link.v.missions.items)
+    flying = (link.v.commander.mission, link.v.commander._flight, link.v.missions.items)
     answers = link.upload(with_home(*SURVEY[:2], bad))
     assert answers[-1].type != M.MAV_MISSION_ACCEPTED
     assert answers[-1].type in (M.MAV_MISSION_INVALID_PARAM1,)
     texts = "".join(m.text for m in answers if m.get_type() == "STATUSTEXT")
     assert "item 3" in texts
-    assert (link.v.commander.mission, link.v.commander._source, link.v.missions.items) == flying
+    assert (link.v.commander.mission, link.v.commander._flight, link.v.missions.items) == flying
     assert link.v.commander.mode is Mode.AUTO
 
 
