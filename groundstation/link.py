@@ -4,6 +4,11 @@ Every exchange resends on silence (commands with ``confirmation`` incremented), 
 link costs time, not the operation; what cannot be done ends in a UserError that says why.
 The pieces a ``run`` command needs are here: ``upload_mission``, ``arm``, ``start_mission``
 and ``follow_mission``, which yields the progress the vehicle reports until the last item.
+
+The vehicle's HEARTBEAT says whose mission convention it keeps: an ArduPilot vehicle
+(``MAV_AUTOPILOT_ARDUPILOTMEGA``) has home in item 0, which ``upload_file`` then adds to a
+mission file that has none (a .plan, a generated mission); a generic one flies item 0. Every
+seq here, sent or reported, is the MAVLink seq.
 """
 
 from __future__ import annotations
@@ -22,12 +27,14 @@ from pymavlink import mavutil  # noqa: E402 - needs MAVLINK20 set first
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from auvlink.cli import UserError  # noqa: E402
+from auvlink.mavlink.identity import home_is_item_zero  # noqa: E402
 from auvlink.mavlink.mission_items import MISSION, item_from_message, item_to_message, result_name
 from auvlink.mavlink.modes import UnknownMode, mode_name, mode_number  # noqa: E402
 from auvlink.mavlink.signing import load_signing_key  # noqa: E402
 from auvlink.mavlink.statustext import TextAssembler  # noqa: E402
 from auvlink.mavlink.values import FORCE_ARM_DISARM, float32  # noqa: E402
 from auvlink.records import RawMissionItem  # noqa: E402
+from groundstation.missionfile import MissionFile, Position  # noqa: E402
 
 DEFAULT_URL = "udpin:127.0.0.1:14550"
 HEARTBEAT_WAIT_S = 5.0
@@ -155,6 +162,12 @@ class VehicleLink:
         """System and component id of the vehicle."""
         assert self._target is not None
         return self._target
+
+    @property
+    def home_first(self) -> bool:
+        """The vehicle keeps ArduPilot's mission convention: item 0 is home, not flown."""
+        assert self._heartbeat is not None
+        return home_is_item_zero(self._heartbeat.autopilot)
 
     def _find_vehicle(self, wait: float) -> None:
         deadline = time.monotonic() + wait
@@ -313,6 +326,40 @@ class VehicleLink:
                     raise UserError(
                         f"vehicle refused the mission with {result_name(msg.type)}{detail}"
                     )
+
+    def upload_file(self, mission: MissionFile) -> list[RawMissionItem]:
+        """Upload a mission file as the vehicle's convention wants it (see ``MissionFile``):
+        home added in item 0 for an ArduPilot vehicle if the file has none. The items sent."""
+        items = mission.for_vehicle(self.home_first, self.home_position)
+        self.upload_mission(items)
+        return items
+
+    def home_position(self) -> Position:
+        """The vehicle's home (latitude, longitude, altitude), asked by REQUEST_MESSAGE."""
+        ts, tc = self.target
+
+        def home_of(msg: mavlink.MAVLink_message) -> Position | None:
+            if msg.get_type() == "HOME_POSITION":
+                return msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1e3
+            return None
+
+        return self._exchange(
+            lambda attempt: mavlink.MAVLink_command_long_message(
+                ts,
+                tc,
+                mavlink.MAV_CMD_REQUEST_MESSAGE,
+                min(attempt, 255),
+                mavlink.MAVLINK_MSG_ID_HOME_POSITION,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+            ),
+            home_of,
+            "home position",
+        )
 
     def download_mission(self) -> list[RawMissionItem]:
         """The vehicle's mission, item by item (MISSION_REQUEST_INT), then the final ACK."""

@@ -4,7 +4,9 @@ A thread owns a UDP socket and a bare pymavlink MAVLink object and drives the re
 MissionService and ParamService the way the autopilot loop does: every received message goes
 to ``handle``, every loop pass calls ``tick``. Datagrams can be dropped (seeded) both ways to
 make a lossy link. Arm, mode and mission start are answered minimally so that the client's
-command path has a partner.
+command path has a partner. ``autopilot`` is what its HEARTBEAT says: with ArduPilot's
+(the default) item 0 is home, downloads of it give ``HOME``, and the stand-in executor starts
+at item 1.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from pymavlink.dialects.v20 import common as mavlink
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.onboard import Onboard
 from autopilot.state_dir import StateDir
+from auvlink.mavlink.identity import home_is_item_zero
+from auvlink.mavlink.mission_items import home_item
 from auvlink.mavlink.signing import setup_signing
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import load_vehicle
@@ -35,6 +39,10 @@ def free_udp_port() -> int:
 
 def accept_all(items: list[RawMissionItem]) -> None:
     """A validator that takes every mission."""
+
+
+HOME = (36.7, -122.1, 0.0)
+"""The stand-in vehicle's home: latitude, longitude, altitude."""
 
 
 class _Wire:
@@ -66,6 +74,7 @@ class VehicleHarness(threading.Thread):
         heartbeat_hz: float = 10.0,
         progress_step_s: float = 0.05,
         drop_incoming: dict[str, int] | None = None,
+        autopilot: int = mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
     ) -> None:
         super().__init__(daemon=True)
         self.gcs = ("127.0.0.1", gcs_port)
@@ -79,7 +88,10 @@ class VehicleHarness(threading.Thread):
         self.mav.robust_parsing = True
         if key is not None:
             setup_signing(self.mav, key)
-        self.mission = MissionService(validate)
+        self.autopilot = autopilot
+        self.home_first = home_is_item_zero(autopilot)
+        home = (lambda: home_item(*HOME)) if self.home_first else None
+        self.mission = MissionService(validate, home=home)
         self.state = StateDir(param_path.parent) if param_path is not None else None
         keep = self.state.save_params if self.state is not None else None
         self.params = Onboard.build(load_vehicle("auv"), on_params_stored=keep).params
@@ -136,7 +148,7 @@ class VehicleHarness(threading.Thread):
             base |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED
         return mavlink.MAVLink_heartbeat_message(
             mavlink.MAV_TYPE_SUBMARINE,
-            mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+            self.autopilot,
             base,
             self.custom_mode,
             mavlink.MAV_STATE_ACTIVE,
@@ -146,8 +158,24 @@ class VehicleHarness(threading.Thread):
     def _dispatch(self, msg: mavlink.MAVLink_message, now: float) -> list:
         out = self.mission.handle(msg, now) + self.params.handle(msg, now)
         if msg.get_type() == "COMMAND_LONG" and msg.target_system in (0, 1):
-            out.append(self._command(msg, now))
+            out += self._dispatch_command(msg, now)
         return out
+
+    def _dispatch_command(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        if (
+            msg.command == mavlink.MAV_CMD_REQUEST_MESSAGE
+            and int(msg.param1) == mavlink.MAVLINK_MSG_ID_HOME_POSITION
+        ):
+            self.commands.append((msg.command, msg.confirmation))
+            lat, lon, alt = HOME
+            home = mavlink.MAVLink_home_position_message(
+                round(lat * 1e7), round(lon * 1e7), round(alt * 1e3), 0, 0, 0, [1, 0, 0, 0], 0, 0, 0
+            )
+            ack = mavlink.MAVLink_command_ack_message(
+                msg.command, mavlink.MAV_RESULT_ACCEPTED, 0, 0, msg.get_srcSystem(), 0
+            )
+            return [ack, home]
+        return [self._command(msg, now)]
 
     def _command(self, msg: mavlink.MAVLink_message, now: float) -> mavlink.MAVLink_message:
         self.commands.append((msg.command, msg.confirmation))
@@ -161,7 +189,7 @@ class VehicleHarness(threading.Thread):
                 result = mavlink.MAV_RESULT_DENIED
             else:
                 self.custom_mode = 3
-                self.mission.set_current(0)
+                self.mission.set_current(1 if self.home_first else 0)
                 self.mission.state = mavlink.MISSION_STATE_ACTIVE
                 self._flying_since = now
         else:

@@ -1,9 +1,11 @@
 """`groundstation spiral` and `groundstation run FILE`: fly a mission from start to end.
 
 ``run`` uploads, arms, starts and follows the mission with a progress bar, and exits 0 only
-when the vehicle reports it complete; a failsafe, a mode change or a disarm on the way is a
-non-zero exit naming what happened. ``spiral`` uploads the paper's spiral (eq. 36) and, with
-``--run``, flies it the same way.
+when the vehicle reports it complete, or when it reaches a NAV_LOITER_UNLIM, which it holds
+until told otherwise (ArduSub never completes one); a failsafe, a mode change or a disarm on
+the way is a non-zero exit naming what happened. ``spiral`` uploads the paper's spiral (eq. 36)
+and, with ``--run``, flies it the same way. Both add home as item 0 for an ArduPilot vehicle
+(``VehicleLink.upload_file``); progress is in the vehicle's seqs.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
+from pymavlink.dialects.v20 import common as mavlink
 from tqdm import tqdm
 
 from auvlink.bus import BusConfig, BusError, add_bus_arguments, open_bus
@@ -22,10 +25,11 @@ from auvlink.cli import UserError
 from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import RawMissionItem
 from groundstation.link import VehicleLink, add_link_arguments, open_link
-from groundstation.missionfile import read_mission
+from groundstation.missionfile import MissionFile, read_mission
 from groundstation.recorder import Recorder
 
 AUTO = 3
+LOITER_UNLIM = mavlink.MAV_CMD_NAV_LOITER_UNLIM
 
 
 def arm_when_ready(link: VehicleLink, timeout: float) -> None:
@@ -41,9 +45,14 @@ def arm_when_ready(link: VehicleLink, timeout: float) -> None:
             time.sleep(0.5)
 
 
-def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float) -> None:
+def fly(link: VehicleLink, mission: MissionFile, idle_timeout: float) -> None:
     """Upload, arm, start and follow to the end; UserError if the mission does not complete."""
-    link.upload_mission(items)
+    items = link.upload_file(mission)
+    follow(link, items, idle_timeout)
+
+
+def follow(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float) -> None:
+    """Arm, start and follow the vehicle's mission ``items`` (as uploaded) to the end."""
     link.set_mode("POSHOLD")
     arm_when_ready(link, idle_timeout)
     link.start_mission()
@@ -56,6 +65,12 @@ def fly(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: float)
                 bar.update(event.seq + 1 - bar.n)
             elif event.kind == "current":
                 bar.set_postfix_str(f"item {event.seq}")
+                if 0 <= event.seq < total and items[event.seq].command == LOITER_UNLIM:
+                    tqdm.write(
+                        f"vehicle: at item {event.seq}, NAV_LOITER_UNLIM: it keeps station "
+                        "there until told otherwise"
+                    )
+                    return
             elif event.kind == "text":
                 tqdm.write(f"vehicle: {event.text}")
             elif event.kind == "mode":
@@ -104,11 +119,11 @@ reaction are then in the log, which would otherwise end just before them."""
 
 
 def _run(args: argparse.Namespace) -> int:
-    items = read_mission(args.file)
-    if not items:
+    mission = read_mission(args.file)
+    if not mission.items:
         raise UserError(f"{args.file}: the mission is empty")
     with open_link(args) as link, recording(args, str(args.file)):
-        fly(link, items, args.idle_timeout)
+        fly(link, mission, args.idle_timeout)
     print(f"mission {args.file} complete")
     return 0
 
@@ -124,19 +139,21 @@ def _spiral(args: argparse.Namespace) -> int:
         depth = args.turns * 2.0 * math.pi / omega * args.depth_rate
     if not (math.isfinite(depth) and depth > 0):
         raise UserError("--depth must be a positive number of metres")
-    items = paper_spiral_mission(
-        depth=depth,
-        radius=args.radius,
-        omega=omega,
-        descent_rate=args.depth_rate,
-        heading_deg=args.heading,
+    mission = MissionFile.after_home(
+        paper_spiral_mission(
+            depth=depth,
+            radius=args.radius,
+            omega=omega,
+            descent_rate=args.depth_rate,
+            heading_deg=args.heading,
+        )
     )
     with open_link(args) as link, recording(args, f"spiral to {depth:g} m"):
         if args.run:
-            fly(link, items, args.idle_timeout)
+            fly(link, mission, args.idle_timeout)
             print(f"spiral to {depth:g} m complete")
         else:
-            link.upload_mission(items)
+            link.upload_file(mission)
             print(
                 f"uploaded the spiral: radius {args.radius:g} m, {args.speed:g} m/s around, "
                 f"{args.depth_rate:g} m/s down to {depth:g} m, heading {args.heading:g} deg"

@@ -1,4 +1,9 @@
-"""`groundstation upload|download|clear|start`: the vehicle's mission."""
+"""`groundstation upload|download|clear|start`: the vehicle's mission.
+
+``upload`` sends a .plan with home in item 0 to an ArduPilot vehicle and a WPL as it is
+(``VehicleLink.upload_file``); ``download`` writes what the vehicle has, item 0 a .plan's
+planned home when the vehicle keeps ArduPilot's convention.
+"""
 
 from __future__ import annotations
 
@@ -9,9 +14,9 @@ from groundstation.missionfile import read_mission, write_mission
 
 
 def _upload(args: argparse.Namespace) -> int:
-    items = read_mission(args.file)
+    mission = read_mission(args.file)
     with open_link(args) as link:
-        link.upload_mission(items)
+        items = link.upload_file(mission)
     print(f"uploaded {len(items)} mission items from {args.file}")
     return 0
 
@@ -19,7 +24,8 @@ def _upload(args: argparse.Namespace) -> int:
 def _download(args: argparse.Namespace) -> int:
     with open_link(args) as link:
         items = link.download_mission()
-    write_mission(args.file, items)
+        home_first = link.home_first
+    write_mission(args.file, items, home_first)
     print(f"downloaded {len(items)} mission items to {args.file}")
     return 0
 

@@ -19,10 +19,11 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.mission import MissionError
 from auvlink.cli import UserError
+from auvlink.mavlink.mission_items import home_item
 from auvlink.records import RawMissionItem
 from groundstation.link import Timing, VehicleLink
-from groundstation.missionfile import format_wpl
-from tests.mav_harness import VehicleHarness, free_udp_port
+from groundstation.missionfile import MissionFile, format_wpl
+from tests.mav_harness import HOME, VehicleHarness, free_udp_port
 
 GROUNDSTATION = Path(sys.executable).with_name("groundstation")
 
@@ -41,6 +42,11 @@ def same_items(a, b) -> bool:
         )
 
     return [key(x) for x in a] == [key(x) for x in b]
+
+
+def as_downloaded(items: list[RawMissionItem]) -> list[RawMissionItem]:
+    """What an ArduPilot vehicle gives back: its own home in item 0, the rest as sent."""
+    return [home_item(*HOME), *items[1:]]
 
 
 def refuse_deep(items):
@@ -74,7 +80,7 @@ def test_upload_then_download_round_trips(port):
     with VehicleHarness(port) as vehicle, link_to(port) as link:
         link.upload_mission(items)
         assert same_items(vehicle.mission.items, items)
-        assert same_items(link.download_mission(), items)
+        assert same_items(link.download_mission(), as_downloaded(items))
         assert vehicle.received.count("MISSION_ITEM_INT") == 12
         assert eventually(lambda: "MISSION_ACK" in vehicle.received)  # the download was closed
         link.clear_mission()
@@ -101,7 +107,7 @@ def test_upload_and_download_survive_20_percent_loss(port):
     with VehicleHarness(port, loss=0.2, seed=3) as vehicle, link_to(port) as link:
         link.upload_mission(items)
         assert same_items(vehicle.mission.items, items)
-        assert same_items(link.download_mission(), items)
+        assert same_items(link.download_mission(), as_downloaded(items))
         assert vehicle.dropped > 0
         assert vehicle.received.count("MISSION_ITEM_INT") >= 15
 
@@ -121,9 +127,17 @@ def test_commands_resend_with_confirmation_incremented(port):
             link.start_mission()
 
 
-def test_a_flown_mission_is_followed_to_its_end(port):
+@pytest.mark.parametrize(
+    ("autopilot", "flown"),
+    [
+        (mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, [1, 2, 3]),
+        (mavlink.MAV_AUTOPILOT_GENERIC, [0, 1, 2, 3]),
+    ],
+)
+def test_a_flown_mission_is_followed_to_its_end(port, autopilot, flown):
+    """Progress in the vehicle's seqs: an ArduPilot vehicle does not fly item 0 (home)."""
     items = waypoints(4)
-    with VehicleHarness(port) as vehicle, link_to(port) as link:
+    with VehicleHarness(port, autopilot=autopilot) as vehicle, link_to(port) as link:
         link.upload_mission(items)
         link.arm()
         link.start_mission()
@@ -131,8 +145,44 @@ def test_a_flown_mission_is_followed_to_its_end(port):
         assert vehicle.custom_mode == 3
         status = link.status(wait=0.3)
     reached = [e.seq for e in events if e.kind == "reached"]
-    assert reached == [0, 1, 2, 3]
+    assert reached == flown
     assert status.mode == "AUTO" and status.armed and status.mission_total == 4
+
+
+def plan_file(planned_home=None) -> MissionFile:
+    """Two waypoints and a jump back to the first (doJumpIds 5, 6, 7), as a .plan gives them."""
+    items = waypoints(2) + [RawMissionItem(2, 2, mavlink.MAV_CMD_DO_JUMP, 5, 1, 0, 0, 0, 0, 0)]
+    return MissionFile(tuple(items), planned_home, (5, 6, 7))
+
+
+def test_a_plan_goes_to_an_ardupilot_vehicle_after_home_and_to_a_generic_one_as_it_is(port):
+    with VehicleHarness(port) as vehicle, link_to(port) as link:
+        assert link.home_first
+        sent = link.upload_file(plan_file((47.5, 8.5, 400.0)))
+        stored = vehicle.mission.items
+        assert same_items(stored, sent) and len(stored) == 4
+        assert (stored[0].x, stored[0].y, stored[0].z) == (475000000, 85000000, 400.0)
+        assert [i.seq for i in stored] == [0, 1, 2, 3]
+        assert stored[3].param1 == 1  # doJumpId 5 is the first waypoint: seq 1 after home
+        link.upload_file(plan_file())  # no planned home: the vehicle's own
+        assert vehicle.mission.items[0].x == round(HOME[0] * 1e7)
+        assert (mavlink.MAV_CMD_REQUEST_MESSAGE, 0) in vehicle.commands
+    generic = free_udp_port()
+    with (
+        VehicleHarness(generic, autopilot=mavlink.MAV_AUTOPILOT_GENERIC) as vehicle,
+        link_to(generic) as link,
+    ):
+        assert not link.home_first
+        link.upload_file(plan_file((47.5, 8.5, 400.0)))
+        stored = vehicle.mission.items
+        assert len(stored) == 3 and stored[0].x == 0 and stored[2].param1 == 0
+
+
+def test_a_wpl_file_is_sent_as_it_is_whatever_the_vehicle(port):
+    rows = MissionFile(tuple(waypoints(3)))
+    with VehicleHarness(port) as vehicle, link_to(port) as link:
+        link.upload_file(rows)
+        assert same_items(vehicle.mission.items, waypoints(3))
 
 
 def test_parameters_over_the_link(port, tmp_path):

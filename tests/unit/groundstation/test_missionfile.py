@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import random
+from dataclasses import replace
 
 import pytest
 from pymavlink import mavwp
@@ -13,6 +14,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from auvlink.cli import UserError
 from auvlink.records import RawMissionItem
 from groundstation.missionfile import (
+    MissionFile,
     format_plan,
     format_wpl,
     parse_plan,
@@ -81,7 +83,7 @@ def test_wpl_from_and_for_pymavlink(tmp_path):
     assert loader.wp(0).x == pytest.approx(47.3977419) and loader.wp(1).command == 18
     saved = tmp_path / "saved.txt"
     loader.save(str(saved))
-    items = read_mission(saved)
+    items = read_mission(saved).items
     assert items[1].x == 125000 and items[0].x == pytest.approx(473977419, abs=10)
 
 
@@ -138,25 +140,26 @@ PLAN = {
 
 
 def test_plan_is_read_with_null_as_nan():
-    items = parse_plan(json.dumps(PLAN))
+    items = parse_plan(json.dumps(PLAN)).items
     assert (items[0].x, items[0].y, items[0].z) == (473977419, 85455938, -10)
     assert math.isnan(items[0].param4)
     assert (items[1].frame, items[1].x, items[1].y, items[1].autocontinue) == (1, 35000, 40000, 0)
 
 
 def test_plan_round_trip_and_write_by_suffix(tmp_path):
-    items = parse_plan(json.dumps(PLAN))
+    items = parse_plan(json.dumps(PLAN)).items
     plan_path = tmp_path / "out.plan"
     write_mission(plan_path, items)
     doc = json.loads(plan_path.read_text())
     assert doc["fileType"] == "Plan" and doc["mission"]["items"][0]["params"][3] is None
     assert doc["mission"]["plannedHomePosition"][:2] == [47.3977419, 8.5455938]
-    assert all(same(a, b) for a, b in zip(read_mission(plan_path), items, strict=True))
+    assert all(same(a, b) for a, b in zip(read_mission(plan_path).items, items, strict=True))
     wpl_path = tmp_path / "out.waypoints"
     write_mission(wpl_path, items)
     assert wpl_path.read_text().startswith("QGC WPL 110\n")
-    assert all(same(a, b) for a, b in zip(read_mission(wpl_path), items, strict=True))
-    assert all(same(a, b) for a, b in zip(parse_plan(format_plan(items)), items, strict=True))
+    assert all(same(a, b) for a, b in zip(read_mission(wpl_path).items, items, strict=True))
+    again = parse_plan(format_plan(items)).items
+    assert all(same(a, b) for a, b in zip(again, items, strict=True))
 
 
 def test_complex_items_are_refused_clearly():
@@ -175,3 +178,107 @@ def test_broken_plan_json_names_the_line():
     plan["mission"]["items"][0]["params"] = [0, 0, 0]
     with pytest.raises(UserError, match='mission item 0: "params" must be a list of 7'):
         parse_plan(json.dumps(plan), "x.plan")
+
+
+# --- home and jumps: QGC's .plan conventions, for either vehicle ------------------------------
+
+JUMPING = {
+    "fileType": "Plan",
+    "mission": {
+        "plannedHomePosition": [36.7, -122.1, 12.0],
+        "items": [
+            {
+                "type": "SimpleItem",
+                "command": 16,
+                "doJumpId": 3,
+                "frame": 1,
+                "params": [0, 0.5, 0, None, 6.0, 0.0, 2.0],
+            },
+            {
+                "type": "SimpleItem",
+                "command": 19,
+                "doJumpId": 4,
+                "frame": 1,
+                "params": [5, 0, 0, 0, 6.0, 6.0, 2.0],
+            },
+            {
+                "type": "SimpleItem",
+                "command": 177,
+                "doJumpId": 5,
+                "frame": 2,
+                "params": [3, 2, 0, 0, 0, 0, 0],
+            },
+        ],
+    },
+}
+
+
+def no_vehicle_home():
+    raise AssertionError("the planned home was there: the vehicle's is not needed")
+
+
+def test_a_plan_for_an_ardupilot_vehicle_gets_home_in_item_0_and_jumps_to_seqs():
+    mission = parse_plan(json.dumps(JUMPING))
+    assert mission.home == (36.7, -122.1, 12.0) and mission.jump_ids == (3, 4, 5)
+    items = mission.for_vehicle(True, no_vehicle_home)
+    assert [i.seq for i in items] == [0, 1, 2, 3]
+    home = items[0]
+    assert (home.command, home.frame) == (WP, mavlink.MAV_FRAME_GLOBAL)
+    assert (home.x, home.y, home.z) == (367000000, -1221000000, 12.0)
+    assert items[3].param1 == 1 and items[3].param2 == 2  # doJumpId 3 is seq 1; repeats kept
+    assert items[1].x == 60000 and items[2].command == 19
+
+
+def test_a_plan_for_a_generic_vehicle_starts_at_0_and_needs_no_home():
+    items = parse_plan(json.dumps(JUMPING)).for_vehicle(False, no_vehicle_home)
+    assert [i.seq for i in items] == [0, 1, 2] and items[2].param1 == 0
+
+
+def test_without_a_planned_home_the_vehicles_is_used():
+    plan = json.loads(json.dumps(JUMPING))
+    del plan["mission"]["plannedHomePosition"]
+    items = parse_plan(json.dumps(plan)).for_vehicle(True, lambda: (1.5, 2.5, -3.0))
+    assert (items[0].x, items[0].y, items[0].z) == (15000000, 25000000, -3.0)
+
+
+def test_a_wpl_is_sent_as_it_is():
+    mission = MissionFile(tuple(parse_wpl(WPL_TEXT)))
+    assert mission.for_vehicle(True, no_vehicle_home) == list(mission.items)
+    assert mission.for_vehicle(False, no_vehicle_home) == list(mission.items)
+
+
+def test_a_generated_mission_is_sent_after_home_to_an_ardupilot_vehicle():
+    items = parse_wpl(WPL_TEXT)
+    sent = MissionFile.after_home(items).for_vehicle(True, lambda: (1.0, 2.0, 0.0))
+    assert len(sent) == 4 and sent[0].x == 10000000 and [i.seq for i in sent] == [0, 1, 2, 3]
+    assert all(same(a, replace(b, seq=b.seq + 1)) for a, b in zip(sent[1:], items, strict=True))
+
+
+@pytest.mark.parametrize(
+    ("change", "what"),
+    [
+        (lambda p: p["mission"]["items"][2]["params"].__setitem__(0, 9), "doJumpId 9"),
+        (lambda p: p["mission"]["items"][2]["params"].__setitem__(0, None), "doJumpId nan"),
+        (lambda p: p["mission"]["items"][1].__setitem__("doJumpId", 3), "item 0's too"),
+        (lambda p: p["mission"]["items"][1].__setitem__("doJumpId", 0), "doJumpId"),
+        (lambda p: p["mission"].__setitem__("plannedHomePosition", [95, 0, 0]), "latitude"),
+        (lambda p: p["mission"].__setitem__("plannedHomePosition", [1, 2]), "altitude"),
+    ],
+)
+def test_bad_jumps_and_homes_in_a_plan_are_named(change, what):
+    plan = json.loads(json.dumps(JUMPING))
+    change(plan)
+    with pytest.raises(UserError) as err:
+        parse_plan(json.dumps(plan), "survey.plan")
+    assert str(err.value).startswith("survey.plan: ") and what in str(err.value)
+
+
+def test_a_download_from_an_ardupilot_vehicle_is_written_with_its_home_planned():
+    sent = parse_plan(json.dumps(JUMPING)).for_vehicle(True, no_vehicle_home)
+    doc = json.loads(format_plan(sent, home_first=True))
+    mission = doc["mission"]
+    assert mission["plannedHomePosition"] == [36.7, -122.1, 12.0]
+    assert [i["doJumpId"] for i in mission["items"]] == [1, 2, 3]
+    assert mission["items"][2]["params"][0] == 1  # seq 1 is doJumpId 1
+    again = parse_plan(json.dumps(doc)).for_vehicle(True, no_vehicle_home)
+    assert all(same(a, b) for a, b in zip(again, sent, strict=True))
