@@ -53,9 +53,10 @@ def build_parser() -> Parser:
     p.add_argument(
         "--identity",
         choices=tuple(IDENTITIES),
-        default="generic",
+        default="ardupilot",
         help="ardupilot: an ArduSub-class vehicle (QGroundControl's sub plugin, ArduPilot's "
-        "mission convention, item 0 home); generic: for PX4-minded clients (default generic)",
+        "mission convention, item 0 home; the default); generic: for PX4-minded clients, "
+        "item 0 the first real item",
     )
     p.add_argument("--vehicle", default="auv", help="vehicle file (thruster layout, b0)")
     p.add_argument(

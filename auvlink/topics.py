@@ -205,7 +205,7 @@ class VehicleStatus(Record):
     mode: str = _doc("mode name, e.g. POSHOLD")
     mode_number: int = _doc("mode number (ArduSub custom_mode)")
     armed: bool = _doc("armed")
-    mission_seq: int = _doc("current mission item, -1 when none")
+    mission_seq: int = _doc("current mission item (its MAVLink seq), -1 when none")
     failsafe: str = _doc("failsafes in force joined by +: nav, gcs, pilot; none when none")
     loop_p50_ms: float = _doc("control-loop period, median, ms (wall clock)")
     loop_p99_ms: float = _doc("control-loop period, 99th percentile, ms (wall clock)")

@@ -79,7 +79,7 @@ class Onboard:
         vehicle: VehicleParams,
         *,
         sysid: int = 1,
-        identity: Identity = "generic",
+        identity: Identity = "ardupilot",
         controller: ControllerKind = "ladrc",
         rate_hz: float = 100.0,
         origin: GeoOrigin | None = None,

@@ -1,5 +1,6 @@
 """Missions through the whole stack: flown by `groundstation run` in lockstep and judged from
-the MCAP log it records; kept across an autopilot restart."""
+the MCAP log it records; kept across an autopilot restart. The autopilot has its default
+identity (ArduPilot's: item 0 is home, so a plan's items fly from seq 1) unless a test says."""
 
 import json
 import math
@@ -11,10 +12,12 @@ import pytest
 from mcap.reader import make_reader
 from pymavlink import mavutil
 
+from auvlink.geo import GeoOrigin
 from tools.stack import BIN
 
 M = mavutil.mavlink
-HELIX_SEQ = 4
+HELIX_SEQ = 5
+"""The plan's fifth item: seq 5, after the home item the ground station sends in item 0."""
 
 
 def groundstation(stack, *args, timeout=240):
@@ -96,7 +99,7 @@ def test_waypoints_and_a_helix_fly_accurately_in_lockstep(stack, tmp_path):
         [[a - b for a, b in zip(setpoint[t][:3], truth[t][:3], strict=True)] for t in common]
     )
     item = np.array([seq[t][0] for t in common])
-    legs = item <= 1
+    legs = (item >= 1) & (item <= 2)  # the two waypoints
     # The reference lies on the path, so the distance to it bounds the cross-track error.
     assert np.max(np.linalg.norm(err[legs], axis=1)) < 0.2
     helix = np.flatnonzero(item == HELIX_SEQ)
@@ -143,3 +146,125 @@ def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reas
     assert flown.returncode != 0  # the vehicle holds until an operator acts: not complete
     assert "mission interrupted: vehicle in failsafe" in flown.stderr
     assert "navigation fix lost" in flown.stderr
+
+
+# A QGroundControl plan as an ArduSub user writes it: home, a jump, a loiter, a return.
+
+NORTH_OF_HOME_M = 40.0
+
+
+def qgc_survey(path):
+    """Global-frame items about the autopilot's default origin, a DO_JUMP back to the first
+    waypoint (by its doJumpId, 11) once, a 4 s LOITER_TIME, and RTL; the planned home is 40 m
+    north, on land (12 m up): an ArduPilot vehicle keeps its own home, and returns there."""
+    origin, rel = GeoOrigin(), M.MAV_FRAME_GLOBAL_RELATIVE_ALT
+
+    def at(x, y, depth):
+        g = origin.to_geodetic(x, y, depth)
+        return [g.lat, g.lon, g.alt]
+
+    items = [
+        (11, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(6.0, 0.0, 2.0)]),
+        (12, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(6.0, 6.0, 2.0)]),
+        (13, M.MAV_CMD_NAV_LOITER_TIME, rel, [4, 0, 0, 0, *at(0.0, 6.0, 3.0)]),
+        (14, M.MAV_CMD_DO_JUMP, M.MAV_FRAME_MISSION, [11, 1, 0, 0, 0, 0, 0]),
+        (15, M.MAV_CMD_NAV_RETURN_TO_LAUNCH, M.MAV_FRAME_MISSION, [0, 0, 0, 0, 0, 0, 0]),
+    ]
+    home = origin.to_geodetic(NORTH_OF_HOME_M, 0.0, 0.0)
+    doc = {
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "mission": {
+            "version": 2,
+            "firmwareType": M.MAV_AUTOPILOT_ARDUPILOTMEGA,
+            "vehicleType": M.MAV_TYPE_SUBMARINE,
+            "plannedHomePosition": [home.lat, home.lon, 12.0],
+            "items": [
+                {
+                    "type": "SimpleItem",
+                    "autoContinue": True,
+                    "command": c,
+                    "doJumpId": jump_id,
+                    "frame": f,
+                    "params": p,
+                }
+                for jump_id, c, f, p in items
+            ],
+        },
+    }
+    path.write_text(json.dumps(doc))
+
+
+def visits(status_rows) -> list[int]:
+    """The items AUTO flew, in order (consecutive repeats merged)."""
+    seqs = [r["mission_seq"] for r in status_rows if r["mode"] == "AUTO"]
+    return [s for i, s in enumerate(seqs) if i == 0 or s != seqs[i - 1]]
+
+
+@pytest.mark.parametrize(
+    ("identity", "flown"),
+    [("ardupilot", [1, 2, 3, 1, 2, 3, 5]), ("generic", [0, 1, 2, 0, 1, 2, 4])],
+)
+def test_a_qgc_plan_with_home_a_jump_and_a_loiter_flies_end_to_end(
+    stack, tmp_path, identity, flown
+):
+    stack.sitl("--lockstep")
+    stack.autopilot("--identity", identity)
+    mission, log = tmp_path / "survey.plan", tmp_path / "flight.mcap"
+    qgc_survey(mission)
+    run = groundstation(
+        stack, "run", str(mission), "--record", str(log), "--zenoh-endpoint", stack.zenoh
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert f"mission {mission} complete" in run.stdout
+    assert "Jump 1/1" in run.stdout  # the vehicle's STATUSTEXT, as ArduPilot words it
+    topics = read_log(log)
+    status = topics["status"]
+    assert visits(status) == flown
+    loiter = flown[2]
+    truth = by_time(topics["sim/truth"], "x", "y", "z")
+    at_loiter = sorted(
+        r["t"]
+        for r in status
+        if r["mission_seq"] == loiter
+        and round(r["t"], 3) in truth
+        and math.dist(truth[round(r["t"], 3)], (0.0, 6.0, 3.0)) < 0.5
+    )
+    # two loiters of 4 s of simulation time, each within half a metre of the point
+    assert len(at_loiter) > 2 * 4.0 * 50
+    end = truth[max(truth)]
+    assert math.dist(end, (0.0, 0.0, 0.0)) < 1.0  # RTL: the vehicle's home, not the planned one
+
+
+def test_a_bad_upload_while_a_mission_flies_is_refused_and_changes_nothing(stack, tmp_path):
+    """The vehicle loiters without end at item 3 (LOITER_UNLIM) when a plan whose jump targets
+    itself arrives: refused with its code and the reason, and the mission flying stays."""
+    stack.sitl("--lockstep")
+    stack.autopilot()
+    mission = tmp_path / "survey.plan"
+    qgc_survey(mission)
+    doc = json.loads(mission.read_text())
+    doc["mission"]["items"][2]["command"] = M.MAV_CMD_NAV_LOITER_UNLIM
+    mission.write_text(json.dumps(doc))
+    assert groundstation(stack, "upload", str(mission)).returncode == 0
+    stack.wait_heartbeat()
+    stack.send_gcs_heartbeat()
+    assert stack.arm().result == M.MAV_RESULT_ACCEPTED
+    assert stack.command(M.MAV_CMD_MISSION_START, 0, 0).result == M.MAV_RESULT_ACCEPTED
+    assert stack.recv("MISSION_CURRENT", 30.0, lambda m: m.seq == 3) is not None
+    stack.close_gcs()
+    doc["mission"]["items"][3]["params"][0] = 14  # the jump now targets itself
+    bad = tmp_path / "bad.plan"
+    bad.write_text(json.dumps(doc))
+    refused = groundstation(stack, "upload", str(bad))
+    assert refused.returncode == 2
+    assert "MAV_MISSION_INVALID_PARAM1" in refused.stderr and "itself" in refused.stderr
+    back = tmp_path / "back.plan"
+    assert groundstation(stack, "download", str(back)).returncode == 0
+    kept = json.loads(back.read_text())["mission"]["items"]
+    assert [i["params"][0] for i in kept][3] == 1  # the jump in force: to seq 1, as sent
+    current = stack.recv("MISSION_CURRENT", 10.0)
+    assert (current.seq, current.total) == (3, 6)  # still loitering at item 3
+    hb = stack.recv("HEARTBEAT", 5.0)
+    assert hb.custom_mode == 3 and hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
