@@ -71,7 +71,7 @@ def home_item(lat: float, lon: float, alt: float) -> RawMissionItem:
         param4=0.0,
         x=float(round(lat * 1e7)),
         y=float(round(lon * 1e7)),
-        z=alt,
+        z=alt + 0.0,  # no -0.0: home at the surface is altitude 0
         autocontinue=1,
         is_int=True,
     )

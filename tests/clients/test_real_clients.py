@@ -28,11 +28,23 @@ def stack(tmp_path):
     s.close()
 
 
+@pytest.fixture
+def generic_stack(tmp_path):
+    """The generic identity, for clients that speak only PX4's modes (MAVSDK's missions)."""
+    s = Stack(tmp_path)
+    s.sitl("--lockstep")
+    s.autopilot("--identity", "generic")
+    yield s
+    s.close()
+
+
 def _global_wpl(path, local_points):
-    """A QGC WPL 110 file in MAV_FRAME_GLOBAL_RELATIVE_ALT about the default origin."""
+    """A QGC WPL 110 file for an ArduPilot vehicle, as Mission Planner writes one: home in
+    row 0 (the origin, in MAV_FRAME_GLOBAL), the points in MAV_FRAME_GLOBAL_RELATIVE_ALT about
+    the default origin from row 1."""
     origin = GeoOrigin()
-    lines = ["QGC WPL 110"]
-    for i, (x, y, z) in enumerate(local_points):
+    lines = ["QGC WPL 110", f"0\t1\t0\t16\t0\t0\t0\t0\t{origin.lat:.8f}\t{origin.lon:.8f}\t0\t1"]
+    for i, (x, y, z) in enumerate(local_points, start=1):
         g = origin.to_geodetic(x, y, z)
         fields = [
             i,
@@ -118,11 +130,13 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
     assert math.dist((p.x, p.y, p.z), (5.0, 5.0, 3.0)) < 0.5
 
 
-def test_mavsdk_uploads_arms_and_starts_a_mission(stack):
+def test_mavsdk_uploads_arms_and_starts_a_mission(generic_stack):
+    """MAVSDK's start_mission() needs the generic identity: with an ArduPilot submarine its
+    mode calls fail before sending anything, as with a real ArduSub."""
     pytest.importorskip("mavsdk")
     script = Path(__file__).parent / "mavsdk_mission.py"
     run = subprocess.run(
-        [sys.executable, str(script), str(stack.gcs_port)],
+        [sys.executable, str(script), str(generic_stack.gcs_port)],
         capture_output=True,
         text=True,
         timeout=150,
@@ -131,11 +145,34 @@ def test_mavsdk_uploads_arms_and_starts_a_mission(stack):
     assert "progress 2/2" in run.stdout
 
 
+def test_mavsdk_uploads_a_mission_with_home_to_the_default_identity(stack):
+    """MissionRaw with home in item 0 goes up as it is; a download of item 0 gives the
+    vehicle's own home; arming works, and start_mission() fails in MAVSDK itself, as with a
+    real ArduSub (it cannot translate AUTO for MAV_TYPE_SUBMARINE)."""
+    pytest.importorskip("mavsdk")
+    script = Path(__file__).parent / "mavsdk_ardupilot_mission.py"
+    run = subprocess.run(
+        [sys.executable, str(script), str(stack.gcs_port)],
+        capture_output=True,
+        text=True,
+        timeout=150,
+    )
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    origin = GeoOrigin()
+    assert "downloaded 3" in run.stdout
+    assert f"item 0 {origin.lat:.7f} {origin.lon:.7f} 0" in run.stdout
+    assert "armed" in run.stdout
+    assert "start_mission: refused" in run.stdout
+    hb = stack.recv("HEARTBEAT", 5.0)
+    assert hb.autopilot == M.MAV_AUTOPILOT_ARDUPILOTMEGA and hb.custom_mode != 3
+
+
 def test_pymavlink_mission_tools_round_trip(stack, tmp_path):
     stack.wait_heartbeat()
     m = stack.gcs()
     loader = mavwp.MAVWPLoader(target_system=stack.sysid, target_component=1)
-    for seq, (x, y, z) in enumerate([(3.0, 0.0, 1.0), (3.0, -3.0, 2.0)]):
+    # row 0 is home, as ArduPilot's missions have it; the vehicle flies rows 1 and 2
+    for seq, (x, y, z) in enumerate([(0.0, 0.0, 0.0), (3.0, 0.0, 1.0), (3.0, -3.0, 2.0)]):
         loader.add(
             M.MAVLink_mission_item_int_message(
                 stack.sysid,
@@ -157,7 +194,7 @@ def test_pymavlink_mission_tools_round_trip(stack, tmp_path):
     written = tmp_path / "local.txt"
     loader.save(str(written))
     reread = mavwp.MAVWPLoader()
-    assert reread.load(str(written)) == 2
+    assert reread.load(str(written)) == 3
     m.mav.mission_count_send(stack.sysid, 1, reread.count(), 0)
     while True:
         msg = m.recv_match(
@@ -188,11 +225,11 @@ def test_pymavlink_mission_tools_round_trip(stack, tmp_path):
     assert stack.arm().result == M.MAV_RESULT_ACCEPTED
     reached = set()
     deadline = time.time() + 60
-    while time.time() < deadline and reached != {0, 1}:
+    while time.time() < deadline and reached != {1, 2}:
         msg = stack.recv("MISSION_ITEM_REACHED", 1.0)
         if msg is not None:
             reached.add(msg.seq)
-    assert reached == {0, 1}
+    assert reached == {1, 2}
 
 
 def test_mavproxy_gets_the_parameters_at_once(stack, tmp_path):

@@ -179,6 +179,8 @@ def qgc_survey(path):
             "version": 2,
             "firmwareType": M.MAV_AUTOPILOT_ARDUPILOTMEGA,
             "vehicleType": M.MAV_TYPE_SUBMARINE,
+            "cruiseSpeed": 0.5,
+            "hoverSpeed": 0.5,
             "plannedHomePosition": [home.lat, home.lon, 12.0],
             "items": [
                 {
@@ -192,6 +194,8 @@ def qgc_survey(path):
                 for jump_id, c, f, p in items
             ],
         },
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "rallyPoints": {"points": [], "version": 2},
     }
     path.write_text(json.dumps(doc))
 
