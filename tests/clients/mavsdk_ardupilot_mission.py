@@ -7,11 +7,9 @@ Run as its own process by the tests (MAVSDK is a native library). Prints what it
 """
 
 import sys
-import time
 
-from mavsdk import ComponentType, Configuration, Mavsdk
-from mavsdk.plugins.action import Action, ActionError
 from mavsdk.plugins.mission_raw import MissionItem, MissionRaw, MissionRawError
+from mavsdk_session import arm_when_ready, first_autopilot
 from pymavlink.dialects.v20 import common as mavlink
 
 from auvlink.geo import GeoOrigin
@@ -40,9 +38,7 @@ def item(seq: int, frame: int, lat: float, lon: float, alt: float) -> MissionIte
 
 
 def main(port: int) -> int:
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
-    sdk.add_any_connection(f"udpin://127.0.0.1:{port}")
-    system = sdk.first_autopilot(timeout_s=30)
+    _sdk, system = first_autopilot(port)
     if system is None:
         print("no autopilot")
         return 1
@@ -60,16 +56,7 @@ def main(port: int) -> int:
     got = mission.download_mission()
     print(f"downloaded {len(got)}")
     print(f"item 0 {got[0].x / 1e7:.7f} {got[0].y / 1e7:.7f} {got[0].z:g}")
-    action = Action(system)
-    deadline = time.time() + 20
-    while True:
-        try:
-            action.arm()
-            break
-        except ActionError:  # denied until the vehicle has its first navigation fix
-            if time.time() > deadline:
-                raise
-            time.sleep(0.5)
+    arm_when_ready(system)
     print("armed")
     try:
         mission.start_mission()

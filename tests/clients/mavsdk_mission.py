@@ -7,16 +7,13 @@ process of its own). Prints "progress CURRENT/TOTAL" and exits 0 when the missio
 import sys
 import time
 
-from mavsdk import ComponentType, Configuration, Mavsdk
-from mavsdk.plugins.action import Action, ActionError
 from mavsdk.plugins.mission_raw import MissionItem, MissionRaw
+from mavsdk_session import arm_when_ready, first_autopilot
 from pymavlink.dialects.v20 import common as mavlink
 
 
 def main(port: int) -> int:
-    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
-    sdk.add_any_connection(f"udpin://127.0.0.1:{port}")
-    system = sdk.first_autopilot(timeout_s=30)
+    _sdk, system = first_autopilot(port)
     if system is None:
         print("no autopilot")
         return 1
@@ -56,16 +53,7 @@ def main(port: int) -> int:
             ),
         ]
     )
-    action = Action(system)
-    deadline = time.time() + 20
-    while True:
-        try:
-            action.arm()
-            break
-        except ActionError:  # denied until the vehicle has its first navigation fix
-            if time.time() > deadline:
-                raise
-            time.sleep(0.5)
+    arm_when_ready(system)
     mission.start_mission()  # DO_SET_MODE(1, 4, 4): PX4's AUTO/MISSION
     deadline = time.time() + 90
     while time.time() < deadline and not mission.is_mission_finished():

@@ -130,17 +130,22 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
     assert math.dist((p.x, p.y, p.z), (5.0, 5.0, 3.0)) < 0.5
 
 
-def test_mavsdk_uploads_arms_and_starts_a_mission(generic_stack):
-    """MAVSDK's start_mission() needs the generic identity: with an ArduPilot submarine its
-    mode calls fail before sending anything, as with a real ArduSub."""
+def mavsdk_script(name: str, stack: Stack) -> subprocess.CompletedProcess:
+    """A MAVSDK script of this folder, run as its own process against ``stack``."""
     pytest.importorskip("mavsdk")
-    script = Path(__file__).parent / "mavsdk_mission.py"
-    run = subprocess.run(
-        [sys.executable, str(script), str(generic_stack.gcs_port)],
+    script = Path(__file__).parent / name
+    return subprocess.run(
+        [sys.executable, str(script), str(stack.gcs_port)],
         capture_output=True,
         text=True,
         timeout=150,
     )
+
+
+def test_mavsdk_uploads_arms_and_starts_a_mission(generic_stack):
+    """MAVSDK's start_mission() needs the generic identity: with an ArduPilot submarine its
+    mode calls fail before sending anything, as with a real ArduSub."""
+    run = mavsdk_script("mavsdk_mission.py", generic_stack)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert "progress 2/2" in run.stdout
 
@@ -149,14 +154,7 @@ def test_mavsdk_uploads_a_mission_with_home_to_the_default_identity(stack):
     """MissionRaw with home in item 0 goes up as it is; a download of item 0 gives the
     vehicle's own home; arming works, and start_mission() fails in MAVSDK itself, as with a
     real ArduSub (it cannot translate AUTO for MAV_TYPE_SUBMARINE)."""
-    pytest.importorskip("mavsdk")
-    script = Path(__file__).parent / "mavsdk_ardupilot_mission.py"
-    run = subprocess.run(
-        [sys.executable, str(script), str(stack.gcs_port)],
-        capture_output=True,
-        text=True,
-        timeout=150,
-    )
+    run = mavsdk_script("mavsdk_ardupilot_mission.py", stack)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     origin = GeoOrigin()
     assert "downloaded 3" in run.stdout

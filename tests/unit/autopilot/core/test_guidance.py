@@ -505,18 +505,23 @@ def test_nav_delay_holds_where_the_last_item_left_the_vehicle():
     assert np.ptp(f.pos[waiting], axis=0) == pytest.approx([0.0] * 4, abs=1e-12)
 
 
+def delayed_speed_change(delay: float, leg: float) -> Mission:
+    """A waypoint, CONDITION_DELAY ``delay`` s, 1 m/s, then a ``leg`` m leg and a 30 m one."""
+    return Mission(
+        (
+            Waypoint(0, (1.0, 0.0, 1.0), 0.0, 0.5),
+            ConditionDelay(1, delay),
+            ChangeSpeed(2, 1.0),
+            Waypoint(3, (1.0 + leg, 0.0, 1.0), 0.0, 0.5),
+            Waypoint(4, (1.0 + leg, 30.0, 1.0), 0.0, 0.5),
+        )
+    )
+
+
 def test_condition_delay_holds_back_the_items_after_it_while_the_next_leg_flies():
     """AP_Mission's do queue: CONDITION_DELAY delays DO_CHANGE_SPEED, not the waypoint after
     it; the speed arrives during that leg, so it applies from the next one on."""
-    mission = Mission(
-        (
-            Waypoint(0, (2.0, 0.0, 1.0), 0.0, 0.5),
-            ConditionDelay(1, 5.0),
-            ChangeSpeed(2, 1.0),
-            Waypoint(3, (22.0, 0.0, 1.0), 0.0, 0.5),
-            Waypoint(4, (22.0, 30.0, 1.0), 0.0, 0.5),
-        )
-    )
+    mission = delayed_speed_change(5.0, 20.0)
     f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
     started, reached = f.times(ReportKind.ITEM_STARTED), f.times(ReportKind.ITEM_REACHED)
     assert started[3] == reached[0]  # the waypoint did not wait
@@ -529,16 +534,8 @@ def test_condition_delay_holds_back_the_items_after_it_while_the_next_leg_flies(
 
 
 def test_do_items_still_waiting_when_their_leg_is_done_are_dropped_and_said():
-    mission = Mission(
-        (
-            Waypoint(0, (1.0, 0.0, 0.0), 0.0, 0.5),
-            ConditionDelay(1, 100.0),
-            ChangeSpeed(2, 1.0),
-            Waypoint(3, (2.0, 0.0, 0.0), 0.0, 0.5),
-            Waypoint(4, (30.0, 0.0, 0.0), 0.0, 0.5),
-        )
-    )
-    f = fly_ideal(mission, (0.0, 0.0, 0.0, 0.0))
+    mission = delayed_speed_change(100.0, 1.0)
+    f = fly_ideal(mission, (0.0, 0.0, 1.0, 0.0))
     assert 2 not in f.times(ReportKind.ITEM_REACHED)  # never ran
     assert np.linalg.norm(f.vel[:, :3], axis=1).max() == pytest.approx(0.5)
     assert any("item 1" in t and "cut short" in t for t in texts(f, ReportKind.WARNING))

@@ -56,6 +56,15 @@ class Link:
             for seq in range(count.count)
         ]
 
+    def arm(self) -> None:
+        """Armed with a fresh fix, as the shell's first sample gives one."""
+        self.v.failsafes.fix_received(0.0)
+        assert self.v.commander.arm().accepted
+
+    def start(self, first: float = 0, last: float = 0):
+        """MAV_CMD_MISSION_START(first, last): its COMMAND_ACK."""
+        return self.command(M.MAV_CMD_MISSION_START, first, last)[0]
+
     def command(self, command: int, *params: float):
         p = [*params, *[0.0] * (7 - len(params))]
         answers = self.send(M.MAVLink_command_long_message(1, 1, command, 0, *p))
@@ -124,10 +133,8 @@ def test_home_can_be_read_without_a_mission():
 def test_progress_is_reported_in_mavlink_seqs():
     link = Link(home_item=True)
     assert accepted(link.upload(with_home(*SURVEY)))
-    link.v.failsafes.fix_received(0.0)
-    link.v.commander.arm()
-    ack, _ = link.command(M.MAV_CMD_MISSION_START, 0, 0)
-    assert ack.result == M.MAV_RESULT_ACCEPTED
+    link.arm()
+    assert link.start().result == M.MAV_RESULT_ACCEPTED
     out = link.fly(200.0)
     current = [m.seq for m in out if m.get_type() == "MISSION_CURRENT"]
     reached = [m.seq for m in out if m.get_type() == "MISSION_ITEM_REACHED"]
@@ -148,9 +155,8 @@ def test_the_generic_convention_flies_item_0():
     assert accepted(link.upload(items))
     assert link.v.commander.mission.first_seq == 0
     assert link.download()[0].x == items[0].x  # item 0 is the item sent
-    link.v.failsafes.fix_received(0.0)
-    link.v.commander.arm()
-    link.command(M.MAV_CMD_MISSION_START, 0, 0)
+    link.arm()
+    link.start()
     reached = [m.seq for m in link.fly(60.0) if m.get_type() == "MISSION_ITEM_REACHED"]
     assert reached == [0, 1]
 
@@ -170,9 +176,8 @@ BAD = {
 def test_a_refused_upload_says_why_and_the_mission_flying_is_unchanged(bad):
     link = Link(home_item=True)
     assert accepted(link.upload(with_home(*SURVEY)))
-    link.v.failsafes.fix_received(0.0)
-    link.v.commander.arm()
-    link.command(M.MAV_CMD_MISSION_START, 0, 0)
+    link.arm()
+    link.start()
     link.fly(3.0)
     flying = (link.v.commander.mission, link.v.commander._flight, link.v.missions.items)
     answers = link.upload(with_home(*SURVEY[:2], bad))
@@ -187,14 +192,11 @@ def test_a_refused_upload_says_why_and_the_mission_flying_is_unchanged(bad):
 def test_mission_start_and_set_current_take_seqs_and_refuse_what_is_no_item():
     link = Link(home_item=True)
     assert accepted(link.upload(with_home(*SURVEY)))
-    link.v.failsafes.fix_received(0.0)
-    link.v.commander.arm()
-    ack, _ = link.command(M.MAV_CMD_MISSION_START, 9, 0)
-    assert ack.result == M.MAV_RESULT_DENIED and link.v.commander.mode is not Mode.AUTO
-    ack, _ = link.command(M.MAV_CMD_MISSION_START, 0, 2)  # stop after item 2: not flown
-    assert ack.result == M.MAV_RESULT_DENIED
-    ack, _ = link.command(M.MAV_CMD_MISSION_START, 2, 4)  # 4 is the last item: fine
-    assert ack.result == M.MAV_RESULT_ACCEPTED
+    link.arm()
+    assert link.start(9).result == M.MAV_RESULT_DENIED
+    assert link.v.commander.mode is not Mode.AUTO
+    assert link.start(0, 2).result == M.MAV_RESULT_DENIED  # stop after item 2: not flown
+    assert link.start(2, 4).result == M.MAV_RESULT_ACCEPTED  # 4 is the last item: fine
     assert [m.seq for m in link.fly(1.0) if m.get_type() == "MISSION_CURRENT"][0] == 2
     ack, _ = link.command(M.MAV_CMD_DO_SET_MISSION_CURRENT, 7)
     assert ack.result == M.MAV_RESULT_DENIED
@@ -212,9 +214,8 @@ def test_a_mission_set_home_moves_home_position_and_the_downloaded_item_0():
         local(2, WP, xyz=(1.0, 0.0, 1.0)),
     )
     assert accepted(link.upload(items))
-    link.v.failsafes.fix_received(0.0)
-    link.v.commander.arm()
-    link.command(M.MAV_CMD_MISSION_START, 0, 0)
+    link.arm()
+    link.start()
     out = link.fly(2.0)
     (sent,) = [m for m in out if m.get_type() == "HOME_POSITION"]
     geo = link.v.origin.to_geodetic(10.0, -5.0, 2.0)
