@@ -62,7 +62,7 @@ def follow(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: flo
     try:
         for event in link.follow_mission(total, idle_timeout):
             if event.kind == "reached":
-                bar.update(event.seq + 1 - bar.n)
+                bar.update(max(event.seq + 1 - bar.n, 0))  # a DO_JUMP goes back: kept
             elif event.kind == "current":
                 bar.set_postfix_str(f"item {event.seq}")
                 if 0 <= event.seq < total and items[event.seq].command == LOITER_UNLIM:
