@@ -221,13 +221,22 @@ def test_pymavlink_mission_tools_round_trip(stack, tmp_path):
         )
     assert stack.set_mode(3).result == M.MAV_RESULT_ACCEPTED
     assert stack.arm().result == M.MAV_RESULT_ACCEPTED
-    reached = set()
+    # In lockstep the flight can be over while the arming helper still waits for its ack (it
+    # passes over other messages): the streamed MISSION_CURRENT tells the end at any time.
+    reached, done = set(), None
     deadline = time.time() + 60
-    while time.time() < deadline and reached != {1, 2}:
-        msg = stack.recv("MISSION_ITEM_REACHED", 1.0)
-        if msg is not None:
+    while time.time() < deadline and done is None:
+        msg = m.recv_match(
+            type=["MISSION_ITEM_REACHED", "MISSION_CURRENT"], blocking=True, timeout=1
+        )
+        if msg is not None and msg.get_type() == "MISSION_ITEM_REACHED":
             reached.add(msg.seq)
-    assert reached == {1, 2}
+        elif msg is not None and msg.mission_state == M.MISSION_STATE_COMPLETE:
+            done = msg
+    assert done is not None and (done.seq, done.total) == (2, 3)
+    assert reached <= {1, 2}  # row 0 is home: never flown
+    p = stack.recv("LOCAL_POSITION_NED")
+    assert math.dist((p.x, p.y, p.z), (3.0, -3.0, 2.0)) < 0.5
 
 
 def test_mavproxy_gets_the_parameters_at_once(stack, tmp_path):
