@@ -5,6 +5,13 @@ Pure (PX4's commander owns the same job): the shell passes in decoded requests a
 ``pilot_forces`` the pilot's body-frame forces on the axes the mode leaves to the sticks.
 Each mode is its own module in ``autopilot/core/modes/``; every one starts from the pose
 being tracked at that moment, so no mode change steps the references the observers see.
+
+Missions as ArduPilot runs them: ``mission_seq`` is a MAVLink seq (where AUTO resumes and what
+the status topic shows); entering AUTO resumes there (MIS_RESTART 0, ArduPilot's default) and
+MAV_CMD_MISSION_START restarts; DO_JUMP counts (``jumps``) survive a resume or a move to another
+item and are cleared by a restart, a new mission or a move to item 0, as AP_Mission's
+set_current_cmd(0) clears them. ``home`` (NED m; the origin at the surface until a DO_SET_HOME
+moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports.
 """
 
 from __future__ import annotations
@@ -13,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction, PilotAction
-from autopilot.core.guidance import MissionReport, ReportKind
+from autopilot.core.guidance import MissionReport, ReportKind, Vec3
 from autopilot.core.mission import Mission, MissionLimits
 from autopilot.core.modes import ModeContext
 from autopilot.core.modes.alt_hold import AltHold
@@ -26,6 +33,7 @@ from autopilot.core.modes.stabilize import Stabilize
 from autopilot.core.modes.surface import Surface
 from autopilot.core.parameters import ParamSpec, declare
 from autopilot.core.pilot import PilotInput
+from autopilot.core.sequencing import JumpCounts
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
@@ -83,6 +91,10 @@ class Commander:
         self.armed = False
         self.mission = Mission()
         self.mission_seq = 0
+        self.jumps: JumpCounts = {}
+        self.home: Vec3 = (0.0, 0.0, 0.0)
+        self._complete = False
+        """The mission ran to its end: AUTO entered again starts it over (AP_Mission::resume)."""
         self.surface_at_end = False
         """MIS_END_ACTION: what AUTO does once the mission is complete (hold, or surface)."""
         self.pilot_forces: Axes | None = None
@@ -133,19 +145,38 @@ class Commander:
         return Outcome(True, f"Mode {mode.name}")
 
     def start_mission(self, seq: int = 0) -> Outcome:
-        """AUTO from item ``seq`` (MISSION_START, or a new current item while in AUTO)."""
+        """MAV_CMD_MISSION_START: AUTO from item ``seq`` (0: the first item), jumps cleared."""
         if not len(self.mission):
             return Outcome(False, "Mission start refused: no mission")
+        if not self._is_start(seq):
+            return Outcome(False, f"Mission start refused: the mission has no item {seq}")
         self.mission_seq = seq
+        self.jumps.clear()
+        self._complete = False
         self.mode = Mode.AUTO
         self.failsafes.clear_latch()
         self._enter(Mode.AUTO)
         return Outcome(True, f"Mission started at item {seq}")
 
+    def set_current(self, seq: int, reset_jumps: bool = False) -> Outcome:
+        """MISSION_SET_CURRENT and DO_SET_MISSION_CURRENT: go on from item ``seq``, at once in
+        AUTO, else when AUTO is entered; item 0 (or ``reset_jumps``) clears the jump counts."""
+        if not self._is_start(seq):
+            return Outcome(False, f"the mission has no item {seq}")
+        self.mission_seq = seq
+        self._complete = False
+        if seq == 0 or reset_jumps:
+            self.jumps.clear()
+        if self.mode is Mode.AUTO and self.armed:
+            self._enter(Mode.AUTO)
+        return Outcome(True)
+
     def set_mission(self, mission: Mission) -> None:
         """A new mission was accepted: AUTO flies it from the start (the old one is gone)."""
         self.mission = mission
         self.mission_seq = 0
+        self.jumps.clear()
+        self._complete = False
         if self.mode is Mode.AUTO and self.armed:
             if len(mission):
                 self._enter(Mode.AUTO)
@@ -222,7 +253,9 @@ class Commander:
             reports = flight.pop_reports()
             self._reports.extend(reports)
             self.mission_seq = flight.current_seq
+            self.home = flight.home
             finished = any(r.kind is ReportKind.MISSION_FINISHED for r in reports)
+            self._complete = self._complete or finished
             if finished and self.surface_at_end:
                 self.set_mode(Mode.SURFACE)
         elif isinstance(flight, Guided):
@@ -257,9 +290,17 @@ class Commander:
             return
         start = self._start_pose()
         if mode is Mode.AUTO:
-            self._flight = Auto(self.context, start, self.mission, self.mission_seq)
+            if self._complete:  # AP_Mission::resume of a complete mission starts it over
+                self.mission_seq, self._complete = 0, False
+                self.jumps.clear()
+            seq = self.mission_seq if self._is_start(self.mission_seq) else 0
+            self._flight = Auto(self.context, start, self.mission, seq, self.home, self.jumps)
         else:
             self._flight = PILOT_MODES[mode](self.context, start)
+
+    def _is_start(self, seq: int) -> bool:
+        """An item a mission may start or go on at: one of its items, or 0 (the first)."""
+        return seq == 0 or self.mission.index_of(seq) is not None
 
     def _check(self, target: GuidedTarget) -> str:
         """Why a target cannot be flown ("" if it can)."""

@@ -5,6 +5,10 @@ and parameter services, wiring each parameter to the object that reads it and ea
 mission to the commander. It does no I/O: the process shell adds the links, the clock and
 the files around it, and the tests build one on its own.
 
+The identity chooses the mission convention: with ``ardupilot`` (``home_item``) item 0 is
+home, not flown, and a download of it gives the vehicle's home, as ArduPilot's; with
+``generic`` item 0 is the first real item, as PX4 has it.
+
 The shell updates the live fields (simulation time, the last control output, the loop's
 load) as it runs; the telemetry builders and the command handlers read them.
 """
@@ -23,16 +27,16 @@ from autopilot.core.controller import (
     make_controller,
 )
 from autopilot.core.failsafe import Failsafes
-from autopilot.core.mission import MissionLimits, interpret
+from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
 from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
-from auvlink.geo import GeoOrigin
+from auvlink.geo import GeoOrigin, GeoPoint
 from auvlink.mavlink.identity import Identity
-from auvlink.mavlink.modes import Mode
+from auvlink.mavlink.mission_items import home_item as home_mission_item
 from auvlink.records import RawMissionItem
 
 if TYPE_CHECKING:
@@ -53,6 +57,8 @@ class Onboard:
     commander: Commander
     missions: MissionService
     params: ParamService
+    home_item: bool = False
+    """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
@@ -73,7 +79,7 @@ class Onboard:
         vehicle: VehicleParams,
         *,
         sysid: int = 1,
-        identity: Identity = "generic",
+        identity: Identity = "ardupilot",
         controller: ControllerKind = "ladrc",
         rate_hz: float = 100.0,
         origin: GeoOrigin | None = None,
@@ -88,12 +94,13 @@ class Onboard:
         failsafes = Failsafes()
         pilot = PilotInput()
         commander = Commander(limits, failsafes, pilot, motion.capacity)
+        home_item = identity == "ardupilot"
 
         def validate(items: Sequence[RawMissionItem]) -> None:
-            interpret(list(items), origin, limits)
+            interpret(list(items), origin, limits, home_item)
 
         def stored(items: tuple[RawMissionItem, ...]) -> None:
-            commander.set_mission(interpret(list(items), origin, limits))
+            commander.set_mission(interpret(list(items), origin, limits, home_item))
             if on_mission_stored is not None:
                 on_mission_stored(items)
 
@@ -104,16 +111,39 @@ class Onboard:
             on_stored_change=on_params_stored,
         )
         onboard = cls(
-            sysid, identity, vehicle, origin, limits, motion, failsafes, commander, missions, params
+            sysid,
+            identity,
+            vehicle,
+            origin,
+            limits,
+            motion,
+            failsafes,
+            commander,
+            missions,
+            params,
+            home_item=home_item,
         )
         missions.on_set_current = onboard.set_current_item
+        if home_item:
+            missions.home = onboard.home_mission_item
         return onboard
 
-    def set_current_item(self, seq: int) -> None:
+    def interpret(self, items: Sequence[RawMissionItem]) -> Mission:
+        """Raw items as this vehicle flies them; MissionError for one it cannot fly."""
+        return interpret(list(items), self.origin, self.limits, self.home_item)
+
+    def set_current_item(self, seq: int, reset_jumps: bool = False) -> None:
         """MISSION_SET_CURRENT and DO_SET_MISSION_CURRENT: AUTO goes on from ``seq``."""
-        self.commander.mission_seq = seq
-        if self.commander.mode is Mode.AUTO:
-            self.commander.start_mission(seq)
+        self.commander.set_current(seq, reset_jumps)
+
+    @property
+    def home(self) -> GeoPoint:
+        """Home (the commander's, NED about the origin) as latitude, longitude and altitude."""
+        return self.origin.to_geodetic(*self.commander.home)
+
+    def home_mission_item(self) -> RawMissionItem:
+        """Item 0 as an ArduPilot vehicle answers its download: the home it has now."""
+        return home_mission_item(*self.home)
 
     @property
     def time_boot_ms(self) -> int:

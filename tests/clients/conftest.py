@@ -2,6 +2,8 @@
 
 import pytest
 
+from tools.stack import Stack
+
 
 @pytest.fixture
 def stack(stack):
@@ -9,3 +11,13 @@ def stack(stack):
     stack.sitl("--lockstep")
     stack.autopilot()
     return stack
+
+
+@pytest.fixture
+def generic_stack(tmp_path):
+    """The generic identity, for clients that speak only PX4's modes (MAVSDK's missions)."""
+    s = Stack(tmp_path)
+    s.sitl("--lockstep")
+    s.autopilot("--identity", "generic")
+    yield s
+    s.close()

@@ -19,10 +19,12 @@ M = mavutil.mavlink
 
 
 def _global_wpl(path, local_points):
-    """A QGC WPL 110 file in MAV_FRAME_GLOBAL_RELATIVE_ALT about the default origin."""
+    """A QGC WPL 110 file for an ArduPilot vehicle, as Mission Planner writes one: home in
+    row 0 (the origin, in MAV_FRAME_GLOBAL), the points in MAV_FRAME_GLOBAL_RELATIVE_ALT about
+    the default origin from row 1."""
     origin = GeoOrigin()
-    lines = ["QGC WPL 110"]
-    for i, (x, y, z) in enumerate(local_points):
+    lines = ["QGC WPL 110", f"0\t1\t0\t16\t0\t0\t0\t0\t{origin.lat:.8f}\t{origin.lon:.8f}\t0\t1"]
+    for i, (x, y, z) in enumerate(local_points, start=1):
         g = origin.to_geodetic(x, y, z)
         fields = [
             i,

@@ -1,6 +1,8 @@
 """pymavlink's own mission tools (mavwp: a waypoint file written, read back, uploaded item by
 item as the vehicle asks) against the real `sitl` and `autopilot`, then the mission flown."""
 
+import math
+
 from pymavlink import mavutil, mavwp
 
 from auvlink.mavlink.modes import Mode
@@ -12,7 +14,8 @@ def test_pymavlink_mission_tools_round_trip_and_fly(stack, tmp_path):
     stack.wait_heartbeat()
     m = stack.gcs()
     loader = mavwp.MAVWPLoader(target_system=stack.sysid, target_component=1)
-    for seq, (x, y, z) in enumerate([(3.0, 0.0, 1.0), (3.0, -3.0, 2.0)]):
+    # row 0 is home, as ArduPilot's missions have it; the vehicle flies rows 1 and 2
+    for seq, (x, y, z) in enumerate([(0.0, 0.0, 0.0), (3.0, 0.0, 1.0), (3.0, -3.0, 2.0)]):
         loader.add(
             M.MAVLink_mission_item_int_message(
                 stack.sysid, 1, seq, M.MAV_FRAME_LOCAL_NED, M.MAV_CMD_NAV_WAYPOINT, 0, 1,
@@ -22,7 +25,7 @@ def test_pymavlink_mission_tools_round_trip_and_fly(stack, tmp_path):
     written = tmp_path / "local.txt"
     loader.save(str(written))
     reread = mavwp.MAVWPLoader()
-    assert reread.load(str(written)) == 2
+    assert reread.load(str(written)) == 3
     m.mav.mission_count_send(stack.sysid, 1, reread.count(), 0)
     while True:
         msg = m.recv_match(
@@ -39,11 +42,19 @@ def test_pymavlink_mission_tools_round_trip_and_fly(stack, tmp_path):
         )  # fmt: skip
     assert stack.set_mode(Mode.AUTO).result == M.MAV_RESULT_ACCEPTED
     assert stack.arm().result == M.MAV_RESULT_ACCEPTED
-    reached = set()
-    for _ in range(120):  # at most 120 s without an item reached
-        msg = stack.recv("MISSION_ITEM_REACHED", 1.0)
-        if msg is not None:
+    # In lockstep the flight can be over while the arming helper still waits for its ack (it
+    # passes over other messages): the streamed MISSION_CURRENT tells the end at any time.
+    reached, done = set(), None
+    for _ in range(120):  # at most 120 s without the end
+        msg = m.recv_match(
+            type=["MISSION_ITEM_REACHED", "MISSION_CURRENT"], blocking=True, timeout=1
+        )
+        if msg is not None and msg.get_type() == "MISSION_ITEM_REACHED":
             reached.add(msg.seq)
-        if reached == {0, 1}:
+        elif msg is not None and msg.mission_state == M.MISSION_STATE_COMPLETE:
+            done = msg
             break
-    assert reached == {0, 1}
+    assert done is not None and (done.seq, done.total) == (2, 3)
+    assert reached <= {1, 2}  # row 0 is home: never flown
+    p = stack.recv("LOCAL_POSITION_NED")
+    assert math.dist((p.x, p.y, p.z), (3.0, -3.0, 2.0)) < 0.5
