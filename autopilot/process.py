@@ -65,7 +65,7 @@ class AutopilotProcess:
         s = settings
         self.settings = s
         self.h = 1.0 / s.rate_hz
-        self.state = StateDir(s.state_dir)
+        self.state = StateDir(s.state_dir, home_item=s.identity == "ardupilot")
         self.onboard = Onboard.build(
             s.vehicle,
             sysid=s.sysid,

@@ -46,7 +46,7 @@ def default_state_dir(instance: int) -> Path:
 class StateDir:
     """The folder and its writer thread."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, home_item: bool = False) -> None:
         try:
             path.mkdir(parents=True, exist_ok=True)
             with tempfile.TemporaryFile(dir=path):
@@ -54,6 +54,9 @@ class StateDir:
         except OSError as exc:
             raise StateDirError(f"state directory {path}: {exc.strerror}") from None
         self.path = path
+        self.home_item = home_item
+        """The mission convention written and expected: item 0 home (ArduPilot's) or not. A
+        mission kept under the other convention would have its first row misread."""
         self._queue: queue.Queue[tuple[Path, object] | None] = queue.Queue()
         self._problems: list[str] = []
         self._lock = threading.Lock()
@@ -92,6 +95,9 @@ class StateDir:
             isinstance(i, dict) and set(i) == _ITEM_FIELDS for i in items
         ):
             raise StateFileError(f"mission file {path}: items are malformed")
+        if doc.get("home_item", False) != self.home_item:  # files without it: item 0 flown
+            kept = "with item 0 home" if not self.home_item else "with item 0 a real item"
+            raise StateFileError(f"mission file {path} was kept {kept}, under the other identity")
         return [RawMissionItem(**i) for i in items]
 
     @staticmethod
@@ -113,7 +119,11 @@ class StateDir:
 
     def save_mission(self, items: tuple[RawMissionItem, ...]) -> None:
         """Keep the accepted mission."""
-        doc = {"version": FILE_VERSION, "items": [asdict(i) for i in items]}
+        doc = {
+            "version": FILE_VERSION,
+            "home_item": self.home_item,
+            "items": [asdict(i) for i in items],
+        }
         self._queue.put((self.path / MISSION_FILE, doc))
 
     def problems(self) -> list[str]:

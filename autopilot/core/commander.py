@@ -219,6 +219,18 @@ class Commander:
         self._flight.depth_target(max(z, SURFACE_DEPTH))
         return Outcome(True)
 
+    def set_home(self, home: Vec3) -> Outcome:
+        """DO_SET_HOME as a command: where RETURN_TO_LAUNCH goes from now on (NED m)."""
+        if not all(math.isfinite(v) for v in home):
+            return Outcome(False, "Home refused: not a position")
+        x, y, z = home
+        if max(abs(x), abs(y)) > self.limits.max_range or not 0.0 <= z <= self.limits.max_depth:
+            return Outcome(False, f"Home refused: beyond the {self.limits.max_range:g} m range")
+        self.home = home
+        if isinstance(self._flight, Auto):
+            self._flight.guidance.home = home
+        return Outcome(True, f"Home set at {x:.1f} m N, {y:.1f} m E, {z:.1f} m deep")
+
     def failsafe(self, change: FailsafeChange) -> None:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
         act as their parameters say."""

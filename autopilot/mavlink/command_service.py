@@ -39,6 +39,14 @@ class Reply:
 Handler = Callable[["Onboard", mavlink.MAVLink_message], Reply]
 
 
+def location(msg: mavlink.MAVLink_message) -> tuple[float, float, float, int]:
+    """(lat, lon, alt, frame) of a command that carries a position: COMMAND_INT has them in
+    x, y (degrees x 1e7) and z; COMMAND_LONG in param5, param6 (degrees) and param7."""
+    if msg.get_type() == "COMMAND_INT":
+        return msg.x / 1e7, msg.y / 1e7, msg.z, msg.frame
+    return msg.param5, msg.param6, msg.param7, mavlink.MAV_FRAME_GLOBAL
+
+
 class CommandService:
     """Dispatches commands to their handlers and acknowledges every one."""
 

@@ -128,3 +128,27 @@ def test_mavproxy_gets_the_parameters_without_waiting_for_ftp(stack, tmp_path):
         assert not any("fence breach" in line for line in mp.lines)  # there is no fence
     finally:
         mp.close()
+
+
+def test_mavproxy_flies_depth_hold_with_an_rc_override(stack, tmp_path):
+    """`mode ALT_HOLD`, `arm throttle`, `rc 5 1700` as a MAVProxy user types them: channel 5
+    is ArduSub's forward channel, and depth hold keeps the depth while it drives."""
+    mp = Typist(stack, tmp_path)
+    try:
+        assert mp.wait_for("Detected vehicle", 30)
+        mp.type("mode ALT_HOLD")
+        assert mp.wait_for("Mode ALT_HOLD", 30)
+        for _ in range(10):  # refused until the vehicle has its first fix, as ArduSub does
+            mp.type("arm throttle")
+            if mp.wait_for("AP: Armed", 3):
+                break
+        mp.type("rc 5 1700")  # MAVProxy repeats the override every second while it holds
+        assert mp.wait_for("Mode ALT_HOLD", 1)
+        time.sleep(3.0)  # lockstep: minutes of the vehicle's time pass meanwhile
+        mp.type("rc 5 1500")
+        time.sleep(0.5)
+    finally:
+        mp.close()
+    p = stack.recv("LOCAL_POSITION_NED")
+    assert p.x > 10.0 and abs(p.y) < 1.0  # forward is north at heading 0
+    assert abs(p.z) < 0.1  # the depth it was entered at (the surface) held

@@ -1,6 +1,7 @@
 """MAVSDK (MissionRaw and Action, as users' scripts: tests/clients/mavsdk_*.py) against the
 real `sitl` and `autopilot`, with each identity."""
 
+import math
 import re
 import subprocess
 import sys
@@ -48,3 +49,13 @@ def test_mavsdk_uploads_a_mission_with_home_to_the_default_identity(stack):
     assert "start_mission: refused" in run.stdout
     hb = stack.recv("HEARTBEAT", 5.0)
     assert hb.autopilot == M.MAV_AUTOPILOT_ARDUPILOTMEGA and hb.custom_mode != 3
+
+
+def test_mavsdk_holds_and_goes_to_a_location_with_the_generic_identity(generic_stack):
+    """hold() enters POSHOLD (PX4's AUTO/LOITER), goto_location() sends DO_REPOSITION, which
+    takes the vehicle to GUIDED and there."""
+    run = mavsdk_script("mavsdk_hold_and_goto.py", generic_stack)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "hold ok" in run.stdout
+    north, east, down = (float(v) for v in run.stdout.split("at ")[1].split())
+    assert math.dist((north, east, down), (6.0, 6.0, 3.0)) < 0.5

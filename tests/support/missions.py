@@ -11,8 +11,9 @@ from pymavlink import mavutil
 from auvlink.records import RawMissionItem
 
 M = mavutil.mavlink
-HELIX_SEQ = 4
-"""The helix's item in ``survey_with_helix``."""
+HELIX_SEQ = 5
+"""The helix's item in ``survey_with_helix``: its fifth, seq 5 after the home item the ground
+station sends in item 0 to an ArduPilot vehicle (the autopilot's default identity)."""
 
 
 def plan(path, items):

@@ -17,7 +17,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.commander import Outcome
 from autopilot.core.modes.guided import GuidedTarget
-from autopilot.mavlink.command_service import Reply
+from autopilot.mavlink.command_service import Reply, location
 from autopilot.mavlink.position_targets import GLOBAL_FRAMES
 from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.values import whole_number
@@ -28,15 +28,8 @@ if TYPE_CHECKING:
 DEFAULT_SPEED = -1.0
 
 
-def _location(msg: mavlink.MAVLink_message) -> tuple[float, float, float, int]:
-    """(lat, lon, alt, frame) of a command that carries a position, long or int."""
-    if msg.get_type() == "COMMAND_INT":
-        return msg.x / 1e7, msg.y / 1e7, msg.z, msg.frame
-    return msg.param5, msg.param6, msg.param7, mavlink.MAV_FRAME_GLOBAL
-
-
 def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    lat, lon, alt, frame = _location(msg)
+    lat, lon, alt, frame = location(msg)
     if frame not in GLOBAL_FRAMES:
         return Reply.of(Outcome(False, f"Reposition refused: frame {frame} is not a global frame"))
     if not all(math.isfinite(x) for x in (lat, lon, alt)) or abs(lat) > 90 or abs(lon) > 180:

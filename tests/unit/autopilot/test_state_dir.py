@@ -74,3 +74,18 @@ def test_a_corrupt_mission_file_is_an_error_that_names_it(tmp_path):
     with pytest.raises(StateFileError, match="items are malformed"):
         state.load_mission()
     state.close()
+
+
+def test_a_mission_kept_under_the_other_identity_is_not_misread(tmp_path):
+    """Under ArduPilot's convention row 0 is home; a mission kept by a generic vehicle would
+    have its first real item taken for home."""
+    generic = StateDir(tmp_path, home_item=False)
+    generic.save_mission(tuple(paper_spiral_mission(depth=20.0)))
+    generic.close()
+    ardupilot = StateDir(tmp_path, home_item=True)
+    with pytest.raises(StateFileError, match="under the other identity"):
+        ardupilot.load_mission()
+    ardupilot.close()
+    again = StateDir(tmp_path, home_item=False)
+    assert len(again.load_mission()) == 4
+    again.close()

@@ -129,3 +129,27 @@ def test_autopilot_version_claims_what_the_vehicle_speaks():
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_FTP  # it answers FTP with a NAK only
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
     assert version.flight_sw_version >> 8 == 0x000100  # 0.1.0
+
+
+def test_do_set_home_here_or_at_a_place_and_home_position_follows():
+    s = Station()
+    s.v.output = s.v.controller.observe(NavFix(0.0, 3.0, -4.0, 6.0, 0.0))
+    here = M.MAVLink_command_long_message(1, 1, M.MAV_CMD_DO_SET_HOME, 0, 1, 0, 0, 0, 0, 0, 0)
+    out = s.send(here)
+    ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
+    home = [m for m in out if m.get_type() == "HOME_POSITION"][0]
+    assert ack.result == M.MAV_RESULT_ACCEPTED
+    assert (home.x, home.y, home.z) == pytest.approx((3.0, -4.0, 6.0), abs=1e-4)
+    place = s.v.origin.to_geodetic(10.0, 20.0, 2.0)
+    there = M.MAVLink_command_int_message(
+        1, 1, M.MAV_FRAME_GLOBAL, M.MAV_CMD_DO_SET_HOME, 0, 0, 0, 0, 0, 0,
+        round(place.lat * 1e7), round(place.lon * 1e7), place.alt,
+    )  # fmt: skip
+    s.send(there)
+    assert s.v.commander.home == pytest.approx((10.0, 20.0, 2.0), abs=0.02)
+    nan = M.MAVLink_command_long_message(
+        1, 1, M.MAV_CMD_DO_SET_HOME, 0, float("nan"), 0, 0, 0, 0, 0, 0
+    )
+    refused = [m for m in s.send(nan) if m.get_type() == "COMMAND_ACK"][0]
+    assert refused.result == M.MAV_RESULT_DENIED
+    assert s.v.commander.home == pytest.approx((10.0, 20.0, 2.0), abs=0.02)
