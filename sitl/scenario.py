@@ -44,7 +44,6 @@ every type with comments.
 from __future__ import annotations
 
 import math
-import re
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -53,6 +52,7 @@ from pathlib import Path
 from typing import get_args
 
 from auvlink.files import read_user_text
+from auvlink.toml_lines import TomlLines
 from auvlink.vehicle import VehicleParams
 from sitl.events import (
     CurrentGust,
@@ -122,7 +122,7 @@ def parse_scenario(
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from exc
-    where = _Lines(text)
+    where = TomlLines(text)
     try:
         default_name = Path(source.removeprefix("bundled:")).name.removesuffix(".toml")
         name, description, time_base = _header(doc, default_name)
@@ -141,7 +141,7 @@ def parse_scenario(
         except _FieldError as exc:
             kind = table.get("type")
             what = f"event {n}" + (f" ({kind})" if isinstance(kind, str) else "")
-            line = where.field(n, exc.field.split(".")[0])
+            line = where.in_array("event", n, exc.field.split(".")[0])
             raise ScenarioError(
                 f"{_at(source, line)}{what}, field {exc.field}: {exc.problem}"
             ) from None
@@ -158,43 +158,6 @@ class _FieldError(Exception):
         super().__init__(f"{field}: {problem}")
         self.field = field
         self.problem = problem
-
-
-class _Lines:
-    """Line numbers for messages: tomllib gives none, so the text is searched for them."""
-
-    _EVENT = re.compile(r"^[ \t]*\[\[[ \t]*event[ \t]*\]\]")
-    _TABLE = re.compile(r"^[ \t]*\[")
-
-    def __init__(self, text: str) -> None:
-        self.lines = text.splitlines()
-        self.headers = [i for i, s in enumerate(self.lines) if self._EVENT.match(s)]
-
-    def top_level(self, key: str) -> int | None:
-        """Line of ``key = ...`` before the first table, else of a ``[key]`` table header."""
-        first_table = next((i for i, s in enumerate(self.lines) if self._TABLE.match(s)), None)
-        found = self._find(key, 0, len(self.lines) if first_table is None else first_table)
-        if found is None:
-            header = re.compile(rf"^[ \t]*\[\[?[ \t]*{re.escape(key)}[ \t]*\]")
-            found = next((i + 1 for i, s in enumerate(self.lines) if header.match(s)), None)
-        return found
-
-    def field(self, n: int, key: str) -> int | None:
-        """Line of ``key`` in the n-th [[event]] table (from 1), else of the table's header."""
-        if n > len(self.headers):
-            return None
-        start = self.headers[n - 1]
-        end = self.headers[n] if n < len(self.headers) else len(self.lines)
-        found = self._find(key, start + 1, end)
-        return found if found is not None else start + 1
-
-    def _find(self, key: str, start: int, end: int) -> int | None:
-        k = re.escape(key)
-        pattern = re.compile(rf'^[ \t]*(["\']?{k}["\']?[ \t]*[.=]|\[[ \t]*event\.{k}[ \t]*\])')
-        for i in range(start, end):
-            if pattern.match(self.lines[i]):
-                return i + 1
-        return None
 
 
 def _header(doc: dict, default_name: str) -> tuple[str, str, TimeBase]:
