@@ -1,9 +1,11 @@
 """Vehicle files: the bundled paper vehicle, and malformed files named field by field."""
 
 import math
+from pathlib import Path
 
 import pytest
 
+import auvlink
 from auvlink.vehicle import VehicleFileError, load_vehicle, parse_vehicle
 
 GOOD = """
@@ -81,3 +83,166 @@ def test_a_file_that_is_not_utf8_text_is_a_clear_error(tmp_path):
     path.write_bytes(GOOD.replace('"test"', '"caf\xe9"').encode("latin-1"))
     with pytest.raises(VehicleFileError, match=r"latin1.toml: not a UTF-8 text file \(byte \d+"):
         load_vehicle(path)
+
+
+# --- ArduSub motor numbers and the battery ----------------------------------------------------
+
+AUV_TEXT = (Path(auvlink.__file__).parent / "vehicles" / "auv.toml").read_text()
+
+
+def test_bundled_thrusters_are_ardusubs_vectored_6dof_motors():
+    """BlueROV2 Heavy numbering (AP_Motors6DOF, SUB_FRAME_VECTORED_6DOF): 1-4 horizontal front
+    right, front left, rear right, rear left; 5-8 vertical in the same order."""
+    v = load_vehicle("auv")
+    assert v.frame == "vectored-6dof"
+    by_motor = {t.motor: t for t in v.thrusters}
+    assert sorted(by_motor) == list(range(1, 9))
+    for motor, (front, right) in enumerate([(1, 1), (1, -1), (-1, 1), (-1, -1)] * 2, start=1):
+        t = by_motor[motor]
+        assert t.vertical == (motor >= 5)
+        assert (math.copysign(1, t.x), math.copysign(1, t.y)) == (front, right)
+    # motor 1 pushes back-right (forward factor -1, lateral +1): our front-right pushes
+    # forward-left, so its positive thrust is motor 1's negative output
+    assert [t.motor_direction for t in v.thrusters] == [-1, -1, 1, 1, 1, 1, 1, 1]
+
+
+def _line_of(text: str, needle: str, after: str = "") -> int:
+    """The line (from 1) that starts with ``needle``, the first after the text ``after``."""
+    start = text.index(after) if after else 0
+    lines = text[start:].splitlines()
+    return (
+        text[:start].count("\n") + next(i for i, s in enumerate(lines) if s.startswith(needle)) + 1
+    )
+
+
+@pytest.mark.parametrize(
+    ("edit", "field", "words", "line_of"),
+    [
+        (  # front-right given the front-left motor: its direction does not match
+            ('name = "front-right"\nmotor = 1', 'name = "front-right"\nmotor = 2'),
+            "thrusters[0].motor",
+            "pushes along",
+            ("motor = 2", 'name = "front-right"'),
+        ),
+        (  # the motor that pushes the same way from the diagonally opposite corner
+            ('name = "front-right"\nmotor = 1', 'name = "front-right"\nmotor = 4'),
+            "thrusters[0].motor",
+            "yaw factor",
+            ("motor = 4", 'name = "front-right"'),
+        ),
+        (
+            ('name = "vertical-front-left"\nmotor = 6', 'name = "vertical-front-left"\nmotor = 5'),
+            "thrusters[5].motor",
+            "roll factor",
+            ("motor = 5", 'name = "vertical-front-left"'),
+        ),
+        (
+            ('name = "rear-left"\nmotor = 4', 'name = "rear-left"\nmotor = 8'),
+            "thrusters[3].motor",
+            "is vertical",
+            ("motor = 8", 'name = "rear-left"'),
+        ),
+        (
+            ('name = "rear-left"\nmotor = 4', 'name = "rear-left"\nmotor = 9'),
+            "thrusters[3].motor",
+            "not 9",
+            ("motor = 9", 'name = "rear-left"'),
+        ),
+        (
+            ('name = "rear-left"\nmotor = 4', 'name = "rear-left"\nmotor = "four"'),
+            "thrusters[3].motor",
+            "motor number",
+            ('motor = "four"', 'name = "rear-left"'),
+        ),
+        (
+            ('name = "front-left"\nmotor = 2\n', 'name = "front-left"\n'),
+            "thrusters[1].motor",
+            "is missing",
+            ("[[thrusters]]", 'name = "front-right"'),
+        ),
+        (
+            ('frame = "vectored-6dof"', 'frame = "heavy"'),
+            "thruster.frame",
+            "one of vectored-6dof",
+            ('frame = "heavy"', ""),
+        ),
+        (
+            ("capacity = 60.0              # Ah", "capacity = -60.0"),
+            "battery.capacity",
+            "above 0",
+            ("capacity = -60.0", ""),
+        ),
+        (
+            (
+                "nominal_voltage = 48.1       # V at half charge, 3.7 V a cell",
+                "nominal_voltage = 60.0",
+            ),
+            "battery.nominal_voltage",
+            "between",
+            ("nominal_voltage = 60.0", ""),
+        ),
+        (
+            (
+                "internal_resistance = 0.02   # ohm: 6.8 V of sag with all eight thrusters at full",
+                "internal_resistance = 0.5",
+            ),
+            "battery.internal_resistance",
+            "sag",
+            ("internal_resistance = 0.5", ""),
+        ),
+        (
+            ("hotel_current = 2.0          # A: computer, sensors, lights", "hotel_current = nan"),
+            "battery.hotel_current",
+            "at most",
+            ("hotel_current = nan", ""),
+        ),
+        (
+            ("capacity = 60.0              # Ah", "capacity = 60.0\nchemistry = 1"),
+            "battery.chemistry",
+            "unknown field",
+            ("chemistry = 1", ""),
+        ),
+    ],
+)
+def test_a_bad_motor_or_battery_is_refused_with_its_line_and_field(edit, field, words, line_of):
+    old, new = edit
+    assert old in AUV_TEXT
+    text = AUV_TEXT.replace(old, new)
+    if field == "thrusters[1].motor":
+        # the second [[thrusters]] header: the table whose field is missing
+        line = [i for i, s in enumerate(text.splitlines(), 1) if s == "[[thrusters]]"][1]
+    else:
+        needle, after = line_of
+        line = _line_of(text, needle, after)
+    with pytest.raises(VehicleFileError) as err:
+        parse_vehicle(text, source="bad.toml")
+    message = str(err.value)
+    assert message.startswith(f"bad.toml:{line}: "), message
+    assert field in message and words in message, message
+
+
+def test_the_same_motor_twice_is_refused_at_the_second():
+    twin = '\n[[thrusters]]\nname = "spare"\nmotor = 1\nx = 0.6\ny = 0.35\nangle_deg = -45.0\n'
+    text = AUV_TEXT.replace("\n# Battery:", twin + "\n# Battery:")
+    with pytest.raises(VehicleFileError) as err:
+        parse_vehicle(text, source="bad.toml")
+    line = _line_of(text, "motor = 1", 'name = "spare"')
+    assert str(err.value).startswith(f"bad.toml:{line}: thrusters[8].motor: motor 1"), err.value
+    assert "thrusters[0] already" in str(err.value)
+
+
+def test_a_motor_without_a_frame_is_refused():
+    text = GOOD.replace("x = 0.5", "x = 0.5\nmotor = 1")
+    with pytest.raises(VehicleFileError, match=r"bad.toml:\d+: thrusters\[0\].motor needs"):
+        parse_vehicle(text, source="bad.toml")
+
+
+def test_battery_is_optional_and_its_curve_runs_empty_nominal_full():
+    assert parse_vehicle(GOOD).battery is None
+    b = load_vehicle("auv").battery
+    assert b is not None and b.capacity_mah == 60_000.0
+    assert b.open_circuit_voltage(0.0) == b.empty_voltage
+    assert b.open_circuit_voltage(0.5) == pytest.approx(b.nominal_voltage)
+    assert b.open_circuit_voltage(1.0) == pytest.approx(b.full_voltage)
+    assert b.thruster_draw(1.0) == b.thruster_current
+    assert b.thruster_draw(-0.25) == pytest.approx(b.thruster_current * 0.125)
