@@ -43,3 +43,23 @@ class RawMissionItem:
     z: float
     autocontinue: int = 1
     is_int: bool = True
+
+
+@dataclass(frozen=True)
+class BatteryReading:
+    """What a smart battery reports (BATTERY_STATUS): NaN, or -1 for ``remaining``, where it
+    does not say. ``t`` is the simulation time the reading was taken (or received) at."""
+
+    t: float
+    voltage: float
+    """V at the terminals."""
+    current: float
+    """A drawn, positive when discharging."""
+    consumed_mah: float
+    consumed_j: float
+    remaining: int
+    """Percent of the capacity left, -1 unknown."""
+    charge_state: int = 0
+    """MAV_BATTERY_CHARGE_STATE as the battery itself judges it (0 undefined)."""
+    faults: int = 0
+    """MAV_BATTERY_FAULT bits."""

@@ -1,16 +1,16 @@
 """Timed events that change the simulated world: currents, parameters, faults of sensors,
-thrusters and the link.
+thrusters, the battery and the link.
 
 Events are frozen data; an ``EventPlayer`` makes them happen. Two kinds:
-- instant events act once on the model and the sensor (``apply``): a parameter change, a
-  displacement, a new measurement noise;
+- instant events act once on the world the player drives (``apply``): a parameter change, a
+  displacement, a new measurement noise, charge taken from the battery;
 - lasting events are in force from their time ``t`` for their ``duration`` (``None``: for the
   rest of the run) and end by themselves. The player composes what the lasting events in force
   add up to (``contribute``) whenever that set changes, or at every update while a current
   varies in time: currents add up (the latest constant ``OceanCurrent`` is the base, sinusoids
-  and gusts add to it), while for a thruster's efficiency, the navigation bias and each
-  direction of the link the latest event in force wins, and when it ends the one before it (if
-  still in force) is back.
+  and gusts add to it), while for a thruster's efficiency, the navigation bias, a battery
+  fault and each direction of the link the latest event in force wins, and when it ends the
+  one before it (if still in force) is back.
 
 The same player drives the in-process runner (sitl/closed_loop.py) and the ``sitl`` process
 (scenarios load into it, sitl/scenario.py): each step, ``update(t, armed)`` with the simulation
@@ -28,6 +28,7 @@ from typing import Literal
 
 from auvlink.geo import wrap_angle
 from auvlink.records import NavFix
+from sitl.battery import Battery
 from sitl.dynamics import VehicleModel, VehicleState
 from sitl.link_impairment import PERFECT, LinkImpairment, LinkSettings
 from sitl.sensors import NavSensor
@@ -54,8 +55,8 @@ class OceanCurrent:
     east: float = 0.0
     down: float = 0.0
 
-    def apply(self, model: VehicleModel, sensor: NavSensor) -> None:
-        model.current = (self.north, self.east, self.down)
+    def apply(self, world: EventPlayer) -> None:
+        world.model.current = (self.north, self.east, self.down)
 
     @property
     def duration(self) -> None:
@@ -73,8 +74,8 @@ class ParameterScale:
     t: float
     factors: tuple[tuple[str, float], ...]
 
-    def apply(self, model: VehicleModel, sensor: NavSensor) -> None:
-        model.set_params(model.params.scaled(**dict(self.factors)))
+    def apply(self, world: EventPlayer) -> None:
+        world.model.set_params(world.model.params.scaled(**dict(self.factors)))
 
 
 @dataclass(frozen=True)
@@ -87,8 +88,8 @@ class Displacement:
     dz: float = 0.0
     dpsi: float = 0.0
 
-    def apply(self, model: VehicleModel, sensor: NavSensor) -> None:
-        model.displace(self.dx, self.dy, self.dz, self.dpsi)
+    def apply(self, world: EventPlayer) -> None:
+        world.model.displace(self.dx, self.dy, self.dz, self.dpsi)
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,8 @@ class PositionNoise:
     z: float = 0.0
     psi: float = 0.0
 
-    def apply(self, model: VehicleModel, sensor: NavSensor) -> None:
-        sensor.noise = (self.x, self.y, self.z, self.psi)
+    def apply(self, world: EventPlayer) -> None:
+        world.sensor.noise = (self.x, self.y, self.z, self.psi)
 
 
 @dataclass(frozen=True)
@@ -216,12 +217,41 @@ class LinkFault:
             effects.link_from_autopilot = self.settings
 
 
-InstantEvent = ParameterScale | Displacement | PositionNoise
+@dataclass(frozen=True)
+class BatteryDrain:
+    """Leave ``remaining`` (0..1) of the battery's capacity at once: charge lost to a shorted
+    cell group, or a run that starts on a half-used pack."""
+
+    t: float
+    remaining: float
+
+    def apply(self, world: EventPlayer) -> None:
+        assert world.battery is not None  # the player refuses battery events without one
+        world.battery.set_charge(self.remaining)
+
+
+@dataclass(frozen=True)
+class BatteryFault:
+    """A failing pack: ``voltage_drop`` V off the terminals (a dead cell) and ``extra_current``
+    A drawn besides the load (a short, a leak into a housing)."""
+
+    t: float
+    voltage_drop: float = 0.0
+    extra_current: float = 0.0
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.battery_fault = (self.voltage_drop, self.extra_current)
+
+
+InstantEvent = ParameterScale | Displacement | PositionNoise | BatteryDrain
 LastingEvent = (
-    OceanCurrent | CurrentSinusoid | CurrentGust | NavBias | NavDropout | ThrusterFault | LinkFault
-)
+    OceanCurrent | CurrentSinusoid | CurrentGust | NavBias | NavDropout | ThrusterFault
+    | LinkFault | BatteryFault
+)  # fmt: skip
 Event = InstantEvent | LastingEvent
-_INSTANT = (ParameterScale, Displacement, PositionNoise)
+_INSTANT = (ParameterScale, Displacement, PositionNoise, BatteryDrain)
+BATTERY_EVENTS = (BatteryDrain, BatteryFault)
 
 
 def paper_robustness(step_time: float = 300.0, noise_time: float = 500.0) -> list[Event]:
@@ -246,6 +276,8 @@ class Effects:
     dropout: bool = False
     link_to_autopilot: LinkSettings = PERFECT
     link_from_autopilot: LinkSettings = PERFECT
+    battery_fault: tuple[float, float] = (0.0, 0.0)
+    """Volts dropped and extra amps drawn (BatteryFault)."""
 
     def __post_init__(self) -> None:
         if not self.efficiency:
@@ -278,7 +310,8 @@ class EventPlayer:
     before the first update happen at it, in order. A lasting event shorter than the time
     between two updates may start and end within one and never be seen. The model's current
     when the player is made is the base current until an ``OceanCurrent`` event replaces it.
-    Link randomness comes from two generators seeded from ``rng``.
+    Link randomness comes from two generators seeded from ``rng``. Battery events need a
+    ``battery`` (the in-process runner has none): without one they are refused.
     """
 
     def __init__(
@@ -288,9 +321,13 @@ class EventPlayer:
         sensor: NavSensor,
         rng: random.Random,
         time_base: TimeBase = "simulation",
+        battery: Battery | None = None,
     ) -> None:
+        if battery is None and any(isinstance(e, BATTERY_EVENTS) for e in events):
+            raise ValueError("battery events need a simulated battery (a vehicle [battery])")
         self.model = model
         self.sensor = sensor
+        self.battery = battery
         self.time_base = time_base
         self.armed_at: float | None = None
         self.faults = SensorFaults()
@@ -328,7 +365,7 @@ class EventPlayer:
             e = pending[self._next]
             self._next += 1
             if isinstance(e, _INSTANT):
-                e.apply(self.model, self.sensor)
+                e.apply(self)
             else:
                 self._active.append(e)
                 changed = True
@@ -365,6 +402,8 @@ class EventPlayer:
         self.faults.dropout = fx.dropout
         self.link_to_autopilot.settings = fx.link_to_autopilot
         self.link_from_autopilot.settings = fx.link_from_autopilot
+        if self.battery is not None:
+            self.battery.set_fault(*fx.battery_fault)
         self._varying = any(isinstance(e, CurrentSinusoid) for e in self._active)
 
 

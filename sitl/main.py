@@ -5,7 +5,9 @@ It sends what a real vehicle's sensors give: ODOMETRY with the position and head
 navigation fix does not measure are NaN) stamped with simulation time, and a HEARTBEAT whose
 custom_mode carries the lockstep and simulation-clock flags. It applies the
 HIL_ACTUATOR_CONTROLS it receives (normalised thrust per thruster, -1..1) through the thruster
-model.
+model. A vehicle with a ``[battery]`` draws on it (sitl/battery.py) and sends BATTERY_STATUS
+every ``BATTERY_PERIOD_S`` of simulation time, after the sample of that instant, as a smart
+battery would; once the pack is empty its thrusters get nothing.
 
 Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
 sensor message the simulator waits for the autopilot's answer before integrating on, sends the
@@ -44,8 +46,10 @@ from auvlink.cli import (
     run_main,
 )
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
+from auvlink.mavlink import battery_status
 from auvlink.mavlink.endpoint import LinkAddress, LinkError, MavEndpoint
 from auvlink.mavlink.simlink import (
+    BATTERY_PERIOD_S,
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
     NAN21,
@@ -55,6 +59,7 @@ from auvlink.mavlink.simlink import (
 )
 from auvlink.topics import SimTruth
 from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
+from sitl.battery import Battery
 from sitl.dynamics import VehicleModel
 from sitl.events import EventPlayer
 from sitl.scenario import Scenario, ScenarioError, load_scenario
@@ -110,6 +115,9 @@ class Simulator:
         self.vehicle = vehicle
         self.model = VehicleModel(vehicle)
         self.model.current = current
+        limits = [t.max_thrust for t in vehicle.thrusters]
+        self.battery = Battery(vehicle.battery, limits) if vehicle.battery else None
+        self._next_battery_t = 0.0
         self.sensor = NavSensor(seed, (noise, noise, noise, 0.0))
         self.link = link
         self.steps_per_fix = round(steps)
@@ -138,7 +146,7 @@ class Simulator:
         self.scenario = scenario
         self.player = EventPlayer(
             scenario.events if scenario else (), self.model, self.sensor, random.Random(seed),
-            scenario.time_base if scenario else "simulation",
+            scenario.time_base if scenario else "simulation", battery=self.battery,
         )  # fmt: skip
 
     @property
@@ -164,8 +172,10 @@ class Simulator:
                     next_wall = time.monotonic()  # stalled: do not try to catch up in a burst
                 self._send_sample()
             if not self.autopilot_present:
-                self.model.command_thrust([0.0] * len(self.vehicle.thrusters))
+                self._command([0.0] * len(self.vehicle.thrusters))
             self.model.advance(self.period)
+            if self.battery is not None:
+                self.battery.advance(self.period)
 
     def _lockstep_exchange(self) -> None:
         """Send the sample of this instant and wait for its answer, re-sending on timeout."""
@@ -222,7 +232,20 @@ class Simulator:
         self.counters.answers += 1
         self.armed = bool(msg.mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
         limits = [t.max_thrust for t in self.vehicle.thrusters]
-        self.model.command_thrust([c * m for c, m in zip(controls, limits, strict=True)])
+        self._command([c * m for c, m in zip(controls, limits, strict=True)])
+
+    def _command(self, newtons: list[float]) -> None:
+        """Thrust commands to the thrusters, and their draw to the battery (an empty pack
+        powers nothing)."""
+        battery = self.battery
+        if battery is None:
+            self.model.command_thrust(newtons)
+            return
+        if battery.depleted:
+            newtons = [0.0] * len(newtons)
+        model = self.model
+        model.command_thrust(newtons)
+        battery.load([f * e for f, e in zip(model.thrust_command, model.efficiency, strict=True)])
 
     def _send_sample(self) -> int:
         """What the sensors give at this instant: a fix, or during a dropout only the clock.
@@ -247,6 +270,10 @@ class Simulator:
             )  # fmt: skip
         self._last_sample = msg
         self._transmit(msg)
+        if self.battery is not None and state.t >= self._next_battery_t:
+            self._next_battery_t = state.t + BATTERY_PERIOD_S
+            reading = self.battery.reading(state.t)
+            self._transmit(battery_status.encode(reading, reading.charge_state))
         if self.publisher is not None:  # after the fix has gone: off the critical path
             self.publisher.publish(
                 SimTruth(
@@ -285,6 +312,14 @@ class Simulator:
                 3,
             )
         )
+
+
+def _battery_report(sim: Simulator) -> str:
+    """The battery at the end: voltage, charge used and left (nothing without a battery)."""
+    b = sim.battery
+    if b is None:
+        return ""
+    return f"battery {b.voltage:.2f} V, {b.used_ah:.3f} Ah used, {b.charge * 100:.1f} % left; "
 
 
 def _link_report(sim: Simulator) -> str:
@@ -422,7 +457,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, dropped "
                 f"{c.dropped_fixes}, foreign {c.foreign}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
-                f"rejected commands {c.rejected_commands}; link{_link_report(sim)}; published "
+                f"rejected commands {c.rejected_commands}; {_battery_report(sim)}"
+                f"link{_link_report(sim)}; published "
                 f"{sim.publisher.counts_line() if sim.publisher else 'nothing'}",
                 file=sys.stderr,
             )

@@ -35,10 +35,13 @@ for the rest of the run:
   list); ``efficiency`` in 0..1 (default 0: failed); ``duration``.
 - ``link``: ``loss``, ``duplicate``, ``reorder`` (probabilities in 0..1), ``delay`` (s);
   ``direction`` ("both", the default, "to-autopilot", "from-autopilot"); ``duration``.
+- ``battery-drain``: ``remaining`` (0..1, required): the share of the capacity left, at once.
+- ``battery-fault``: ``voltage_drop`` (V) and ``extra_current`` (A), both >= 0, at least one
+  above 0; ``duration``. Battery events need a vehicle with a ``[battery]`` section.
 
-When lasting events overlap, currents add up; for a thruster, the navigation bias and each
-direction of the link the latest in force wins. The bundled sitl/scenarios/example.toml shows
-every type with comments.
+When lasting events overlap, currents add up; for a thruster, the navigation bias, the battery
+and each direction of the link the latest in force wins. The bundled sitl/scenarios/example.toml
+shows every type with comments.
 """
 
 from __future__ import annotations
@@ -55,6 +58,9 @@ from auvlink.files import read_user_text
 from auvlink.toml_lines import TomlLines
 from auvlink.vehicle import VehicleParams
 from sitl.events import (
+    BATTERY_EVENTS,
+    BatteryDrain,
+    BatteryFault,
     CurrentGust,
     CurrentSinusoid,
     Displacement,
@@ -137,7 +143,14 @@ def parse_scenario(
     events = []
     for n, table in enumerate(tables, start=1):
         try:
-            events.append(_event(table, names))
+            event = _event(table, names)
+            if (
+                vehicle is not None
+                and vehicle.battery is None
+                and isinstance(event, BATTERY_EVENTS)
+            ):
+                raise _FieldError("type", f"vehicle '{vehicle.name}' has no [battery] section")
+            events.append(event)
         except _FieldError as exc:
             kind = table.get("type")
             what = f"event {n}" + (f" ({kind})" if isinstance(kind, str) else "")
@@ -203,6 +216,8 @@ class _Table:
         if not (low < value if above_low else low <= value) or value > high:
             if (low, high) == (0.0, 1.0):
                 wanted = "in 0..1"
+            elif value > high:
+                wanted = f"at most {high:g}"
             elif above_low:
                 wanted = f"above {low:g}"
             else:
@@ -357,6 +372,20 @@ def _link(e: _Table, t: float, names) -> LinkFault:
     return LinkFault(t, settings, direction, e.duration())  # type: ignore[arg-type]
 
 
+def _battery_drain(e: _Table, t: float, names) -> BatteryDrain:
+    if not e.has("remaining"):
+        raise _FieldError("remaining", "is missing (the share of the capacity left, 0..1)")
+    return BatteryDrain(t, e.number("remaining", low=0.0, high=1.0))
+
+
+def _battery_fault(e: _Table, t: float, names) -> BatteryFault:
+    drop = e.number("voltage_drop", low=0.0, high=1000.0)
+    extra = e.number("extra_current", low=0.0, high=10_000.0)
+    if not (drop or extra):
+        raise _FieldError("voltage_drop", "give voltage_drop or extra_current above 0")
+    return BatteryFault(t, drop, extra, e.duration())
+
+
 _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = {
     "current": _current,
     "current-sinusoid": _sinusoid,
@@ -368,6 +397,8 @@ _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = 
     "nav-dropout": _dropout,
     "thruster-fault": _thruster,
     "link": _link,
+    "battery-drain": _battery_drain,
+    "battery-fault": _battery_fault,
 }
 EVENT_TYPES = tuple(_PARSERS)
 """The ``type`` names a scenario file may use."""

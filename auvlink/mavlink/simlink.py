@@ -1,8 +1,11 @@
-"""The simulator link's conventions: who is who, the HEARTBEAT flags, the pose in ODOMETRY.
+"""The simulator link's conventions: who is who, the HEARTBEAT flags, the pose in ODOMETRY,
+the battery's BATTERY_STATUS.
 
 The simulator speaks as component ``SIM_COMPONENT`` of the vehicle's system; the autopilot is
 component 1. The simulator's HEARTBEAT custom_mode carries two flags the autopilot schedules
-by, and its ODOMETRY carries the fix as a real navigation sensor gives it.
+by, its ODOMETRY carries the fix as a real navigation sensor gives it, and a vehicle with a
+battery sends BATTERY_STATUS as a smart battery on the vehicle's bus would
+(``auvlink/mavlink/battery_status.py`` encodes it).
 """
 
 from __future__ import annotations
@@ -24,6 +27,12 @@ control rate is a rate of the vehicle's time however fast that runs."""
 LOCKSTEP_SPIN = 0.002
 """How long a lockstep peer polls for its partner's next datagram before sleeping: longer
 than one turn of the partner, so the pair never pays for waking up in the steady state."""
+
+BATTERY_PERIOD_S = 1.0
+"""Seconds of simulation time between the simulator's BATTERY_STATUS: a smart battery's
+rate, and at 100x in lockstep a hundred small datagrams a second beside ten thousand fixes."""
+BATTERY_STALE_S = 5.0 * BATTERY_PERIOD_S
+"""A battery reading older than this (simulation time) is no longer the battery's state."""
 
 NAN21 = [math.nan] * 21
 """An ODOMETRY covariance that is not measured."""
