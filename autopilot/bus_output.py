@@ -1,9 +1,11 @@
 """The autopilot's topics on the Zenoh bus: estimate, setpoint, disturbance, command, status,
-and a pose for Foxglove's 3D panel; and its answer to a recorder's configuration query.
+a pose for Foxglove's 3D panel, and the battery (power); and its answer to a recorder's
+configuration query.
 
-Every topic flows from the first tick, armed or not, all stamped with the tick's simulation
-time. Publishing happens after the answer has gone to the simulator: in lockstep the
-simulator integrates meanwhile, so the bus costs the pair nothing on its critical path.
+Every topic but power flows from the first tick, armed or not, all stamped with the tick's
+simulation time; power comes with each battery reading (once a second of simulation time).
+Publishing happens after the answer has gone to the simulator: in lockstep the simulator
+integrates meanwhile, so the bus costs the pair nothing on its critical path.
 """
 
 from __future__ import annotations
@@ -11,17 +13,20 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from autopilot.core.controller import ControlOutput
+from autopilot.core.failsafe import BatteryLevel
 from autopilot.core.trajectory import ReferenceSample
 from autopilot.mavlink.onboard import Onboard
 from autopilot.timing import TimingStats
 from auvlink.bus import BATCH_WINDOW_S, STARTUP_HOLD_S, Bus, BusPublisher
 from auvlink.describe import config_key
+from auvlink.records import BatteryReading
 from auvlink.topics import (
     ControlCommand,
     ControlDisturbance,
     ControlSetpoint,
     NavEstimate,
     PoseInFrame,
+    PowerStatus,
     VehicleStatus,
 )
 
@@ -85,6 +90,14 @@ class BusOutput:
             self._next_pose_t = t + POSE_PERIOD_S
         if not self.lockstep:
             self.publisher.flush()  # real time: the tick's records leave together, now
+
+    def publish_power(self, r: BatteryReading, level: BatteryLevel) -> None:
+        """One battery reading and the failsafe's level."""
+        self.publisher.publish(
+            PowerStatus(r.t, r.voltage, r.current, r.consumed_mah, r.remaining, level.name.lower())
+        )
+        if not self.lockstep:
+            self.publisher.flush()
 
     def flush_due(self) -> None:
         self.publisher.flush_due()

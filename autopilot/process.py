@@ -33,6 +33,7 @@ from auvlink.geo import GeoOrigin
 from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
 from auvlink.mavlink.signing import setup_signing
 from auvlink.mavlink.statustext import statustext
+from auvlink.records import BatteryReading
 from auvlink.vehicle import VehicleParams
 
 CRITICAL = mavlink.MAV_SEVERITY_CRITICAL
@@ -89,11 +90,13 @@ class AutopilotProcess:
             s.sysid,
             on_fix=v.failsafes.fix_received,
             on_lockstep=self.output.set_lockstep,
+            on_battery=self._battery_received,
         )
         self.scheduler = Scheduler(self, self.h)
         self._controls: list[float] = []
         """The normalised thruster commands of the last answer, as published."""
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
+        self._unpublished_battery: BatteryReading | None = None
         self._next_sim_heartbeat = 0.0
 
     def _restore(self) -> None:
@@ -142,6 +145,7 @@ class AutopilotProcess:
             ref = v.commander.reference(t, fix)
             out = v.controller.observe(fix) if ref is None else v.controller.update(fix, ref)
             v.output = out
+            v.fix = fix
             v.sim_t = t
             v.commander.observe(out.position)
             self._send(reports.mission_progress(v))
@@ -155,10 +159,22 @@ class AutopilotProcess:
         armed = v.commander.armed
         thrust = v.output.thrust if v.output is not None and armed else ()
         self._controls = v.controller.allocator.normalised(thrust) if thrust else []
+        v.thruster_commands = self._controls
         self.sim.answer(self._controls, armed)
+
+    def _battery_received(self, reading: BatteryReading) -> None:
+        """A reading of the simulator's smart battery: for the telemetry, the failsafe (at the
+        next check) and the bus."""
+        v = self.onboard
+        v.battery = reading
+        v.failsafes.battery_received(reading)
+        self._unpublished_battery = reading
 
     def publish(self) -> None:
         """The bus topics of the last tick (after the answer: off the critical path)."""
+        if self._unpublished_battery is not None:
+            reading, self._unpublished_battery = self._unpublished_battery, None
+            self.output.publish_power(reading, self.onboard.failsafes.battery.level)
         if self._unpublished is None:
             return
         t, ref, out = self._unpublished

@@ -1,9 +1,10 @@
 """The autopilot's end of the simulator link: samples in, actuator answers out.
 
 The simulator sends what a real vehicle's sensors give: ODOMETRY (the fix, stamped with
-simulation time), SYSTEM_TIME (its clock alone, during a navigation dropout) and a HEARTBEAT
-whose flags say whether it runs in lockstep and whether its clock is the wall's. Each sample
-is answered with HIL_ACTUATOR_CONTROLS carrying the sample's stamp.
+simulation time), SYSTEM_TIME (its clock alone, during a navigation dropout), a HEARTBEAT
+whose flags say whether it runs in lockstep and whether its clock is the wall's, and the
+battery's BATTERY_STATUS (no sample: it is taken at the newest sample's time and handed on).
+Each sample is answered with HIL_ACTUATOR_CONTROLS carrying the sample's stamp.
 
 Rules for samples the link delivers out of turn:
 - the same stamp again (our answer was lost): the same answer again, so the observers never
@@ -22,9 +23,10 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from auvlink.mavlink import battery_status
 from auvlink.mavlink.endpoint import MavEndpoint
 from auvlink.mavlink.simlink import LOCKSTEP_FLAG, SIM_CLOCK_FLAG, SIM_COMPONENT, quaternion_yaw
-from auvlink.records import NavFix
+from auvlink.records import BatteryReading, NavFix
 
 SIM_RESTART_S = 2.0
 """A sample this much older than the newest comes from a restarted simulator."""
@@ -53,6 +55,7 @@ class SimulatorLink:
         sysid: int,
         on_fix: Callable[[float], None],
         on_lockstep: Callable[[bool], None],
+        on_battery: Callable[[BatteryReading], None] | None = None,
     ) -> None:
         self.endpoint = endpoint
         self.source = (sysid, SIM_COMPONENT)
@@ -60,6 +63,8 @@ class SimulatorLink:
         """Called with the wall-clock time of each fix (the navigation failsafe's clock)."""
         self.on_lockstep = on_lockstep
         """Called with the lockstep flag of each simulator HEARTBEAT."""
+        self.on_battery = on_battery
+        """Called with each battery reading."""
         self.counters = SimLinkCounters()
         self.lockstep = False
         self.sim_clock = False
@@ -93,6 +98,9 @@ class SimulatorLink:
             self.lockstep = bool(msg.custom_mode & LOCKSTEP_FLAG)
             self.sim_clock = self.lockstep or bool(msg.custom_mode & SIM_CLOCK_FLAG)
             self.on_lockstep(self.lockstep)
+            return False
+        if kind == "BATTERY_STATUS" and self.on_battery is not None:
+            self.on_battery(battery_status.decode(msg, self.sim_t))
             return False
         self.counters.foreign += 1
         return False

@@ -220,6 +220,21 @@ class VehicleStatus(Record):
 
 
 @dataclass(slots=True)
+class PowerStatus(Record):
+    """The battery as the autopilot hears it: each smart-battery reading, and its failsafe."""
+
+    TOPIC: ClassVar[str] = "power"
+    SCHEMA_NAME: ClassVar[str] = "auvlink.PowerStatus"
+
+    t: float = _doc("simulation time of the reading, s")
+    voltage: float = _doc("battery voltage at the terminals, V")
+    current: float = _doc("current drawn from the battery, A")
+    consumed_mah: float = _doc("charge used since the pack was full, mAh")
+    remaining: int = _doc("charge left, percent of the capacity; -1 when not known")
+    failsafe: str = _doc("battery failsafe level: none, low or critical")
+
+
+@dataclass(slots=True)
 class Time(_Json):
     """foxglove Time: seconds and nanoseconds."""
 
@@ -294,6 +309,7 @@ RECORD_TYPES: tuple[type[Record], ...] = (
     ControlDisturbance,
     ControlCommand,
     VehicleStatus,
+    PowerStatus,
     PoseInFrame,
 )
 BY_TOPIC: dict[str, type[Record]] = {r.TOPIC: r for r in RECORD_TYPES}

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction
+from autopilot.core.failsafe import BatteryAction, FailsafeChange, Failsafes, GcsAction
 from autopilot.core.guidance import Guidance, MissionReport, ReportKind
 from autopilot.core.mission import Mission, MissionLimits, Waypoint
 from autopilot.core.parameters import ParamSpec, declare
@@ -147,7 +147,15 @@ class Commander:
         return Outcome(True)
 
     def failsafe(self, event: FailsafeChange) -> None:
-        """React to a failsafe: a lost fix zeroes thrust (see reference); GCS loss acts."""
+        """React to a failsafe: a lost fix zeroes thrust (see reference); GCS loss acts; a low
+        or critical battery disarms or surfaces as BATT_FS_*_ACT say (ArduSub's
+        handle_battery_failsafe; warn and none only announce)."""
+        if event.tripped and event.kind == "battery" and self.armed:
+            if self.failsafes.battery_action is BatteryAction.DISARM:
+                self.disarm()
+            elif self.failsafes.battery_action is BatteryAction.SURFACE:
+                self.set_mode(Mode.SURFACE)
+            return
         if not (event.tripped and event.kind == "gcs" and self.armed):
             return
         action = self.failsafes.gcs_action

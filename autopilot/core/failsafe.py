@@ -1,16 +1,19 @@
-"""Failsafes in the manner of ArduSub: a lost navigation fix, a lost ground station.
+"""Failsafes in the manner of ArduSub: a lost navigation fix, a lost ground station, a low or
+critical battery.
 
 Pure: ``check(now, armed, fix_age)`` returns what tripped or cleared. The ground station's
 silence is judged on the wall clock ``now`` (a ground station lives in wall time). The fix's
 age is the caller's: wall-clock time since the last fix in real time, simulation time in
 lockstep and at a speedup (never less than the simulator's wall-clock silence, so a dead
-simulator trips it however fast the run went).
+simulator trips it however fast the run went). The battery is judged on its readings' own
+time, simulation time.
 
 - Navigation: no fix for FS_NAV_TIMEOUT -> thrust to zero and a STATUSTEXT. The failsafe is
   latched: when the fix comes back the vehicle does not fly on by itself; a mode change or a
   new arming clears it (explicit recovery).
 - Ground station: no GCS heartbeat for FS_GCS_TIMEOUT while armed, once one was heard ->
   FS_GCS_ENABLE: 0 off, 1 warn, 2 disarm, 3 hold (POSHOLD), 4 surface (SURFACE).
+- Battery (``BatteryMonitor``): AP_BattMonitor's failsafe as ArduSub uses it.
 """
 
 from __future__ import annotations
@@ -18,8 +21,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import TYPE_CHECKING
 
 from autopilot.core.parameters import ParamSpec, declare
+from auvlink.records import BatteryReading
+
+if TYPE_CHECKING:
+    from auvlink.vehicle import BatterySpec  # the type only: loading a vehicle is I/O
 
 PARAMETERS = (
     declare(
@@ -47,6 +55,162 @@ class GcsAction(IntEnum):
     SURFACE = 4
 
 
+class BatteryAction(IntEnum):
+    """BATT_FS_LOW_ACT and BATT_FS_CRT_ACT: ArduSub's Failsafe_Action."""
+
+    NONE = 0
+    WARN = 1
+    DISARM = 2
+    SURFACE = 3
+
+
+class BatteryLevel(IntEnum):
+    """AP_BattMonitor's failsafe states, in the order they escalate."""
+
+    NONE = 0
+    LOW = 1
+    CRITICAL = 2
+
+
+ACTION_PRIORITY = (BatteryAction.DISARM, BatteryAction.SURFACE, BatteryAction.WARN,
+                   BatteryAction.NONE)  # fmt: skip
+"""ArduSub's _failsafe_priorities, highest first: a later trip acts only if its action ranks
+at least as high as the one taken before (a critical 'warn' after a low 'surface' does not
+undo the surfacing)."""
+
+
+def battery_parameters(spec: BatterySpec | None) -> tuple[ParamSpec, ...]:
+    """AP_BattMonitor's failsafe parameters, with defaults for the vehicle's pack.
+
+    ArduSub ships every threshold at 0 (off) and both actions at 0, for a pack it does not
+    know. The vehicle file describes this one, so the defaults are set for it: low at 20 %
+    of the capacity left or the resting voltage of 10 % charge, critical at 10 % or the
+    voltage of 5 %; low warns, critical surfaces. Without a battery every threshold is 0 and
+    nothing trips.
+    """
+    if spec is None:
+        low_v = crt_v = low_mah = crt_mah = 0.0
+    else:
+        low_v = round(spec.open_circuit_voltage(0.10), 1)
+        crt_v = round(spec.open_circuit_voltage(0.05), 1)
+        low_mah, crt_mah = round(0.2 * spec.capacity_mah), round(0.1 * spec.capacity_mah)
+    actions = "0 none, 1 warn, 2 disarm, 3 surface"
+    return (
+        declare("BATT_LOW_VOLT", low_v, 0.0, 1000.0, "V",
+                "low battery once the voltage stays below this for BATT_LOW_TIMER (0 off)"),
+        declare("BATT_LOW_MAH", low_mah, 0.0, 1e7, "mAh",
+                "low battery once less than this is left of the capacity (0 off)"),
+        declare("BATT_CRT_VOLT", crt_v, 0.0, 1000.0, "V",
+                "critical battery once the voltage stays below this for BATT_LOW_TIMER (0 off)"),
+        declare("BATT_CRT_MAH", crt_mah, 0.0, 1e7, "mAh",
+                "critical battery once less than this is left of the capacity (0 off)"),
+        declare("BATT_LOW_TIMER", 10, 0, 120, "s",
+                "how long (simulation time) below a voltage threshold trips it; 0: never",
+                integer=True),
+        declare("BATT_FS_LOW_ACT", 1, 0, 3, "", f"on low battery: {actions}", integer=True),
+        declare("BATT_FS_CRT_ACT", 3, 0, 3, "", f"on critical battery: {actions}",
+                integer=True),
+    )  # fmt: skip
+
+
+class BatteryMonitor:
+    """AP_BattMonitor's failsafe for one battery, as ArduSub uses it.
+
+    Judged on each new reading, while armed only: critical before low; a voltage below
+    BATT_CRT_VOLT or BATT_LOW_VOLT counts once it has stayed there longer than
+    BATT_LOW_TIMER (the sag of a hard manoeuvre does not trip it; the timer runs on the
+    readings' simulation time), less left than BATT_CRT_MAH or BATT_LOW_MAH (capacity from
+    the vehicle file less what the battery says it used) at once. Each level trips once and
+    stays, as in ArduPilot until a reboot; it announces ``Battery 1 is low 44.10V used 48000
+    mAh`` and calls for its action (``action``), subject to ``ACTION_PRIORITY``.
+    """
+
+    def __init__(self, spec: BatterySpec | None = None) -> None:
+        self.specs = battery_parameters(spec)
+        self.capacity_mah = spec.capacity_mah if spec is not None else math.nan
+        values = {p.name: p.default for p in self.specs}
+        for name, value in values.items():
+            self.apply_parameter(name, value)
+        self.level = BatteryLevel.NONE
+        self.action = BatteryAction.NONE
+        """What the last trip calls for (NONE when outranked by an earlier action)."""
+        self.reading: BatteryReading | None = None
+        self._fresh = False
+        self._low_since: float | None = None
+        self._critical_since: float | None = None
+        self._acted = len(ACTION_PRIORITY)
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return self.specs
+
+    def apply_parameter(self, name: str, value: float) -> None:
+        if name == "BATT_LOW_VOLT":
+            self.low_voltage = value
+        elif name == "BATT_LOW_MAH":
+            self.low_mah = value
+        elif name == "BATT_CRT_VOLT":
+            self.critical_voltage = value
+        elif name == "BATT_CRT_MAH":
+            self.critical_mah = value
+        elif name == "BATT_LOW_TIMER":
+            self.timer = value
+        elif name == "BATT_FS_LOW_ACT":
+            self.low_action = BatteryAction(int(value))
+        else:
+            self.critical_action = BatteryAction(int(value))
+
+    def received(self, reading: BatteryReading) -> None:
+        self.reading = reading
+        self._fresh = True
+
+    def check(self, armed: bool) -> FailsafeChange | None:
+        """The trip the newest reading makes, if any (None between readings)."""
+        if not self._fresh:
+            return None
+        self._fresh = False
+        r = self.reading
+        assert r is not None
+        if not armed:
+            self._low_since = self._critical_since = None
+            return None
+        left = self.capacity_mah - r.consumed_mah  # NaN when either is unknown: no trip
+        self._critical_since = self._since(self._critical_since, r, self.critical_voltage)
+        self._low_since = self._since(self._low_since, r, self.low_voltage)
+        if self._held(self._critical_since, r) or _short(left, self.critical_mah):
+            level = BatteryLevel.CRITICAL
+        elif self._held(self._low_since, r) or _short(left, self.low_mah):
+            level = BatteryLevel.LOW
+        else:
+            return None
+        if level <= self.level:
+            return None
+        self.level = level
+        action = self.low_action if level is BatteryLevel.LOW else self.critical_action
+        rank = ACTION_PRIORITY.index(action)
+        self.action = action if rank <= self._acted else BatteryAction.NONE
+        self._acted = min(self._acted, rank)
+        word = "low" if level is BatteryLevel.LOW else "critical"
+        return FailsafeChange(
+            "battery", True, f"Battery 1 is {word} {r.voltage:.2f}V used {r.consumed_mah:.0f} mAh"
+        )
+
+    @staticmethod
+    def _since(since: float | None, r: BatteryReading, threshold: float) -> float | None:
+        """When the voltage went below ``threshold`` (None while it is above)."""
+        below = r.voltage > 0.0 and threshold > 0.0 and r.voltage < threshold
+        if not below:
+            return None
+        return r.t if since is None else since
+
+    def _held(self, since: float | None, r: BatteryReading) -> bool:
+        return since is not None and self.timer > 0 and r.t - since > self.timer
+
+
+def _short(left_mah: float, threshold: float) -> bool:
+    """Less than a (non-zero) capacity threshold left; an unknown charge is never short."""
+    return threshold > 0.0 and left_mah < threshold
+
+
 @dataclass(frozen=True)
 class FailsafeChange:
     """A failsafe tripped or cleared, for the commander to act on and announce."""
@@ -64,10 +228,12 @@ class Failsafes:
         nav_timeout: float = _DEFAULT["FS_NAV_TIMEOUT"],
         gcs_timeout: float = _DEFAULT["FS_GCS_TIMEOUT"],
         gcs_action: int = int(_DEFAULT["FS_GCS_ENABLE"]),
+        battery: BatterySpec | None = None,
     ) -> None:
         self.nav_timeout = nav_timeout
         self.gcs_timeout = gcs_timeout
         self.gcs_action = GcsAction(gcs_action)
+        self.battery = BatteryMonitor(battery)
         self.last_fix = -math.inf
         self.last_gcs = -math.inf
         self.nav_lost = False
@@ -75,10 +241,12 @@ class Failsafes:
         self.gcs_lost = False
 
     def parameters(self) -> tuple[ParamSpec, ...]:
-        return PARAMETERS
+        return PARAMETERS + self.battery.parameters()
 
     def apply_parameter(self, name: str, value: float) -> None:
-        if name == "FS_NAV_TIMEOUT":
+        if name.startswith("BATT_"):
+            self.battery.apply_parameter(name, value)
+        elif name == "FS_NAV_TIMEOUT":
             self.nav_timeout = value
         elif name == "FS_GCS_TIMEOUT":
             self.gcs_timeout = value
@@ -91,6 +259,19 @@ class Failsafes:
     def gcs_heard(self, now: float) -> None:
         self.last_gcs = now
 
+    def battery_received(self, reading: BatteryReading) -> None:
+        self.battery.received(reading)
+
+    @property
+    def battery_action(self) -> BatteryAction:
+        """What the latest battery trip calls for."""
+        return self.battery.action
+
+    @property
+    def in_force(self) -> bool:
+        """Any failsafe that makes the vehicle CRITICAL (ArduSub's any_failsafe_triggered)."""
+        return self.nav_latched or self.gcs_lost or self.battery.level > BatteryLevel.NONE
+
     @property
     def fix_fresh(self) -> bool:
         return not self.nav_lost and math.isfinite(self.last_fix)
@@ -102,7 +283,9 @@ class Failsafes:
 
     @property
     def state(self) -> str:
-        parts = [n for n, on in (("nav", self.nav_latched), ("gcs", self.gcs_lost)) if on]
+        battery = f"battery-{self.battery.level.name.lower()}"
+        flags = (("nav", self.nav_latched), ("gcs", self.gcs_lost), (battery, self.battery.level))
+        parts = [n for n, on in flags if on]
         return "+".join(parts) if parts else "none"
 
     def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeChange]:
@@ -128,4 +311,7 @@ class Failsafes:
         elif not gcs_lost and self.gcs_lost:
             self.gcs_lost = False
             events.append(FailsafeChange("gcs", False, "GCS link back"))
+        battery = self.battery.check(armed)
+        if battery is not None:
+            events.append(battery)
         return events

@@ -5,8 +5,9 @@ and parameter services, wiring each parameter to the object that reads it and ea
 mission to the commander. It does no I/O: the process shell adds the links, the clock and
 the files around it, and the tests build one on its own.
 
-The shell updates the live fields (simulation time, the last control output, the loop's
-load) as it runs; the telemetry builders and the command handlers read them.
+The shell updates the live fields (simulation time, the last fix and control output, the
+thruster commands sent, the battery's reading, the loop's load) as it runs; the telemetry
+builders and the command handlers read them.
 """
 
 from __future__ import annotations
@@ -29,9 +30,10 @@ from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
+from autopilot.mavlink.telemetry.scaled_pressure2 import DepthSensor
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.modes import Mode
-from auvlink.records import RawMissionItem
+from auvlink.records import BatteryReading, NavFix, RawMissionItem
 
 if TYPE_CHECKING:
     from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
@@ -50,11 +52,19 @@ class Onboard:
     commander: Commander
     missions: MissionService
     params: ParamService
+    depth_sensor: DepthSensor
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
+    fix: NavFix | None = None
+    """The navigation fix of the last control step, as measured (the depth sensor's depth)."""
     output: ControlOutput | None = None
     """The last control step: the estimate the telemetry reports."""
+    thruster_commands: list[float] = field(default_factory=list)
+    """The normalised commands (-1..1) of the last answer to the simulator, in the vehicle
+    file's thruster order; empty while disarmed (every thruster at zero)."""
+    battery: BatteryReading | None = None
+    """The battery's newest reading (from the simulator's smart battery)."""
     load_permille: int = 0
     """The control loop's median compute time as a share of its period (SYS_STATUS load)."""
     link_errors: int = 0
@@ -81,8 +91,9 @@ class Onboard:
         origin = origin or GeoOrigin()
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
-        failsafes = Failsafes()
+        failsafes = Failsafes(battery=vehicle.battery)
         commander = Commander(limits, failsafes)
+        depth_sensor = DepthSensor()
 
         def validate(items: Sequence[RawMissionItem]) -> None:
             interpret(list(items), origin, limits)
@@ -94,10 +105,21 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, commander), system_id=sysid, on_stored_change=on_params_stored
+            (motion, failsafes, commander, depth_sensor),
+            system_id=sysid,
+            on_stored_change=on_params_stored,
         )
         onboard = cls(
-            sysid, vehicle, origin, limits, motion, failsafes, commander, missions, params
+            sysid,
+            vehicle,
+            origin,
+            limits,
+            motion,
+            failsafes,
+            commander,
+            missions,
+            params,
+            depth_sensor,
         )
         missions.on_set_current = onboard.set_current_item
         return onboard

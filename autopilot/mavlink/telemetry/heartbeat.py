@@ -1,8 +1,8 @@
 """HEARTBEAT: type, mode, armed state and whether a failsafe is in force.
 
 system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
-itself); a failed thruster is not one: the mission flies on without it, and STATUSTEXT and
-the bus say so.
+itself, or its battery is low: ArduSub's any_failsafe_triggered); a failed thruster is not
+one: the mission flies on without it, and STATUSTEXT and the bus say so.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ STREAM = Stream(MESSAGE, 1.0, 1.0)
 def build(v: Onboard) -> mavlink.MAVLink_heartbeat_message:
     c, fs = v.commander, v.failsafes
     state = mavlink.MAV_STATE_ACTIVE if c.armed else mavlink.MAV_STATE_STANDBY
-    if fs.nav_latched or fs.gcs_lost:
+    if fs.in_force:
         state = mavlink.MAV_STATE_CRITICAL
     return mavlink.MAVLink_heartbeat_message(
         mavlink.MAV_TYPE_SUBMARINE,

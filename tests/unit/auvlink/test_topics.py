@@ -16,6 +16,7 @@ from auvlink.topics import (
     ControlSetpoint,
     NavEstimate,
     PoseInFrame,
+    PowerStatus,
     SimTruth,
     TopicError,
     VehicleStatus,
@@ -37,6 +38,7 @@ def sample(record_type):
         ControlCommand: ControlCommand(4.0, 1.0, 2.0, 3.0, NAN, (0.5, -1.0, NAN, 1.0), True),
         VehicleStatus: VehicleStatus(5.0, "AUTO", 3, True, 2, "", 10.0, NAN, 4, ("front-right",)),
         PoseInFrame: PoseInFrame.from_ned(6.25, 1.0, 2.0, 3.0, 0.0),
+        PowerStatus: PowerStatus(8.0, 47.5, NAN, 1200.0, -1, "low"),
     }
     if record_type in examples:
         return examples[record_type]
