@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mavlink import ftp, position_targets, telemetry
+from autopilot.mavlink import data_streams, ftp, position_targets, telemetry
 from autopilot.mavlink.command_service import CommandService
 from autopilot.mavlink.commands import HANDLERS
 from autopilot.mavlink.commands.modes import set_mode_message
@@ -49,6 +49,7 @@ class GroundStationService:
             ),
             "SET_POSITION_TARGET_LOCAL_NED": lambda msg, now: position_targets.local_ned(v, msg),
             "FILE_TRANSFER_PROTOCOL": lambda msg, now: [ftp.refusal(msg)],
+            "REQUEST_DATA_STREAM": lambda msg, now: data_streams.request_data_stream(v, msg),
         }
         for name in v.params.messages:
             self._routes[name] = v.params.handle

@@ -41,8 +41,11 @@ class StreamScheduler:
 
     def set_rate(self, name: str, rate: float | None) -> None:
         """Stream ``name`` at ``rate`` Hz of simulation time, 0 to stop it, None for its
-        default (SET_MESSAGE_INTERVAL). The wall-clock cap stays: a ground station asking for
-        200 Hz at 100x still gets tens of messages a second."""
+        default (SET_MESSAGE_INTERVAL, REQUEST_DATA_STREAM). The wall-clock cap stays: a
+        ground station asking for 200 Hz at 100x still gets tens of messages a second. A rate
+        that is not a number, or negative, is a ValueError and changes nothing."""
+        if rate is not None and not (math.isfinite(rate) and rate >= 0.0):
+            raise ValueError(f"stream rate {rate!r} Hz is not a rate")
         kept = [s for s in self.streams if s.name != name]
         default = self.defaults.get(name)
         if rate is None:
