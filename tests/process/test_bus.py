@@ -18,6 +18,7 @@ TOPICS = {
     "control/command",
     "status",
     "viz/pose",
+    "power",
 }
 
 
