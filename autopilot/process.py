@@ -93,8 +93,6 @@ class AutopilotProcess:
             on_battery=self._battery_received,
         )
         self.scheduler = Scheduler(self, self.h)
-        self._controls: list[float] = []
-        """The normalised thruster commands of the last answer, as published."""
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
         self._unpublished_battery: BatteryReading | None = None
         self._next_sim_heartbeat = 0.0
@@ -158,9 +156,8 @@ class AutopilotProcess:
         v = self.onboard
         armed = v.commander.armed
         thrust = v.output.thrust if v.output is not None and armed else ()
-        self._controls = v.controller.allocator.normalised(thrust) if thrust else []
-        v.thruster_commands = self._controls
-        self.sim.answer(self._controls, armed)
+        v.thruster_commands = v.controller.allocator.normalised(thrust) if thrust else []
+        self.sim.answer(v.thruster_commands, armed)
 
     def _battery_received(self, reading: BatteryReading) -> None:
         """A reading of the simulator's smart battery: for the telemetry, the failsafe (at the
@@ -179,7 +176,8 @@ class AutopilotProcess:
             return
         t, ref, out = self._unpublished
         self._unpublished = None
-        self.output.publish_tick(t, ref, out, self._controls, self.onboard, self._stats)
+        v = self.onboard
+        self.output.publish_tick(t, ref, out, v.thruster_commands, v, self._stats)
 
     # -- between ticks ------------------------------------------------------------------------
 

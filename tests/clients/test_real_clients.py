@@ -11,7 +11,9 @@ from pathlib import Path
 import pytest
 from pymavlink import mavutil, mavwp
 
+from autopilot.mavlink.onboard import Onboard
 from auvlink.geo import GeoOrigin
+from auvlink.vehicle import load_vehicle
 from tools.stack import BIN, Stack
 
 M = mavutil.mavlink
@@ -201,7 +203,8 @@ def test_mavproxy_gets_the_parameters_at_once(stack, tmp_path):
     mp = Typist(stack, tmp_path)
     try:
         assert mp.wait_for("Detected vehicle", 20)
-        assert mp.wait_for("Received 16 parameters", 5)  # measured 1.2 s (11.2 s before)
+        count = len(Onboard.build(load_vehicle("auv")).params.specs)
+        assert mp.wait_for(f"Received {count} parameters", 5)  # measured 1.2 s (11.2 s before)
         assert not any("FTP: request timed out" in line for line in mp.lines)
         assert not any("fence breach" in line for line in mp.lines)  # there is no fence
     finally:
