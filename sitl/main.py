@@ -245,7 +245,7 @@ class Simulator:
             newtons = [0.0] * len(newtons)
         model = self.model
         model.command_thrust(newtons)
-        battery.load([f * e for f, e in zip(model.thrust_command, model.efficiency, strict=True)])
+        battery.load(model.thrust_command, model.efficiency)
 
     def _send_sample(self) -> int:
         """What the sensors give at this instant: a fix, or during a dropout only the clock.

@@ -128,9 +128,8 @@ class BatteryMonitor:
     def __init__(self, spec: BatterySpec | None = None) -> None:
         self.specs = battery_parameters(spec)
         self.capacity_mah = spec.capacity_mah if spec is not None else math.nan
-        values = {p.name: p.default for p in self.specs}
-        for name, value in values.items():
-            self.apply_parameter(name, value)
+        for p in self.specs:
+            self.apply_parameter(p.name, p.default)
         self.level = BatteryLevel.NONE
         self.action = BatteryAction.NONE
         """What the last trip calls for (NONE when outranked by an earlier action)."""

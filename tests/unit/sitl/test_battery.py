@@ -21,6 +21,7 @@ from sitl.sensors import NavSensor
 AUV = load_vehicle("auv")
 SPEC = AUV.battery
 LIMITS = [t.max_thrust for t in AUV.thrusters]
+ONES = [1.0] * len(LIMITS)
 
 
 def _battery() -> Battery:
@@ -29,7 +30,7 @@ def _battery() -> Battery:
 
 def _hours_to_empty(thrust_fraction: float) -> float:
     b = _battery()
-    b.load([thrust_fraction * m for m in LIMITS])
+    b.load([thrust_fraction * m for m in LIMITS], ONES)
     hours = 0.0
     while not b.depleted:
         b.advance(5.0)
@@ -48,9 +49,9 @@ def test_the_battery_drains_faster_at_full_thrust():
 
 def test_current_grows_as_thrust_to_the_three_halves_and_either_direction_draws():
     b = _battery()
-    b.load([0.25 * LIMITS[0]] + [0.0] * 7)
+    b.load([0.25 * LIMITS[0]] + [0.0] * 7, ONES)
     quarter = b.current - SPEC.hotel_current
-    b.load([-1.0 * LIMITS[0]] + [0.0] * 7)
+    b.load([-1.0 * LIMITS[0]] + [0.0] * 7, ONES)
     full = b.current - SPEC.hotel_current
     assert full == pytest.approx(SPEC.thruster_current)
     assert quarter == pytest.approx(full * 0.25**1.5)
@@ -60,7 +61,7 @@ def test_voltage_sags_under_load_and_falls_with_the_charge():
     b = _battery()
     rest = b.voltage
     assert rest == pytest.approx(SPEC.full_voltage - SPEC.hotel_current * SPEC.internal_resistance)
-    b.load(LIMITS)
+    b.load(LIMITS, ONES)
     assert rest - b.voltage == pytest.approx(8 * SPEC.thruster_current * SPEC.internal_resistance)
     loaded = b.voltage
     b.advance(120.0)
@@ -69,17 +70,23 @@ def test_voltage_sags_under_load_and_falls_with_the_charge():
 
 def test_charge_and_energy_are_the_integrals_of_current_and_power():
     b = _battery()
-    b.load([0.5 * m for m in LIMITS])
+    b.load([0.5 * m for m in LIMITS], ONES)
     amps, volts = b.current, b.voltage
     b.advance(1.0)
     assert b.used_ah == pytest.approx(amps / 3600.0)
     assert b.energy_j == pytest.approx(amps * volts)
 
 
+def test_a_failed_thruster_draws_nothing_and_a_command_beyond_the_limit_no_more():
+    b = _battery()
+    b.load([2.0 * LIMITS[0], LIMITS[1]] + [0.0] * 6, [1.0, 0.0] + [1.0] * 6)
+    assert b.current == pytest.approx(SPEC.hotel_current + SPEC.thruster_current)
+
+
 def test_an_empty_pack_is_cut_off_and_says_so():
     b = _battery()
     b.set_charge(0.0)
-    b.load(LIMITS)
+    b.load(LIMITS, ONES)
     assert b.depleted and b.current == 0.0
     r = b.reading(3.0)
     assert r.remaining == 0
@@ -89,7 +96,7 @@ def test_an_empty_pack_is_cut_off_and_says_so():
 
 def test_a_reading_survives_the_battery_status_encoding():
     b = _battery()
-    b.load([0.4 * m for m in LIMITS])
+    b.load([0.4 * m for m in LIMITS], ONES)
     b.advance(600.0)
     r = b.reading(600.0)
     mav = mavlink.MAVLink(None, 1, 191)
