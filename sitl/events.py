@@ -201,7 +201,7 @@ class ThrusterFault:
 class LinkFault:
     """Impair the simulator link: loss, delay, duplication, reordering (see LinkImpairment).
 
-    ``direction``: ``to-autopilot`` (navigation fixes, heartbeats), ``from-autopilot``
+    ``direction``: ``to-autopilot`` (navigation fixes and clock beacons), ``from-autopilot``
     (actuator commands) or ``both``.
     """
 
@@ -262,6 +262,13 @@ def paper_robustness(step_time: float = 300.0, noise_time: float = 500.0) -> lis
         Displacement(step_time, dz=15.0),
         PositionNoise(noise_time, x=0.02),
     ]
+
+
+def disturbing_event(events: Sequence[Event]) -> Event | None:
+    """The latest event that is not measurement noise: what a run recovers from (noise never
+    ends, so there is nothing to recover from); None if there is none."""
+    found = [e for e in events if not isinstance(e, PositionNoise)]
+    return sorted(found, key=lambda e: e.t)[-1] if found else None
 
 
 @dataclass

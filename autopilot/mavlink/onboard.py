@@ -26,12 +26,14 @@ from autopilot.core.controller import (
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.mission import MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
+from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
 from autopilot.mavlink.telemetry.scaled_pressure2 import DepthSensor
 from auvlink.geo import GeoOrigin
+from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.modes import Mode
 from auvlink.records import BatteryReading, NavFix, RawMissionItem
 
@@ -44,6 +46,7 @@ class Onboard:
     """Everything the ground-station services read and act on, in one place."""
 
     sysid: int
+    identity: Identity
     vehicle: VehicleParams
     origin: GeoOrigin
     limits: MissionLimits
@@ -80,6 +83,7 @@ class Onboard:
         vehicle: VehicleParams,
         *,
         sysid: int = 1,
+        identity: Identity = "generic",
         controller: ControllerKind = "ladrc",
         rate_hz: float = 100.0,
         origin: GeoOrigin | None = None,
@@ -92,8 +96,9 @@ class Onboard:
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
         failsafes = Failsafes(battery=vehicle.battery)
-        commander = Commander(limits, failsafes)
         depth_sensor = DepthSensor()
+        pilot = PilotInput()
+        commander = Commander(limits, failsafes, pilot, motion.capacity)
 
         def validate(items: Sequence[RawMissionItem]) -> None:
             interpret(list(items), origin, limits)
@@ -105,12 +110,13 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, commander, depth_sensor),
+            (motion, failsafes, commander, pilot, depth_sensor),
             system_id=sysid,
             on_stored_change=on_params_stored,
         )
         onboard = cls(
             sysid,
+            identity,
             vehicle,
             origin,
             limits,

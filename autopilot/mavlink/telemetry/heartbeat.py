@@ -1,4 +1,4 @@
-"""HEARTBEAT: type, mode, armed state and whether a failsafe is in force.
+"""HEARTBEAT: identity, type, mode, armed state and whether a failsafe is in force.
 
 system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
 itself, or its battery is low: ArduSub's any_failsafe_triggered); a failed thruster is not
@@ -13,6 +13,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.mavlink.mode_requests import base_mode_flags
 from autopilot.mavlink.streams import Stream
+from auvlink.mavlink.identity import IDENTITIES
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
@@ -29,7 +30,7 @@ def build(v: Onboard) -> mavlink.MAVLink_heartbeat_message:
         state = mavlink.MAV_STATE_CRITICAL
     return mavlink.MAVLink_heartbeat_message(
         mavlink.MAV_TYPE_SUBMARINE,
-        mavlink.MAV_AUTOPILOT_GENERIC,
+        IDENTITIES[v.identity],
         base_mode_flags(c.mode, c.armed),
         int(c.mode),
         state,
