@@ -5,10 +5,14 @@ import json
 import time
 
 import pytest
-import zenoh
 from mcap.reader import make_reader
 
-from tools.stack import published_counts
+from auvlink.mavlink.modes import Mode
+from tests.support.bus import outside_session
+from tests.support.gcs import fly_until, start_recorder
+from tests.support.logs import wait_until_recorded
+from tests.support.missions import topic_counts
+from tools.stack import Stack, published_counts
 
 TOPICS = {
     "sim/truth",
@@ -20,17 +24,6 @@ TOPICS = {
     "viz/pose",
     "power",
 }
-
-
-def outside_session(endpoint: str) -> zenoh.Session:
-    """A user's own Zenoh peer, multicast scouting off, connecting to the rendezvous (it retries
-    until something listens there, so it may start first)."""
-    cfg = zenoh.Config()
-    cfg.insert_json5("mode", json.dumps("peer"))
-    cfg.insert_json5("scouting/multicast/enabled", "false")
-    cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
-    cfg.insert_json5("listen/endpoints", json.dumps(["tcp/127.0.0.1:0"]))
-    return zenoh.open(cfg)
 
 
 @pytest.mark.parametrize("order", ["sim-autopilot-session", "session-autopilot-sim"])
@@ -58,7 +51,7 @@ def test_an_outside_session_sees_every_topic(stack, order):
         session, sub = start_session()
     try:
         stack.wait_heartbeat()
-        stack.set_mode(16)
+        stack.set_mode(Mode.POSHOLD)
         assert stack.arm().result == 0
         deadline = time.time() + 10
         expected = {f"auv/{stack.sysid}/{t}" for t in TOPICS}
@@ -102,42 +95,37 @@ def test_every_topic_flows_before_arming_and_the_setpoint_says_nothing_is_tracke
 
 def test_a_recording_of_a_lockstep_run_loses_nothing(stack, tmp_path):
     path = tmp_path / "run.mcap"
-    recorder = stack.recorder(path)
-    time.sleep(1.5)
+    recorder = start_recorder(stack, path)
     sim = stack.sitl("--lockstep", "--current", "0.2,0,0")
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    stack.set_mode(16)
+    stack.set_mode(Mode.POSHOLD)
     assert stack.arm().result == 0
-    time.sleep(4.0)
+    fly_until(stack, 30.0)
     assert ap.stop() == 0 and sim.stop() == 0
-    time.sleep(1.0)
-    assert recorder.stop() == 0
     published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["nav/estimate"] > 1000  # a real lockstep run, not a trickle
-    with open(path, "rb") as f:
-        counts: dict[str, int] = {}
-        for _, channel, _ in make_reader(f).iter_messages():
-            topic = channel.topic.split("/", 2)[2]
-            counts[topic] = counts.get(topic, 0) + 1
-    assert counts == published
+    total = sum(published.values())
+    wait_until_recorded(path, total)
+    assert recorder.stop() == 0
+    assert topic_counts(path) == published
 
 
 def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(stack, tmp_path):
     """Zenoh drops the puts a publisher makes before it has heard of the subscriber; the
     processes hold their first records until the recorder's subscription has reached them."""
     path = tmp_path / "run.mcap"
-    recorder = stack.recorder(path)
-    stack.wait_bus()
+    recorder = start_recorder(stack, path)
     sim = stack.sitl()
     ap = stack.autopilot()
     stack.wait_heartbeat()
-    time.sleep(2.0)
+    fly_until(stack, 2.0)
     assert ap.stop() == 0 and sim.stop() == 0
-    time.sleep(0.5)
-    assert recorder.stop() == 0
     published = published_counts(sim.output()) | published_counts(ap.output())
     assert published["sim/truth"] > 100
+    total = sum(published.values())
+    wait_until_recorded(path, total)
+    assert recorder.stop() == 0
     with open(path, "rb") as f:
         counts: dict[str, int] = {}
         first_truth = None
@@ -148,3 +136,40 @@ def test_a_recorder_started_first_gets_a_real_time_run_from_its_first_record(sta
                 first_truth = json.loads(message.data)["t"]
     assert first_truth == 0.0
     assert counts == published
+
+
+def test_two_vehicles_share_one_bus_each_under_its_own_system_id(stack, tmp_path):
+    """Two stacks of different --instance on one --zenoh-endpoint (the first process there
+    listens, the other three connect): an outside session sees every topic of both, under
+    auv/<sysid>/..., and each vehicle's records carry its own simulation clock."""
+    (tmp_path / "second").mkdir()
+    second = Stack(tmp_path / "second")
+    second.zenoh = stack.zenoh
+    seen: dict[str, list[float]] = {}
+
+    def on_sample(sample):
+        record = json.loads(sample.payload.to_bytes())  # viz/pose is stamped otherwise
+        seen.setdefault(str(sample.key_expr), []).append(record.get("t"))
+
+    session = outside_session(stack.zenoh)
+    sub = session.declare_subscriber("auv/**", on_sample)
+    try:
+        for s in (stack, second):
+            s.sitl("--lockstep")
+            s.autopilot()
+        for s in (stack, second):
+            s.wait_heartbeat()
+        assert second.sysid != stack.sysid
+        expected = {f"auv/{s.sysid}/{t}" for s in (stack, second) for t in TOPICS}
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not expected <= set(seen):
+            time.sleep(0.1)
+    finally:
+        sub.undeclare()
+        session.close()
+        second.close()
+    assert expected <= set(seen), f"missing {expected - set(seen)}"
+    assert {key.split("/")[1] for key in seen} == {str(stack.sysid), str(second.sysid)}
+    for key, stamps in seen.items():
+        if key.endswith("/sim/truth"):
+            assert stamps == sorted(stamps), key  # one clock per key: no vehicle's in another's

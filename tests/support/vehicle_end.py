@@ -1,4 +1,4 @@
-"""A vehicle end of the ground-station link for tests: real UDP, real MAVLink 2 bytes.
+"""The vehicle end of the ground-station link for tests: real UDP, real MAVLink 2 bytes.
 
 A thread owns a UDP socket and a bare pymavlink MAVLink object and drives the real
 MissionService and ParamService the way the autopilot loop does: every received message goes
@@ -18,9 +18,11 @@ from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.core.mission import MissionError
 from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.onboard import Onboard
 from autopilot.state_dir import StateDir
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.signing import setup_signing
 from auvlink.records import RawMissionItem
 from auvlink.vehicle import load_vehicle
@@ -35,6 +37,13 @@ def free_udp_port() -> int:
 
 def accept_all(items: list[RawMissionItem]) -> None:
     """A validator that takes every mission."""
+
+
+def refuse_deep(items: list[RawMissionItem]) -> None:
+    """A validator like the autopilot's: items deeper than 100 m cannot be flown."""
+    for it in items:
+        if it.z > 100:
+            raise MissionError(mavlink.MAV_MISSION_INVALID_PARAM7, it.seq, "deeper than 100 m")
 
 
 class _Wire:
@@ -86,7 +95,7 @@ class VehicleHarness(threading.Thread):
         self.heartbeat_period = 1.0 / heartbeat_hz
         self.progress_step_s = progress_step_s
         self.armed = False
-        self.custom_mode = 19
+        self.custom_mode = Mode.MANUAL
         self.received: list[str] = []
         self.commands: list[tuple[int, int]] = []  # (command, confirmation)
         self._flying_since: float | None = None
@@ -160,7 +169,7 @@ class VehicleHarness(threading.Thread):
             if not self.mission.items or not self.armed:
                 result = mavlink.MAV_RESULT_DENIED
             else:
-                self.custom_mode = 3
+                self.custom_mode = Mode.AUTO
                 self.mission.set_current(0)
                 self.mission.state = mavlink.MISSION_STATE_ACTIVE
                 self._flying_since = now
