@@ -34,6 +34,7 @@ from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
 from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.signing import setup_signing
 from auvlink.mavlink.statustext import statustext
+from auvlink.records import BatteryReading
 from auvlink.vehicle import VehicleParams
 
 CRITICAL = mavlink.MAV_SEVERITY_CRITICAL
@@ -92,11 +93,11 @@ class AutopilotProcess:
             s.sysid,
             on_fix=v.failsafes.fix_received,
             on_lockstep=self.output.set_lockstep,
+            on_battery=self._battery_received,
         )
         self.scheduler = Scheduler(self, self.h)
-        self._controls: list[float] = []
-        """The normalised thruster commands of the last answer, as published."""
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
+        self._unpublished_battery: BatteryReading | None = None
         self._next_sim_heartbeat = 0.0
 
     def _restore(self) -> None:
@@ -150,6 +151,7 @@ class AutopilotProcess:
             else:
                 out = v.controller.update(fix, ref, c.pilot_forces)
             v.output = out
+            v.fix = fix
             v.sim_t = t
             c.observe(out.position)
             self._send(reports.mission_progress(v))
@@ -162,16 +164,28 @@ class AutopilotProcess:
         v = self.onboard
         armed = v.commander.armed
         thrust = v.output.thrust if v.output is not None and armed else ()
-        self._controls = v.controller.allocator.normalised(thrust) if thrust else []
-        self.sim.answer(self._controls, armed)
+        v.thruster_commands = v.controller.allocator.normalised(thrust) if thrust else []
+        self.sim.answer(v.thruster_commands, armed)
+
+    def _battery_received(self, reading: BatteryReading) -> None:
+        """A reading of the simulator's smart battery: for the telemetry, the failsafe (at the
+        next check) and the bus."""
+        v = self.onboard
+        v.battery = reading
+        v.failsafes.battery_received(reading)
+        self._unpublished_battery = reading
 
     def publish(self) -> None:
         """The bus topics of the last tick (after the answer: off the critical path)."""
+        if self._unpublished_battery is not None:
+            reading, self._unpublished_battery = self._unpublished_battery, None
+            self.output.publish_power(reading, self.onboard.failsafes.battery.level)
         if self._unpublished is None:
             return
         t, ref, out = self._unpublished
         self._unpublished = None
-        self.output.publish_tick(t, ref, out, self._controls, self.onboard, self._stats)
+        v = self.onboard
+        self.output.publish_tick(t, ref, out, v.thruster_commands, v, self._stats)
 
     # -- between ticks ------------------------------------------------------------------------
 

@@ -35,16 +35,18 @@ for the rest of the run:
   list); ``efficiency`` in 0..1 (default 0: failed); ``duration``.
 - ``link``: ``loss``, ``duplicate``, ``reorder`` (probabilities in 0..1), ``delay`` (s);
   ``direction`` ("both", the default, "to-autopilot", "from-autopilot"); ``duration``.
+- ``battery-drain``: ``remaining`` (0..1, required): the share of the capacity left, at once.
+- ``battery-fault``: ``voltage_drop`` (V) and ``extra_current`` (A), both >= 0, at least one
+  above 0; ``duration``. Battery events need a vehicle with a ``[battery]`` section.
 
-When lasting events overlap, currents add up; for a thruster, the navigation bias and each
-direction of the link the latest in force wins. The bundled sitl/scenarios/example.toml shows
-every type with comments.
+When lasting events overlap, currents add up; for a thruster, the navigation bias, the battery
+and each direction of the link the latest in force wins. The bundled sitl/scenarios/example.toml
+shows every type with comments.
 """
 
 from __future__ import annotations
 
 import math
-import re
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -53,8 +55,12 @@ from pathlib import Path
 from typing import get_args
 
 from auvlink.files import read_user_text
+from auvlink.toml_lines import TomlLines
 from auvlink.vehicle import VehicleParams
 from sitl.events import (
+    BATTERY_EVENTS,
+    BatteryDrain,
+    BatteryFault,
     CurrentGust,
     CurrentSinusoid,
     Displacement,
@@ -122,7 +128,7 @@ def parse_scenario(
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from exc
-    where = _Lines(text)
+    where = TomlLines(text)
     try:
         default_name = Path(source.removeprefix("bundled:")).name.removesuffix(".toml")
         name, description, time_base = _header(doc, default_name)
@@ -137,11 +143,18 @@ def parse_scenario(
     events = []
     for n, table in enumerate(tables, start=1):
         try:
-            events.append(_event(table, names))
+            event = _event(table, names)
+            if (
+                vehicle is not None
+                and vehicle.battery is None
+                and isinstance(event, BATTERY_EVENTS)
+            ):
+                raise _FieldError("type", f"vehicle '{vehicle.name}' has no [battery] section")
+            events.append(event)
         except _FieldError as exc:
             kind = table.get("type")
             what = f"event {n}" + (f" ({kind})" if isinstance(kind, str) else "")
-            line = where.field(n, exc.field.split(".")[0])
+            line = where.in_array("event", n, exc.field.split(".")[0])
             raise ScenarioError(
                 f"{_at(source, line)}{what}, field {exc.field}: {exc.problem}"
             ) from None
@@ -158,43 +171,6 @@ class _FieldError(Exception):
         super().__init__(f"{field}: {problem}")
         self.field = field
         self.problem = problem
-
-
-class _Lines:
-    """Line numbers for messages: tomllib gives none, so the text is searched for them."""
-
-    _EVENT = re.compile(r"^[ \t]*\[\[[ \t]*event[ \t]*\]\]")
-    _TABLE = re.compile(r"^[ \t]*\[")
-
-    def __init__(self, text: str) -> None:
-        self.lines = text.splitlines()
-        self.headers = [i for i, s in enumerate(self.lines) if self._EVENT.match(s)]
-
-    def top_level(self, key: str) -> int | None:
-        """Line of ``key = ...`` before the first table, else of a ``[key]`` table header."""
-        first_table = next((i for i, s in enumerate(self.lines) if self._TABLE.match(s)), None)
-        found = self._find(key, 0, len(self.lines) if first_table is None else first_table)
-        if found is None:
-            header = re.compile(rf"^[ \t]*\[\[?[ \t]*{re.escape(key)}[ \t]*\]")
-            found = next((i + 1 for i, s in enumerate(self.lines) if header.match(s)), None)
-        return found
-
-    def field(self, n: int, key: str) -> int | None:
-        """Line of ``key`` in the n-th [[event]] table (from 1), else of the table's header."""
-        if n > len(self.headers):
-            return None
-        start = self.headers[n - 1]
-        end = self.headers[n] if n < len(self.headers) else len(self.lines)
-        found = self._find(key, start + 1, end)
-        return found if found is not None else start + 1
-
-    def _find(self, key: str, start: int, end: int) -> int | None:
-        k = re.escape(key)
-        pattern = re.compile(rf'^[ \t]*(["\']?{k}["\']?[ \t]*[.=]|\[[ \t]*event\.{k}[ \t]*\])')
-        for i in range(start, end):
-            if pattern.match(self.lines[i]):
-                return i + 1
-        return None
 
 
 def _header(doc: dict, default_name: str) -> tuple[str, str, TimeBase]:
@@ -240,6 +216,8 @@ class _Table:
         if not (low < value if above_low else low <= value) or value > high:
             if (low, high) == (0.0, 1.0):
                 wanted = "in 0..1"
+            elif value > high:
+                wanted = f"at most {high:g}"
             elif above_low:
                 wanted = f"above {low:g}"
             else:
@@ -394,6 +372,20 @@ def _link(e: _Table, t: float, names) -> LinkFault:
     return LinkFault(t, settings, direction, e.duration())  # type: ignore[arg-type]
 
 
+def _battery_drain(e: _Table, t: float, names) -> BatteryDrain:
+    if not e.has("remaining"):
+        raise _FieldError("remaining", "is missing (the share of the capacity left, 0..1)")
+    return BatteryDrain(t, e.number("remaining", low=0.0, high=1.0))
+
+
+def _battery_fault(e: _Table, t: float, names) -> BatteryFault:
+    drop = e.number("voltage_drop", low=0.0, high=1000.0)
+    extra = e.number("extra_current", low=0.0, high=10_000.0)
+    if not (drop or extra):
+        raise _FieldError("voltage_drop", "give voltage_drop or extra_current above 0")
+    return BatteryFault(t, drop, extra, e.duration())
+
+
 _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = {
     "current": _current,
     "current-sinusoid": _sinusoid,
@@ -405,6 +397,8 @@ _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = 
     "nav-dropout": _dropout,
     "thruster-fault": _thruster,
     "link": _link,
+    "battery-drain": _battery_drain,
+    "battery-fault": _battery_fault,
 }
 EVENT_TYPES = tuple(_PARSERS)
 """The ``type`` names a scenario file may use."""

@@ -19,7 +19,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.core.failsafe import FailsafeChange, Failsafes, GcsAction, PilotAction
+from autopilot.core.failsafe import (
+    BatteryAction,
+    FailsafeChange,
+    Failsafes,
+    GcsAction,
+    PilotAction,
+)
 from autopilot.core.guidance import MissionReport, ReportKind, Vec3
 from autopilot.core.mission import Mission, MissionLimits
 from autopilot.core.modes import ModeContext
@@ -233,8 +239,15 @@ class Commander:
 
     def failsafe(self, change: FailsafeChange) -> None:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
-        act as their parameters say."""
+        act as their parameters say; a low or critical battery disarms or surfaces as
+        BATT_FS_*_ACT say (ArduSub's handle_battery_failsafe; warn and none only announce)."""
         if not change.tripped:
+            return
+        if change.kind == "battery" and self.armed:
+            if self.failsafes.battery_action is BatteryAction.DISARM:
+                self.disarm()
+            elif self.failsafes.battery_action is BatteryAction.SURFACE:
+                self.set_mode(Mode.SURFACE)
             return
         if change.kind == "pilot":
             self.pilot.neutral()

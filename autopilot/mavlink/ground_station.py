@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.mavlink import ftp, position_targets, telemetry
+from autopilot.mavlink import data_streams, ftp, position_targets, telemetry
 from autopilot.mavlink.command_service import CommandService
 from autopilot.mavlink.commands import HANDLERS
 from autopilot.mavlink.commands.modes import set_mode_message
@@ -59,6 +59,7 @@ class GroundStationService:
             "MANUAL_CONTROL": self.pilot.manual_control,
             "RC_CHANNELS_OVERRIDE": self.pilot.rc_override,
             "FILE_TRANSFER_PROTOCOL": lambda msg, now: [ftp.refusal(msg)],
+            "REQUEST_DATA_STREAM": lambda msg, now: data_streams.request_data_stream(v, msg),
         }
         for name in v.params.messages:
             self._routes[name] = v.params.handle

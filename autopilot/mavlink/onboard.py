@@ -9,8 +9,9 @@ The identity chooses the mission convention: with ``ardupilot`` (``home_item``) 
 home, not flown, and a download of it gives the vehicle's home, as ArduPilot's; with
 ``generic`` item 0 is the first real item, as PX4 has it.
 
-The shell updates the live fields (simulation time, the last control output, the loop's
-load) as it runs; the telemetry builders and the command handlers read them.
+The shell updates the live fields (simulation time, the last fix and control output, the
+thruster commands sent, the battery's reading, the loop's load) as it runs; the telemetry
+builders and the command handlers read them.
 """
 
 from __future__ import annotations
@@ -34,10 +35,11 @@ from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
+from autopilot.mavlink.telemetry.scaled_pressure2 import DepthSensor
 from auvlink.geo import GeoOrigin, GeoPoint
 from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.mission_items import home_item as home_mission_item
-from auvlink.records import RawMissionItem
+from auvlink.records import BatteryReading, NavFix, RawMissionItem
 
 if TYPE_CHECKING:
     from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
@@ -57,13 +59,21 @@ class Onboard:
     commander: Commander
     missions: MissionService
     params: ParamService
+    depth_sensor: DepthSensor
     home_item: bool = False
     """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
+    fix: NavFix | None = None
+    """The navigation fix of the last control step, as measured (the depth sensor's depth)."""
     output: ControlOutput | None = None
     """The last control step: the estimate the telemetry reports."""
+    thruster_commands: list[float] = field(default_factory=list)
+    """The normalised commands (-1..1) of the last answer to the simulator, in the vehicle
+    file's thruster order; empty while disarmed (every thruster at zero)."""
+    battery: BatteryReading | None = None
+    """The battery's newest reading (from the simulator's smart battery)."""
     load_permille: int = 0
     """The control loop's median compute time as a share of its period (SYS_STATUS load)."""
     link_errors: int = 0
@@ -91,7 +101,8 @@ class Onboard:
         origin = origin or GeoOrigin()
         limits = MissionLimits.for_vehicle(vehicle)
         motion = make_controller(vehicle, controller, rate_hz)
-        failsafes = Failsafes()
+        failsafes = Failsafes(battery=vehicle.battery)
+        depth_sensor = DepthSensor()
         pilot = PilotInput()
         commander = Commander(limits, failsafes, pilot, motion.capacity)
         home_item = identity == "ardupilot"
@@ -106,7 +117,7 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, commander, pilot),
+            (motion, failsafes, commander, pilot, depth_sensor),
             system_id=sysid,
             on_stored_change=on_params_stored,
         )
@@ -121,6 +132,7 @@ class Onboard:
             commander,
             missions,
             params,
+            depth_sensor,
             home_item=home_item,
         )
         missions.on_set_current = onboard.set_current_item

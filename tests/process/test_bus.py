@@ -22,6 +22,7 @@ TOPICS = {
     "control/command",
     "status",
     "viz/pose",
+    "power",
 }
 
 

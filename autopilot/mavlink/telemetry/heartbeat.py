@@ -1,8 +1,8 @@
 """HEARTBEAT: identity, type, mode, armed state and whether a failsafe is in force.
 
 system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
-itself); a failed thruster is not one: the mission flies on without it, and STATUSTEXT and
-the bus say so.
+itself, or its battery is low: ArduSub's any_failsafe_triggered); a failed thruster is not
+one: the mission flies on without it, and STATUSTEXT and the bus say so.
 """
 
 from __future__ import annotations

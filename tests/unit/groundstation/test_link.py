@@ -45,10 +45,10 @@ def link_to(port: int, **kwargs) -> VehicleLink:
     return VehicleLink(f"udpin:127.0.0.1:{port}", wait=3, **kwargs)
 
 
-BRISK = Timing(answer_timeout=0.2, item_timeout=0.1, upload_silence=0.4, param_list_idle=0.3)
-"""The default timing's proportions at 2.5 times the pace (the upload's silence still longer
-than the vehicle's item timeout), so that a lossy link's many resends take less waiting; the
-resend logic is the same, and ten tries without progress still fail an operation."""
+BRISK = Timing(answer_timeout=0.3, item_timeout=0.2, upload_silence=0.6, param_list_idle=0.4)
+"""Faster than the default timing (the upload's silence still longer than the vehicle's
+item timeout), so that a lossy link's many resends take less waiting; not so fast that a
+vehicle thread slowed by a loaded machine misses every window of a try."""
 
 
 def test_upload_then_download_round_trips(port):
