@@ -2,9 +2,9 @@
 ``goto_location``), in COMMAND_INT (latitude and longitude x 1e7 in x and y) or COMMAND_LONG
 (degrees in param5 and param6); alt in param7/z, metres above the surface (negative below).
 
-param1 is the speed (-1: the default), param2's bit MAV_DO_REPOSITION_FLAGS_CHANGE_MODE
-enters GUIDED first (otherwise the vehicle must already be in GUIDED, as ArduPilot asks),
-param4 the heading in degrees (NaN: along the leg). The loiter radius (param3) has no
+param1 is the speed (-1, any negative, or NaN as MAVSDK sends it: the default), param2's
+bit MAV_DO_REPOSITION_FLAGS_CHANGE_MODE enters GUIDED first (otherwise the vehicle must
+already be in GUIDED, as ArduPilot asks), param4 the heading in degrees (NaN: along the leg). The loiter radius (param3) has no
 meaning for a vehicle that holds station. Terrain frames are refused.
 """
 
@@ -25,8 +25,6 @@ from auvlink.mavlink.values import whole_number
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
 
-DEFAULT_SPEED = -1.0
-
 
 def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
     lat, lon, alt, frame = location(msg)
@@ -34,8 +32,8 @@ def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
         return Reply.of(Outcome(False, f"Reposition refused: frame {frame} is not a global frame"))
     if not all(math.isfinite(x) for x in (lat, lon, alt)) or abs(lat) > 90 or abs(lon) > 180:
         return Reply.of(Outcome(False, "Reposition refused: not a location"))
-    speed = msg.param1
-    if not (speed == DEFAULT_SPEED or 0.0 < speed <= v.limits.max_speed):
+    speed = None if math.isnan(msg.param1) or msg.param1 < 0.0 else msg.param1
+    if speed is not None and not 0.0 < speed <= v.limits.max_speed:
         return Reply.of(
             Outcome(False, f"Reposition refused: speed {speed:g} m/s (0-{v.limits.max_speed:g})")
         )
@@ -49,9 +47,7 @@ def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
             return Reply.of(entered)
     x, y, depth = v.origin.to_local(lat, lon, alt)
     yaw = math.radians(msg.param4) if math.isfinite(msg.param4) else math.nan
-    target = GuidedTarget(
-        position=(x, y, depth), yaw=yaw, speed=None if speed == DEFAULT_SPEED else speed
-    )
+    target = GuidedTarget(position=(x, y, depth), yaw=yaw, speed=speed)
     return Reply.of(c.guided(target))
 
 
