@@ -73,7 +73,8 @@ class AxisReference:
 
     def step(self, dt: float) -> tuple[float, float, float]:
         """Advance by ``dt`` seconds; the new (position, velocity, acceleration)."""
-        if dt <= 0.0:
+        if dt <= 0.0 or (self.target is None and self.rate == 0.0 and self.vel == 0.0):
+            self.acc = 0.0 if dt > 0.0 else self.acc  # at rest, nothing asked: it stays
             return self.pos, self.vel, self.acc
         if self.target is not None:
             self.target += self.target_vel * dt

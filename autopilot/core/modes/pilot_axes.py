@@ -28,11 +28,11 @@ class PilotHeading:
 
     def step(self, dt: float, stick: float) -> tuple[float, float, float]:
         ref, pilot = self.ref, self.ctx.pilot
-        ref.max_speed = ref.max_speed_neg = pilot.yaw_rate
         if stick != 0.0:
+            ref.max_speed = ref.max_speed_neg = pilot.yaw_rate
             ref.command_rate(stick * pilot.yaw_rate)
-        elif ref.target is None:
-            ref.command_rate(0.0)
+        elif ref.target is None and ref.rate != 0.0:
+            ref.command_rate(0.0)  # released: brake and hold where it stops
         return ref.step(dt)
 
 
@@ -55,15 +55,16 @@ class PilotDepth:
 
     def step(self, dt: float, stick: float) -> tuple[float, float, float]:
         ref, pilot = self.ref, self.ctx.pilot
-        ref.max_speed, ref.max_speed_neg, ref.max_acc = (
-            pilot.speed_down,
-            pilot.speed_up,
-            pilot.accel_z,
-        )
+        if stick != 0.0 or ref.target is not None:
+            ref.max_speed, ref.max_speed_neg, ref.max_acc = (
+                pilot.speed_down,
+                pilot.speed_up,
+                pilot.accel_z,
+            )
         if stick != 0.0:
             ref.command_rate(-stick * (pilot.speed_up if stick > 0.0 else pilot.speed_down))
-        elif ref.target is None:
-            ref.command_rate(0.0)
+        elif ref.target is None and ref.rate != 0.0:
+            ref.command_rate(0.0)  # released: brake and hold where it stops
         return ref.step(dt)
 
 

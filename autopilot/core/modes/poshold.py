@@ -31,11 +31,12 @@ class Poshold(DepthMode):
         dt = self._dt(t)
         s, speed = self.ctx.pilot.sticks, self.ctx.pilot.speed
         psi, r, rd = self.heading.step(dt, s.yaw)
-        c, sn = math.cos(psi), math.sin(psi)
-        for axis in (self.x, self.y):
-            axis.max_speed = axis.max_speed_neg = speed
-        self.x.command_rate(speed * (c * s.forward - sn * s.lateral))
-        self.y.command_rate(speed * (sn * s.forward + c * s.lateral))
+        if s.forward or s.lateral or self.x.rate or self.y.rate:
+            c, sn = math.cos(psi), math.sin(psi)
+            for axis in (self.x, self.y):
+                axis.max_speed = axis.max_speed_neg = speed
+            self.x.command_rate(speed * (c * s.forward - sn * s.lateral))
+            self.y.command_rate(speed * (sn * s.forward + c * s.lateral))
         x, vx, ax = self.x.step(dt)
         y, vy, ay = self.y.step(dt)
         z, w, wd = self.depth.step(dt, s.throttle)

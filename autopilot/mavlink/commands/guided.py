@@ -4,8 +4,9 @@
 
 param1 is the speed (-1, any negative, or NaN as MAVSDK sends it: the default), param2's
 bit MAV_DO_REPOSITION_FLAGS_CHANGE_MODE enters GUIDED first (otherwise the vehicle must
-already be in GUIDED, as ArduPilot asks), param4 the heading in degrees (NaN: along the leg). The loiter radius (param3) has no
-meaning for a vehicle that holds station. Terrain frames are refused.
+already be in GUIDED, as ArduPilot asks), param4 the heading in degrees (NaN: along the leg).
+The loiter radius (param3) has no meaning for a vehicle that holds station. Terrain frames
+are refused.
 """
 
 from __future__ import annotations
