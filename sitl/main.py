@@ -73,6 +73,9 @@ LINK_POLL = 0.002
 """Longest wait between two looks at the delayed datagrams of an impaired link."""
 AUTOPILOT_LOST = 1.0
 """Seconds without any answer after which the simulator free-runs with zero thrust."""
+LOAD_PERIOD_S = 0.05
+"""Simulation seconds between two samples of the thrusters' draw on the battery (and two looks
+at whether the pack still powers them)."""
 
 
 @dataclass
@@ -118,6 +121,8 @@ class Simulator:
         limits = [t.max_thrust for t in vehicle.thrusters]
         self.battery = Battery(vehicle.battery, limits) if vehicle.battery else None
         self._next_battery_t = 0.0
+        self._next_load_t = 0.0
+        self._powered = True
         self.sensor = NavSensor(seed, (noise, noise, noise, 0.0))
         self.link = link
         self.steps_per_fix = round(steps)
@@ -236,16 +241,23 @@ class Simulator:
 
     def _command(self, newtons: list[float]) -> None:
         """Thrust commands to the thrusters, and their draw to the battery (an empty pack
-        powers nothing)."""
+        powers nothing).
+
+        The draw is sampled every ``LOAD_PERIOD_S`` of simulation time rather than at every
+        command: the charge integral hardly notices, and the lockstep hot path does.
+        """
+        model = self.model
         battery = self.battery
         if battery is None:
-            self.model.command_thrust(newtons)
+            model.command_thrust(newtons)
             return
-        if battery.depleted:
-            newtons = [0.0] * len(newtons)
-        model = self.model
-        model.command_thrust(newtons)
-        battery.load(model.thrust_command, model.efficiency)
+        sample = model.t >= self._next_load_t
+        if sample:
+            self._next_load_t = model.t + LOAD_PERIOD_S
+            self._powered = not battery.depleted
+        model.command_thrust(newtons if self._powered else [0.0] * len(newtons))
+        if sample:
+            battery.load(model.thrust_command, model.efficiency)
 
     def _send_sample(self) -> int:
         """What the sensors give at this instant: a fix, or during a dropout only the clock.
