@@ -123,11 +123,15 @@ class Commander:
         self._pose = estimate
 
     def arm(self, force: bool = False) -> Outcome:
-        """Arm; without a fresh fix only when forced (ArduPilot's 21196), as a pilot may."""
+        """Arm; without a fresh fix, or on a battery below its failsafe thresholds, only when
+        forced (ArduPilot's 21196 skips its pre-arm checks), as a pilot may."""
         if self.armed:
             return Outcome(True, "already armed")
         if not (force or self.failsafes.fix_fresh):
             return Outcome(False, "Arming refused: no navigation fix")
+        battery = None if force else self.failsafes.battery.arming_problem()
+        if battery is not None:
+            return Outcome(False, f"Arming refused: {battery}")
         self.armed = True
         self.failsafes.clear_latch()
         self._enter(self.mode)

@@ -214,6 +214,25 @@ class BatteryMonitor:
             "battery", True, f"Battery 1 is {word} {r.voltage:.2f}V used {r.consumed_mah:.0f} mAh"
         )
 
+    def arming_problem(self) -> str | None:
+        """Why the newest reading forbids arming, or None: a voltage or a charge below a
+        threshold now, without the timer (AP_BattMonitor's arming check, which refuses
+        ``Battery 1 low voltage failsafe`` and its like). A fresh pack arms again, whatever
+        tripped before."""
+        r = self.reading
+        if r is None:
+            return None
+        left = self.capacity_mah - r.consumed_mah
+        for word, volts, mah in (
+            ("critical", self.critical_voltage, self.critical_mah),
+            ("low", self.low_voltage, self.low_mah),
+        ):
+            if r.voltage > 0.0 and volts > 0.0 and r.voltage < volts:
+                return f"Battery 1 {word} voltage failsafe"
+            if _short(left, mah):
+                return f"Battery 1 {word} capacity failsafe"
+        return None
+
     @staticmethod
     def _since(since: float | None, r: BatteryReading, threshold: float) -> float | None:
         """When the voltage went below ``threshold`` (None while it is above)."""

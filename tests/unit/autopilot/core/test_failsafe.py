@@ -152,3 +152,20 @@ def test_the_battery_parameters_travel_the_parameter_protocol_and_bad_values_are
     assert "STATUSTEXT" in ask("BATT_LOW_TIMER", 1e6, mavlink.MAV_PARAM_TYPE_INT32)
     assert v.failsafes.battery.critical_action is BatteryAction.SURFACE
     assert v.failsafes.battery.timer == 10
+
+
+def test_arming_is_refused_on_a_battery_below_a_threshold_unless_forced():
+    fs = Failsafes(battery=SPEC)
+    c = Commander(MissionLimits(), fs)
+    fs.fix_received(0.0)
+    c.observe((0.0, 0.0, 20.0, 0.0))
+    fs.battery_received(reading(1.0, fs.battery.low_voltage - 0.1))
+    refused = c.arm()
+    assert not refused.accepted and not c.armed
+    assert refused.text == "Arming refused: Battery 1 low voltage failsafe"
+    fs.battery_received(reading(2.0, 50.0, SPEC.capacity_mah - fs.battery.critical_mah + 1.0))
+    assert c.arm().text == "Arming refused: Battery 1 critical capacity failsafe"
+    assert c.arm(force=True).accepted  # 21196 skips the pre-arm checks, as ArduPilot's does
+    c.disarm()
+    fs.battery_received(reading(3.0))  # a fresh pack
+    assert c.arm().accepted
