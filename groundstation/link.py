@@ -31,7 +31,7 @@ from auvlink.mavlink.identity import home_is_item_zero  # noqa: E402
 from auvlink.mavlink.mission_items import MISSION, item_from_message, item_to_message, result_name
 from auvlink.mavlink.modes import UnknownMode, mode_name, mode_number  # noqa: E402
 from auvlink.mavlink.signing import load_signing_key  # noqa: E402
-from auvlink.mavlink.statustext import TextAssembler  # noqa: E402
+from auvlink.mavlink.statustext import NAV_FAILSAFE_TEXT, TextAssembler  # noqa: E402
 from auvlink.mavlink.values import FORCE_ARM_DISARM, float32  # noqa: E402
 from auvlink.records import RawMissionItem  # noqa: E402
 from groundstation.missionfile import MissionFile, Position  # noqa: E402
@@ -94,12 +94,15 @@ class StatusReport:
 
 @dataclass(frozen=True)
 class FlightUpdate:
-    """Progress of a flown mission: ``kind`` is current, reached, mode or text."""
+    """Progress of a flown mission: ``kind`` is current, reached, mode, text or failsafe."""
 
     kind: str
     seq: int = -1
     total: int = 0
     text: str = ""
+    holds: bool = False
+    """A failsafe that holds the vehicle where it is until an operator acts (the navigation
+    failsafe); the others fly on or change the mode, which a mode update says."""
 
 
 def _enum_name(enum: str, value: int) -> str:
@@ -426,9 +429,10 @@ class VehicleLink:
     def follow_mission(self, total: int, idle_timeout: float = 10.0) -> Iterator[FlightUpdate]:
         """Yield progress until the last item is reached or MISSION_CURRENT says complete.
 
-        Mode/armed changes, STATUSTEXTs and entering a failsafe (HEARTBEAT system_status
-        CRITICAL or EMERGENCY: the vehicle will not go on by itself) are yielded too, so a
-        caller can stop; UserError if the vehicle is silent for ``idle_timeout``.
+        Mode/armed changes, STATUSTEXTs and failsafes are yielded too, so a caller can stop:
+        entering one (HEARTBEAT system_status CRITICAL or EMERGENCY), and the navigation
+        failsafe whenever it trips (``holds``: the vehicle will not go on by itself, though its
+        mode stays); UserError if the vehicle is silent for ``idle_timeout``.
         """
         current: int | None = None
         state: tuple[int, bool] | None = None
@@ -460,11 +464,16 @@ class VehicleLink:
                     said = [t for t in self._texts[-5:] if t.lower().startswith("failsafe")]
                     said += self._texts[-1:]
                     reason = "; ".join(dict.fromkeys(said)) or "no message"
-                    yield FlightUpdate("failsafe", text=f"vehicle in failsafe ({reason})")
+                    holds = any(t.startswith(NAV_FAILSAFE_TEXT) for t in said)
+                    text = f"vehicle in failsafe ({reason})"
+                    yield FlightUpdate("failsafe", text=text, holds=holds)
                 failsafe = in_failsafe
             while texts_seen < len(self._texts):
-                yield FlightUpdate("text", text=self._texts[texts_seen])
+                text = self._texts[texts_seen]
                 texts_seen += 1
+                yield FlightUpdate("text", text=text)
+                if failsafe and text.startswith(NAV_FAILSAFE_TEXT):  # under another failsafe
+                    yield FlightUpdate("failsafe", text=f"vehicle in failsafe ({text})", holds=True)
 
     # --- commands ---------------------------------------------------------------------------
 

@@ -29,6 +29,7 @@ from enum import IntEnum
 from typing import TYPE_CHECKING
 
 from autopilot.core.parameters import ParamSpec, declare
+from auvlink.mavlink.statustext import NAV_FAILSAFE_TEXT
 from auvlink.records import BatteryReading
 
 if TYPE_CHECKING:
@@ -357,7 +358,7 @@ class Failsafes:
         nav_lost = age > self.nav_timeout
         if nav_lost and not self.nav_lost and math.isfinite(self.last_fix):
             self.nav_lost = self.nav_latched = True
-            events.append(FailsafeChange("nav", True, "Failsafe: navigation fix lost"))
+            events.append(FailsafeChange("nav", True, NAV_FAILSAFE_TEXT))
         elif not nav_lost and self.nav_lost:
             self.nav_lost = False
             events.append(

@@ -11,6 +11,10 @@ import itertools
 from pymavlink.dialects.v20 import common as mavlink
 
 CHUNK = 50
+NAV_FAILSAFE_TEXT = "Failsafe: navigation fix lost"
+"""The vehicle's words when its navigation failsafe holds it at zero thrust: of the failsafes
+it is the one that stops a mission without a mode change, so a ground station that follows a
+mission looks for it (the others announce themselves and fly on, or change the mode)."""
 _text_ids = itertools.count(1)
 
 

@@ -79,7 +79,9 @@ def follow(link: VehicleLink, items: Sequence[RawMissionItem], idle_timeout: flo
                 elif started:
                     raise UserError(f"mission interrupted: vehicle now {event.text}")
             elif event.kind == "failsafe" and started:
-                raise UserError(f"mission interrupted: {event.text}")
+                if event.holds:
+                    raise UserError(f"mission interrupted: {event.text}")
+                tqdm.write(f"{event.text}: the mission goes on")
         bar.update(total - bar.n)
     finally:
         bar.close()

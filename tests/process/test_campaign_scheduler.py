@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +15,7 @@ from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
 from tests.support.bus import wait_for
+from tests.support.processes import free_tcp_port, tcp_listening
 
 BIN = Path(sys.executable).parent
 HERE = Path(__file__).parent
@@ -33,30 +33,16 @@ north = { uniform = [-0.3, 0.3] }
 """
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _listening(port: int) -> bool:
-    try:
-        socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-        return True
-    except OSError:
-        return False
-
-
 class Cluster:
     """`dask scheduler` and its workers on 127.0.0.1, each a child process known by PID."""
 
     def __init__(self, tmp: Path) -> None:
         self.tmp = tmp
-        self.port = _free_port()
+        self.port = free_tcp_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
         self.processes: list[subprocess.Popen] = []
         self._start("scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard")
-        assert wait_for(lambda: _listening(self.port), 30), "the scheduler did not listen"
+        assert wait_for(lambda: tcp_listening(self.port), 30), "the scheduler did not listen"
 
     def _start(self, kind: str, *args: str) -> subprocess.Popen:
         log = open(self.tmp / f"dask-{kind}-{len(self.processes)}.log", "w")  # noqa: SIM115

@@ -9,7 +9,6 @@ vehicle and topic, the log holds exactly the messages its processes say they pub
 from __future__ import annotations
 
 import json
-import socket
 import subprocess
 import sys
 import time
@@ -19,6 +18,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from tests.support.bus import wait_for
+from tests.support.processes import free_tcp_port, tcp_listening
 from tools.stack import BIN, Process, Stack, published_counts
 
 DEPTH_M = 2.0
@@ -124,12 +124,6 @@ def test_three_vehicles_on_one_bus_recorded_into_one_mcap(tmp_path):
             s.close()
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _router(tmp_path: Path, name: str, listen: int, connect: int | None) -> subprocess.Popen:
     """A router "host": its config file as the docs show it, run by tests/zenoh_router.py."""
     config = tmp_path / f"{name}.json5"
@@ -149,20 +143,12 @@ def _router(tmp_path: Path, name: str, listen: int, connect: int | None) -> subp
     )  # fmt: skip
 
 
-def _listening(port: int) -> bool:
-    try:
-        socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
-        return True
-    except OSError:
-        return False
-
-
 def test_vehicles_behind_one_router_and_the_recorder_behind_another(tmp_path):
-    vehicles_port, ground_port = _free_port(), _free_port()
+    vehicles_port, ground_port = free_tcp_port(), free_tcp_port()
     routers = [_router(tmp_path, "vehicles", vehicles_port, None)]
-    assert wait_for(lambda: _listening(vehicles_port), 15.0)
+    assert wait_for(lambda: tcp_listening(vehicles_port), 15.0)
     routers.append(_router(tmp_path, "ground", ground_port, vehicles_port))
-    assert wait_for(lambda: _listening(ground_port), 15.0)
+    assert wait_for(lambda: tcp_listening(ground_port), 15.0)
     stacks = [Stack(tmp_path) for _ in range(2)]
     try:
         log = tmp_path / "routed.mcap"

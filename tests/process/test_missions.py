@@ -86,6 +86,25 @@ def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reas
     assert "navigation fix lost" in flown.stderr
 
 
+def test_a_failsafe_that_only_warns_lets_the_run_go_on_to_the_end(stack, tmp_path):
+    """A low battery (BATT_FS_LOW_ACT 1, warn) makes the HEARTBEAT CRITICAL while the vehicle
+    flies on in AUTO: `groundstation run` says so and follows the mission to its end."""
+    scenario = tmp_path / "drain.toml"
+    scenario.write_text(
+        'name = "drain"\ntime_base = "armed"\n'
+        '[[event]]\nat = 5.0\ntype = "battery-drain"\nremaining = 0.15\n'
+    )
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    stack.autopilot()
+    mission = tmp_path / "survey.plan"
+    survey_with_helix(mission)
+    flown = groundstation(stack, "run", str(mission), timeout=180)
+    assert flown.returncode == 0, flown.stderr[-2000:]
+    said = flown.stdout  # the vehicle's texts go where the progress bar writes its lines
+    assert "vehicle: Battery 1 is low" in said, said
+    assert "vehicle in failsafe (Battery 1 is low" in said and "the mission goes on" in said
+
+
 # A QGroundControl plan as an ArduSub user writes it: home, a jump, a loiter, a return.
 
 NORTH_OF_HOME_M = 40.0

@@ -4,11 +4,28 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 import time
 from pathlib import Path
 
 from tools.stack import BIN
+
+
+def free_tcp_port() -> int:
+    """A TCP port on 127.0.0.1 that the system has just given out, for a process to listen on."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def tcp_listening(port: int) -> bool:
+    """Whether something accepts TCP connections on 127.0.0.1:``port``."""
+    try:
+        socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+        return True
+    except OSError:
+        return False
 
 
 def run(command: str, *args, timeout: float = 120, cwd: Path | None = None):
