@@ -71,16 +71,20 @@ def test_the_mission_persists_across_an_autopilot_restart(stack, tmp_path):
         assert b["params"][4:6] == pytest.approx(a["params"][4:6], abs=1e-3)
 
 
-def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reason(stack, tmp_path):
-    scenario = tmp_path / "dropout.toml"
-    scenario.write_text(
-        'name = "dropout"\n[[event]]\nat = 2.0\ntype = "nav-dropout"\nduration = 3.0\n'
-    )
-    stack.sitl("--lockstep", "--scenario", str(scenario))
+def run_survey_under(stack, tmp_path, scenario: str, timeout: float):
+    """`groundstation run` of the survey, the simulator playing ``scenario`` (TOML) in lockstep."""
+    path = tmp_path / "scenario.toml"
+    path.write_text(scenario)
+    stack.sitl("--lockstep", "--scenario", str(path))
     stack.autopilot()
     mission = tmp_path / "survey.plan"
     survey_with_helix(mission)
-    flown = groundstation(stack, "run", str(mission), timeout=120)
+    return groundstation(stack, "run", str(mission), timeout=timeout)
+
+
+def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reason(stack, tmp_path):
+    dropout = 'name = "dropout"\n[[event]]\nat = 2.0\ntype = "nav-dropout"\nduration = 3.0\n'
+    flown = run_survey_under(stack, tmp_path, dropout, timeout=120)
     assert flown.returncode != 0  # the vehicle holds until an operator acts: not complete
     assert "mission interrupted: vehicle in failsafe" in flown.stderr
     assert "navigation fix lost" in flown.stderr
@@ -89,16 +93,11 @@ def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reas
 def test_a_failsafe_that_only_warns_lets_the_run_go_on_to_the_end(stack, tmp_path):
     """A low battery (BATT_FS_LOW_ACT 1, warn) makes the HEARTBEAT CRITICAL while the vehicle
     flies on in AUTO: `groundstation run` says so and follows the mission to its end."""
-    scenario = tmp_path / "drain.toml"
-    scenario.write_text(
+    drain = (
         'name = "drain"\ntime_base = "armed"\n'
         '[[event]]\nat = 5.0\ntype = "battery-drain"\nremaining = 0.15\n'
     )
-    stack.sitl("--lockstep", "--scenario", str(scenario))
-    stack.autopilot()
-    mission = tmp_path / "survey.plan"
-    survey_with_helix(mission)
-    flown = groundstation(stack, "run", str(mission), timeout=180)
+    flown = run_survey_under(stack, tmp_path, drain, timeout=180)
     assert flown.returncode == 0, flown.stderr[-2000:]
     said = flown.stdout  # the vehicle's texts go where the progress bar writes its lines
     assert "vehicle: Battery 1 is low" in said, said
