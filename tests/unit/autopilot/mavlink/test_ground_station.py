@@ -10,6 +10,7 @@ from autopilot.core.pilot import Sticks
 from autopilot.mavlink.ground_station import GroundStationService
 from autopilot.mavlink.onboard import Onboard
 from autopilot.mavlink.telemetry import build
+from auvlink import __version__
 from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.statustext import TextAssembler
 from auvlink.records import NavFix
@@ -128,7 +129,15 @@ def test_autopilot_version_claims_what_the_vehicle_speaks():
         assert caps & bit
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_FTP  # it answers FTP with a NAK only
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
-    assert version.flight_sw_version >> 8 == 0x000100  # 0.1.0
+
+def test_autopilot_version_is_ardusub_4_5_as_a_dev_build_with_the_project_s_own_beside():
+    """QGroundControl's ArduSub pages need 4.x-era firmware, and it nags about an OFFICIAL
+    build older than the latest stable one: the vehicle says ArduSub 4.5.0, DEV, and keeps its
+    own version in flight_custom_version, where ArduPilot puts its git hash."""
+    version = build("AUTOPILOT_VERSION", Station().v)
+    assert version.flight_sw_version == 0x04050000
+    assert version.flight_sw_version & 0xFF == M.FIRMWARE_VERSION_TYPE_DEV
+    assert bytes(version.flight_custom_version).rstrip(b"\0").decode() == __version__
 
 
 def test_do_set_home_here_or_at_a_place_and_home_position_follows():
