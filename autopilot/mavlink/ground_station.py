@@ -38,6 +38,7 @@ class GroundStationService:
         self.onboard = onboard
         self.commands = CommandService(onboard, HANDLERS)
         self.pilot = PilotInputService(onboard)
+        self.ftp = ftp.FtpServer(onboard.params)
         self.foreign = 0
         """Messages addressed to another system."""
         self.failed = 0
@@ -58,7 +59,7 @@ class GroundStationService:
             "SET_ATTITUDE_TARGET": lambda msg, now: position_targets.attitude(v, msg, now),
             "MANUAL_CONTROL": self.pilot.manual_control,
             "RC_CHANNELS_OVERRIDE": self.pilot.rc_override,
-            "FILE_TRANSFER_PROTOCOL": lambda msg, now: [ftp.refusal(msg)],
+            "FILE_TRANSFER_PROTOCOL": self.ftp.handle,
             "REQUEST_DATA_STREAM": lambda msg, now: data_streams.request_data_stream(v, msg),
         }
         for name in v.params.messages:

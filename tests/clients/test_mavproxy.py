@@ -114,15 +114,15 @@ def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
     assert math.dist((p.x, p.y, p.z), (5.0, 5.0, 3.0)) < 0.5
 
 
-def test_mavproxy_gets_the_parameters_without_waiting_for_ftp(stack, tmp_path):
-    """MAVProxy asks for the parameters over MAVLink FTP first; unanswered, it retries until
-    'FTP: request timed out' (~11 s) and only then falls back to PARAM_REQUEST_LIST. The
-    vehicle's NAK sends it there at once: all parameters, and no FTP timeout on the way."""
+def test_mavproxy_gets_the_parameters_over_ftp(stack, tmp_path):
+    """MAVProxy asks for ``@PARAM/param.pck?withdefaults=1`` over MAVLink FTP first; the
+    vehicle serves it, so every parameter arrives in that one file ("(ftp)"), with no FTP
+    timeout and no fallback to PARAM_REQUEST_LIST on the way."""
     mp = Typist(stack, tmp_path)
     try:
         assert mp.wait_for("Detected vehicle", 30)
         received = mp.wait_for(r"Received \d+ parameters", 60)
-        assert received is not None
+        assert received is not None and "(ftp)" in received
         assert number(received, "Received") == len(Onboard.build(load_vehicle("auv")).params.specs)
         assert not any("FTP: request timed out" in line for line in mp.lines)
         assert not any("fence breach" in line for line in mp.lines)  # there is no fence

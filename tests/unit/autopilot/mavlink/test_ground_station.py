@@ -125,9 +125,9 @@ def test_autopilot_version_claims_what_the_vehicle_speaks():
         M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT,
         M.MAV_PROTOCOL_CAPABILITY_SET_ATTITUDE_TARGET,
         M.MAV_PROTOCOL_CAPABILITY_MAVLINK2,
+        M.MAV_PROTOCOL_CAPABILITY_FTP,  # @PARAM/param.pck
     ):
         assert caps & bit
-    assert not caps & M.MAV_PROTOCOL_CAPABILITY_FTP  # it answers FTP with a NAK only
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
 
 def test_autopilot_version_is_ardusub_4_5_as_a_dev_build_with_the_project_s_own_beside():
