@@ -4,7 +4,8 @@ Each MAV_CMD the vehicle knows has its handler in ``autopilot/mavlink/commands/`
 per family, as ArduPilot's ``handle_MAV_CMD_*``): it takes the vehicle and the message and
 returns a ``Reply``. Here the reply becomes what the ground station hears: the reason as a
 STATUSTEXT first (ArduPilot sends it so), then the COMMAND_ACK, then any messages the command
-asked for. A command with no handler is UNSUPPORTED; one refused is DENIED.
+asked for. A command with no handler is UNSUPPORTED; one refused is DENIED unless its reply
+names another result.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ class Reply:
     accepted: bool
     text: str = ""
     messages: tuple[mavlink.MAVLink_message, ...] = ()
+    result: int | None = None
+    """The MAV_RESULT when it is neither ACCEPTED nor DENIED (ArduPilot's FAILED for a
+    message it cannot send)."""
 
     @classmethod
     def of(cls, outcome: Outcome, *messages: mavlink.MAVLink_message) -> Reply:
@@ -69,6 +73,8 @@ class CommandService:
         """What the ground station hears of ``reply`` to ``command`` (None: unsupported)."""
         if reply is None:
             result = mavlink.MAV_RESULT_UNSUPPORTED
+        elif reply.result is not None:
+            result = reply.result
         elif reply.accepted:
             result = mavlink.MAV_RESULT_ACCEPTED
         else:

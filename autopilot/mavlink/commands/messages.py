@@ -1,8 +1,13 @@
 """Asking for messages: REQUEST_MESSAGE (and its older forms), SET_ and GET_MESSAGE_INTERVAL.
 
 Rates are in simulation time under each stream's wall-clock cap (``autopilot.mavlink.streams``).
-HEARTBEAT keeps its 1 Hz: ground stations time the link out on it. A message the vehicle
-cannot send is DENIED without a warning text: clients ask at each connect for what PX4 has.
+HEARTBEAT keeps its 1 Hz: ground stations time the link out on it. A MESSAGE_INTERVAL for a
+message the vehicle cannot send is DENIED without a warning text: clients ask at each connect
+for what PX4 has. A message asked for once that the vehicle cannot send (QGroundControl asks
+for AVAILABLE_MODES, COMPONENT_METADATA and COMPONENT_INFORMATION at every connect) is FAILED
+with no text, as ArduPilot's handle_command_request_message answers an id it has no sender
+for (GCS_Common.cpp): QGroundControl reads every NOTICE or worse aloud. A param1 that is no
+message id at all is DENIED with a text.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
 
 REFUSED = Reply(False)
+CANNOT_SEND = Reply(False, result=mavlink.MAV_RESULT_FAILED)
 
 
 def message_name(msgid_param: float) -> str:
@@ -67,23 +73,26 @@ def get_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
     return Reply(True, messages=(interval,))
 
 
-def _send_message(v: Onboard, name: str, what: float) -> Reply:
+def _send_message(v: Onboard, name: str) -> Reply:
     built = telemetry.build(name, v) if name else None
     if built is None:
-        return Reply.of(Outcome(False, f"cannot send message {what:g}"))
+        return CANNOT_SEND
     return Reply(True, messages=(built,))
 
 
 def request_message(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    return _send_message(v, message_name(msg.param1), msg.param1)
+    """param1 the message id; one that is no whole number is bad input, DENIED with why."""
+    if whole_number(msg.param1) is None:
+        return Reply.of(Outcome(False, f"param1 {msg.param1:g} is not a message id"))
+    return _send_message(v, message_name(msg.param1))
 
 
 def get_home_position(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    return _send_message(v, "HOME_POSITION", msg.param1)
+    return _send_message(v, "HOME_POSITION")
 
 
 def request_autopilot_capabilities(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    return _send_message(v, "AUTOPILOT_VERSION", msg.param1)
+    return _send_message(v, "AUTOPILOT_VERSION")
 
 
 HANDLERS = {

@@ -130,6 +130,7 @@ def test_autopilot_version_claims_what_the_vehicle_speaks():
         assert caps & bit
     assert not caps & M.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
 
+
 def test_autopilot_version_is_ardusub_4_5_as_a_dev_build_with_the_project_s_own_beside():
     """QGroundControl's ArduSub pages need 4.x-era firmware, and it nags about an OFFICIAL
     build older than the latest stable one: the vehicle says ArduSub 4.5.0, DEV, and keeps its
@@ -162,3 +163,37 @@ def test_do_set_home_here_or_at_a_place_and_home_position_follows():
     refused = [m for m in s.send(nan) if m.get_type() == "COMMAND_ACK"][0]
     assert refused.result == M.MAV_RESULT_DENIED
     assert s.v.commander.home == pytest.approx((10.0, 20.0, 2.0), abs=0.02)
+
+
+@pytest.mark.parametrize("msgid", [435, 397, 395, 999_999])
+def test_a_message_the_vehicle_cannot_send_is_failed_with_the_ack_alone(msgid):
+    """QGroundControl asks every vehicle for AVAILABLE_MODES (435), COMPONENT_METADATA (397)
+    and COMPONENT_INFORMATION (395) at connect and reads any NOTICE or worse aloud: the answer
+    is ArduPilot's for an id it has no sender for (GCS_Common.cpp), FAILED and no STATUSTEXT."""
+    request = M.MAVLink_command_long_message(
+        1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, msgid, 0, 0, 0, 0, 0, 0
+    )
+    out = Station().send(request)
+    assert [m.get_type() for m in out] == ["COMMAND_ACK"]
+    assert (out[0].command, out[0].result) == (M.MAV_CMD_REQUEST_MESSAGE, M.MAV_RESULT_FAILED)
+
+
+def test_a_message_with_nothing_to_report_yet_is_failed_without_a_text():
+    """ATTITUDE is built from the estimate: before the first fix there is none to send."""
+    s = Station()
+    assert build("ATTITUDE", s.v) is None
+    request = M.MAVLink_command_long_message(
+        1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, M.MAVLINK_MSG_ID_ATTITUDE, 0, 0, 0, 0, 0, 0
+    )
+    out = s.send(request)
+    assert [(m.get_type(), m.result) for m in out] == [("COMMAND_ACK", M.MAV_RESULT_FAILED)]
+
+
+@pytest.mark.parametrize("param1", [float("nan"), float("inf"), -1.0, 30.5])
+def test_a_request_message_whose_param1_is_no_message_id_is_denied_with_why(param1):
+    request = M.MAVLink_command_long_message(
+        1, 1, M.MAV_CMD_REQUEST_MESSAGE, 0, param1, 0, 0, 0, 0, 0, 0
+    )
+    out = Station().send(request)
+    assert texts(out) == [f"param1 {param1:g} is not a message id"]
+    assert out[-1].result == M.MAV_RESULT_DENIED
