@@ -1,0 +1,81 @@
+"""QGroundControl's initial connect against the real `sitl` and `autopilot`, over real UDP, as
+its sources do it (tools/qgc_connect.py replays them; mavlink/qgroundcontrol 5.x):
+
+1. REQUEST_MESSAGE AUTOPILOT_VERSION (src/Vehicle/InitialConnectStateMachine.cc,
+   _stateRequestAutopilotVersion): the firmware version decides which ArduSub pages QGC
+   shows (src/AutoPilotPlugins/APM/APMAutoPilotPlugin.cc) and whether it nags
+   (src/FirmwarePlugin/FirmwarePlugin.cc, OFFICIAL builds only);
+2. REQUEST_MESSAGE AVAILABLE_MODES (StandardModes.cc), COMPONENT_METADATA and
+   COMPONENT_INFORMATION (ComponentInformationManager.cc), each sent up to 3 times
+   (Vehicle::_mavCommandMaxRetryCount) until acked;
+3. the parameters as one MAVLink FTP download of ``@PARAM/param.pck``
+   (src/FactSystem/ParameterLoadStateMachine.cc, ParameterManager.cc) by FTPManager's state
+   machine (src/Vehicle/FTPManager.cc): OpenFileRO, BurstReadFile of 239 bytes, ReadFile per
+   hole, ResetSessions, each answer awaited _ackOrNakTimeoutMsecs = 1000 ms and a request
+   resent _maxRetry = 3 times (src/Vehicle/FTPManager.h).
+
+QGroundControl speaks every STATUSTEXT of NOTICE or worse aloud (src/Vehicle/Vehicle.cc), so
+the whole connect must send none with a severity of 5 (NOTICE) or less.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pymavlink import mavutil
+
+from tools.qgc_connect import ROUTINE_REQUESTS, FtpClient, decode_param_pck, request_message
+
+mav = mavutil.mavlink
+PARAM_KINDS = {mav.MAV_PARAM_TYPE_INT32: 3, mav.MAV_PARAM_TYPE_REAL32: 4}
+"""PARAM_VALUE's type and the AP_Param type param.pck gives the same parameter."""
+
+
+def param_request_list(link, sysid: int, timeout: float = 30.0) -> dict[str, tuple]:
+    """Every PARAM_VALUE of one PARAM_REQUEST_LIST: name -> (value, type, index, count)."""
+    link.mav.param_request_list_send(sysid, 1)
+    values: dict[str, tuple] = {}
+    while True:
+        msg = link.recv_match(type="PARAM_VALUE", blocking=True, timeout=timeout)
+        assert msg is not None, f"PARAM_REQUEST_LIST stopped after {len(values)} values"
+        values[msg.param_id] = (msg.param_value, msg.param_type, msg.param_index, msg.param_count)
+        if len(values) == msg.param_count:
+            return values
+
+
+def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_transfer(stack):
+    stack.sitl("--lockstep")
+    ap = stack.autopilot()
+    link = stack.gcs()
+    texts: list[tuple[int, str]] = []
+    link.message_hooks.append(
+        lambda _, msg: msg.get_type() == "STATUSTEXT" and texts.append((msg.severity, msg.text))
+    )
+    stack.wait_heartbeat()
+    stack.send_gcs_heartbeat()
+
+    ack, version = request_message(
+        link, stack.sysid, mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION, "AUTOPILOT_VERSION"
+    )
+    assert ack.result == mav.MAV_RESULT_ACCEPTED and version is not None
+    sw = version.flight_sw_version
+    assert (sw >> 24, sw >> 16 & 0xFF) >= (4, 0)
+    assert sw & 0xFF == mav.FIRMWARE_VERSION_TYPE_DEV
+    assert version.capabilities & mav.MAV_PROTOCOL_CAPABILITY_FTP
+
+    for msgid in ROUTINE_REQUESTS:
+        ack, _ = request_message(link, stack.sysid, msgid)
+        assert ack is not None and ack.result == mav.MAV_RESULT_FAILED, msgid
+
+    download = FtpClient(link, stack.sysid).download()
+    assert download.error == "" and download.requests["OpenFileRO"] == 1, download
+    packed = decode_param_pck(download.data)
+
+    listed = param_request_list(link, stack.sysid)
+    assert packed.count == packed.total == len(listed) == len(packed.params)
+    for index, entry in enumerate(packed.params):
+        value, kind, at, _ = listed[entry.name]
+        assert at == index and PARAM_KINDS[kind] == entry.kind, entry
+        assert np.float32(entry.value) == np.float32(value), entry
+
+    assert not [t for t in texts if t[0] <= mav.MAV_SEVERITY_NOTICE], texts
+    assert ap.alive()
