@@ -128,6 +128,20 @@ def request_message(link, sysid: int, msgid: int, wait_for: str | None = None):
     return None, None
 
 
+def param_request_list(link, sysid: int, timeout: float = 30.0) -> dict[str, tuple]:
+    """Every PARAM_VALUE of one PARAM_REQUEST_LIST: name -> (value, type, index, count); a
+    TimeoutError if the stream stops short."""
+    link.mav.param_request_list_send(sysid, 1)
+    values: dict[str, tuple] = {}
+    while True:
+        msg = link.recv_match(type="PARAM_VALUE", blocking=True, timeout=timeout)
+        if msg is None:
+            raise TimeoutError(f"PARAM_REQUEST_LIST stopped after {len(values)} values")
+        values[msg.param_id] = (msg.param_value, msg.param_type, msg.param_index, msg.param_count)
+        if len(values) == msg.param_count:
+            return values
+
+
 @dataclass
 class FtpDownload:
     """What one download took: its bytes and how many requests of each kind it sent."""

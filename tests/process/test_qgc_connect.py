@@ -23,23 +23,17 @@ from __future__ import annotations
 import numpy as np
 from pymavlink import mavutil
 
-from tools.qgc_connect import ROUTINE_REQUESTS, FtpClient, decode_param_pck, request_message
+from tools.qgc_connect import (
+    ROUTINE_REQUESTS,
+    FtpClient,
+    decode_param_pck,
+    param_request_list,
+    request_message,
+)
 
 mav = mavutil.mavlink
 PARAM_KINDS = {mav.MAV_PARAM_TYPE_INT32: 3, mav.MAV_PARAM_TYPE_REAL32: 4}
 """PARAM_VALUE's type and the AP_Param type param.pck gives the same parameter."""
-
-
-def param_request_list(link, sysid: int, timeout: float = 30.0) -> dict[str, tuple]:
-    """Every PARAM_VALUE of one PARAM_REQUEST_LIST: name -> (value, type, index, count)."""
-    link.mav.param_request_list_send(sysid, 1)
-    values: dict[str, tuple] = {}
-    while True:
-        msg = link.recv_match(type="PARAM_VALUE", blocking=True, timeout=timeout)
-        assert msg is not None, f"PARAM_REQUEST_LIST stopped after {len(values)} values"
-        values[msg.param_id] = (msg.param_value, msg.param_type, msg.param_index, msg.param_count)
-        if len(values) == msg.param_count:
-            return values
 
 
 def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_transfer(stack):
