@@ -50,7 +50,8 @@ UNKNOWN_COMMAND, FILE_PROTECTED, FILE_NOT_FOUND = 7, 9, 10
 
 PARAM_FILE = "@PARAM/param.pck"
 SESSIONS_MAX = 8
-"""Open sessions kept; past that the least recently used idle one is closed for a new one."""
+"""Open sessions kept, all senders together; past that the least recently used one, if idle,
+is closed for a new one."""
 SESSION_IDLE_S = 3.0
 """A session silent this long may be taken over (ArduPilot's FTP_SESSION_TIMEOUT)."""
 BLOCK = DATA_MAX
