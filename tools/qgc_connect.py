@@ -106,7 +106,9 @@ def decode_param_pck(data: bytes) -> PckFile:
     return PckFile(magic, count, total, params)
 
 
-def request_message(link, sysid: int, msgid: int, wait_for: str | None = None):
+def request_message(
+    link, sysid: int, msgid: int, wait_for: str | None = None
+) -> tuple[object | None, object | None]:
     """MAV_CMD_REQUEST_MESSAGE as Vehicle::requestMessage sends it: (the ack, the message
     asked for if ``wait_for`` names it); the ack is None if none came after every try."""
     for attempt in range(COMMAND_TRIES):
