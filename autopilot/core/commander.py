@@ -53,6 +53,8 @@ PARAMETERS = (
         "",
         "what AUTO does once the mission is complete: 0 hold position, 1 surface",
         integer=True,
+        field="surface_at_end",
+        convert=bool,
     ),
 )
 
@@ -112,9 +114,6 @@ class Commander:
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return PARAMETERS
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        self.surface_at_end = value == 1
 
     # -- inputs -----------------------------------------------------------------------------
 

@@ -73,11 +73,38 @@ def gain_parameters(gains: dict[str, AxisGains]) -> tuple[ParamSpec, ...]:
     for axis in AXES:
         g, tag = gains[axis], axis.upper()
         specs += [
-            declare(f"ADRC_{tag}_WC", g.wc, 0.05, 50.0, "rad/s", f"{axis}: closed-loop bandwidth"),
-            declare(f"ADRC_{tag}_W0", g.w0, 0.1, 500.0, "rad/s", f"{axis}: observer bandwidth"),
-            declare(f"ADRC_{tag}_B0", g.b0, 1e-6, 10.0, B0_UNITS[axis], f"{axis}: input gain, 1/m"),
-        ]
+            declare(f"ADRC_{tag}_WC", g.wc, 0.05, 50.0, "rad/s", f"{axis}: closed-loop bandwidth",
+                    field=f"tuning.{axis}.wc"),
+            declare(f"ADRC_{tag}_W0", g.w0, 0.1, 500.0, "rad/s", f"{axis}: observer bandwidth",
+                    field=f"tuning.{axis}.w0"),
+            declare(f"ADRC_{tag}_B0", g.b0, 1e-6, 10.0, B0_UNITS[axis], f"{axis}: input gain, 1/m",
+                    field=f"tuning.{axis}.b0"),
+        ]  # fmt: skip
     return tuple(specs)
+
+
+def _gain(name: str) -> property:
+    """One of the loop's AxisGains as a field: setting it retunes the loop (bumplessly), and
+    a gain the loop cannot fly raises ValueError with the loop unchanged."""
+
+    def get(self: AxisTuning) -> float:
+        return getattr(self.loop.gains, name)
+
+    def set_(self: AxisTuning, value: float) -> None:
+        self.loop.retune(replace(self.loop.gains, **{name: value}))
+
+    return property(get, set_, doc=f"the loop's {name}")
+
+
+class AxisTuning:
+    """One axis loop's gains as the fields its ADRC_<AXIS>_* parameters set."""
+
+    wc = _gain("wc")
+    w0 = _gain("w0")
+    b0 = _gain("b0")
+
+    def __init__(self, loop: AxisLaw) -> None:
+        self.loop = loop
 
 
 class MotionController:
@@ -103,6 +130,8 @@ class MotionController:
         self._unreported: list[ThrusterFailure] = []
         self._flying = False
         self._countdown = monitor.ticks_per_sample if monitor is not None else 0
+        self.tuning = {a: AxisTuning(axes[a]) for a in AXES}
+        """Each axis' gains as parameter fields (``gain_parameters``)."""
         self._parameters = gain_parameters({a: axes[a].gains for a in AXES})
         self.capacity = self._capacity()
         """The largest body-frame force and moment of each axis alone (a full stick)."""
@@ -114,14 +143,6 @@ class MotionController:
         reach = 1e9  # more than any thruster set gives: the allocation scales it to the limit
         units = ((reach, 0, 0, 0), (0, reach, 0, 0), (0, 0, reach, 0), (0, 0, 0, reach))
         return tuple(abs(self.allocator.allocate(u).force[i]) for i, u in enumerate(units))
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        """Retune one gain of one axis; an unstable or impossible gain raises ValueError."""
-        _, tag, which = name.split("_")
-        axis = tag.lower()
-        g = self.axes[axis].gains
-        changed = {"WC": "wc", "W0": "w0", "B0": "b0"}[which]
-        self.axes[axis].retune(replace(g, **{changed: value}))
 
     def reset(self, fix: NavFix) -> None:
         """Start every observer at the measured pose, at rest."""

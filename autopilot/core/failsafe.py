@@ -28,39 +28,12 @@ from dataclasses import dataclass
 from enum import IntEnum
 from typing import TYPE_CHECKING
 
-from autopilot.core.parameters import ParamSpec, declare
+from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 from auvlink.mavlink.statustext import NAV_FAILSAFE_TEXT
 from auvlink.records import BatteryReading
 
 if TYPE_CHECKING:
     from auvlink.vehicle import BatterySpec  # the type only: loading a vehicle is I/O
-
-PARAMETERS = (
-    declare(
-        "FS_NAV_TIMEOUT", 1.0, 0.1, 60.0, "s", "navigation fix lost after this long without one"
-    ),
-    declare("FS_GCS_TIMEOUT", 5.0, 0.5, 120.0, "s", "ground station lost after this long unheard"),
-    declare(
-        "FS_GCS_ENABLE",
-        1,
-        0,
-        4,
-        "",
-        "on ground-station loss: 0 off, 1 warn, 2 disarm, 3 depth hold, 4 surface",
-        integer=True,
-    ),
-    declare(
-        "FS_PILOT_INPUT",
-        2,
-        0,
-        2,
-        "",
-        "on pilot-input loss: 0 off, 1 warn, 2 disarm",
-        integer=True,
-    ),
-    declare("FS_PILOT_TIMEOUT", 3.0, 0.1, 3.0, "s", "pilot input lost after this long without it"),
-)
-_DEFAULT = {spec.name: spec.default for spec in PARAMETERS}
 
 
 class GcsAction(IntEnum):
@@ -75,6 +48,32 @@ class PilotAction(IntEnum):
     OFF = 0
     WARN = 1
     DISARM = 2
+
+
+PARAMETERS = (
+    declare(
+        "FS_NAV_TIMEOUT", 1.0, 0.1, 60.0, "s", "navigation fix lost after this long without one",
+        field="nav_timeout",
+    ),
+    declare(
+        "FS_GCS_TIMEOUT", 5.0, 0.5, 120.0, "s", "ground station lost after this long unheard",
+        field="gcs_timeout",
+    ),
+    declare(
+        "FS_GCS_ENABLE", 1, 0, 4, "",
+        "on ground-station loss: 0 off, 1 warn, 2 disarm, 3 depth hold, 4 surface",
+        integer=True, field="gcs_action", convert=GcsAction,
+    ),
+    declare(
+        "FS_PILOT_INPUT", 2, 0, 2, "", "on pilot-input loss: 0 off, 1 warn, 2 disarm",
+        integer=True, field="pilot_action", convert=PilotAction,
+    ),
+    declare(
+        "FS_PILOT_TIMEOUT", 3.0, 0.1, 3.0, "s", "pilot input lost after this long without it",
+        field="pilot_timeout",
+    ),
+)  # fmt: skip
+_DEFAULT = {spec.name: spec.default for spec in PARAMETERS}
 
 
 class BatteryAction(IntEnum):
@@ -119,19 +118,24 @@ def battery_parameters(spec: BatterySpec | None) -> tuple[ParamSpec, ...]:
     actions = "0 none, 1 warn, 2 disarm, 3 surface"
     return (
         declare("BATT_LOW_VOLT", low_v, 0.0, 1000.0, "V",
-                "low battery once the voltage stays below this for BATT_LOW_TIMER (0 off)"),
+                "low battery once the voltage stays below this for BATT_LOW_TIMER (0 off)",
+                field="low_voltage"),
         declare("BATT_LOW_MAH", low_mah, 0.0, 1e7, "mAh",
-                "low battery once less than this is left of the capacity (0 off)"),
+                "low battery once less than this is left of the capacity (0 off)",
+                field="low_mah"),
         declare("BATT_CRT_VOLT", crt_v, 0.0, 1000.0, "V",
-                "critical battery once the voltage stays below this for BATT_LOW_TIMER (0 off)"),
+                "critical battery once the voltage stays below this for BATT_LOW_TIMER (0 off)",
+                field="critical_voltage"),
         declare("BATT_CRT_MAH", crt_mah, 0.0, 1e7, "mAh",
-                "critical battery once less than this is left of the capacity (0 off)"),
+                "critical battery once less than this is left of the capacity (0 off)",
+                field="critical_mah"),
         declare("BATT_LOW_TIMER", 10, 0, 120, "s",
                 "how long (simulation time) below a voltage threshold trips it; 0: never",
-                integer=True),
-        declare("BATT_FS_LOW_ACT", 1, 0, 3, "", f"on low battery: {actions}", integer=True),
+                integer=True, field="timer"),
+        declare("BATT_FS_LOW_ACT", 1, 0, 3, "", f"on low battery: {actions}", integer=True,
+                field="low_action", convert=BatteryAction),
         declare("BATT_FS_CRT_ACT", 3, 0, 3, "", f"on critical battery: {actions}",
-                integer=True),
+                integer=True, field="critical_action", convert=BatteryAction),
     )  # fmt: skip
 
 
@@ -150,8 +154,7 @@ class BatteryMonitor:
     def __init__(self, spec: BatterySpec | None = None) -> None:
         self.specs = battery_parameters(spec)
         self.capacity_mah = spec.capacity_mah if spec is not None else math.nan
-        for p in self.specs:
-            self.apply_parameter(p.name, p.default)
+        apply_defaults(self)
         self.level = BatteryLevel.NONE
         self.action = BatteryAction.NONE
         """What the last trip calls for (NONE when outranked by an earlier action)."""
@@ -163,22 +166,6 @@ class BatteryMonitor:
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return self.specs
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        if name == "BATT_LOW_VOLT":
-            self.low_voltage = value
-        elif name == "BATT_LOW_MAH":
-            self.low_mah = value
-        elif name == "BATT_CRT_VOLT":
-            self.critical_voltage = value
-        elif name == "BATT_CRT_MAH":
-            self.critical_mah = value
-        elif name == "BATT_LOW_TIMER":
-            self.timer = value
-        elif name == "BATT_FS_LOW_ACT":
-            self.low_action = BatteryAction(int(value))
-        else:
-            self.critical_action = BatteryAction(int(value))
 
     def received(self, reading: BatteryReading) -> None:
         self.reading = reading
@@ -285,21 +272,8 @@ class Failsafes:
         self.gcs_lost = False
 
     def parameters(self) -> tuple[ParamSpec, ...]:
-        return PARAMETERS + self.battery.parameters()
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        if name.startswith("BATT_"):
-            self.battery.apply_parameter(name, value)
-        elif name == "FS_NAV_TIMEOUT":
-            self.nav_timeout = value
-        elif name == "FS_GCS_TIMEOUT":
-            self.gcs_timeout = value
-        elif name == "FS_GCS_ENABLE":
-            self.gcs_action = GcsAction(int(value))
-        elif name == "FS_PILOT_TIMEOUT":
-            self.pilot_timeout = value
-        else:
-            self.pilot_action = PilotAction(int(value))
+        """The timers' and actions' parameters; the battery monitor owns its own."""
+        return PARAMETERS
 
     def fix_received(self, now: float) -> None:
         self.last_fix = now

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from autopilot.core.parameters import ParamSpec, declare
+from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 
 PWM_NEUTRAL = 1500
 PWM_SPAN = 400
@@ -30,31 +30,45 @@ MANUAL_CONTROL_FULL = 1000
 AXIS_INVALID = 32767
 """MANUAL_CONTROL's INT16_MAX: the axis is not sent."""
 
+
+def per_hundred(centi: float) -> float:
+    """cm/s (or cm/s/s), as ArduSub's pilot parameters are given, in m/s."""
+    return centi / 100.0
+
+
 PARAMETERS = (
     declare(
         "SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station that may pilot",
-        integer=True,
+        integer=True, field="my_gcs", convert=int,
     ),
     declare(
         "JS_GAIN_DEFAULT", 0.5, 0.1, 1.0, "",
         "joystick gain: a full MANUAL_CONTROL stick is this share of a full RC channel",
+        field="gain",
     ),
-    declare("PILOT_SPEED", 50.0, 10.0, 200.0, "cm/s", "horizontal speed of full stick, POSHOLD"),
+    declare(
+        "PILOT_SPEED", 50.0, 10.0, 200.0, "cm/s", "horizontal speed of full stick, POSHOLD",
+        field="speed", convert=per_hundred,
+    ),
     declare(
         "PILOT_SPEED_UP", 50.0, 10.0, 500.0, "cm/s",
         "ascent speed of full throttle stick in the depth-holding modes",
+        field="speed_up", convert=per_hundred,
     ),
     declare(
         "PILOT_SPEED_DN", 0.0, 0.0, 500.0, "cm/s",
         "descent speed of full throttle stick; 0 uses PILOT_SPEED_UP",
+        field="speed_dn", convert=per_hundred,
     ),
     declare(
         "PILOT_ACCEL_Z", 50.0, 10.0, 500.0, "cm/s/s",
         "vertical acceleration of the pilot's depth target",
+        field="accel_z", convert=per_hundred,
     ),
     declare(
         "PILOT_YAW_RATE", 15.0, 1.0, 90.0, "deg/s",
         "yaw rate of full yaw stick (in place of ArduSub's ACRO_YAW_P, made for faster craft)",
+        field="yaw_rate", convert=math.radians,
     ),
 )  # fmt: skip
 
@@ -78,45 +92,34 @@ def _clamp(v: float) -> float:
 
 
 class PilotInput:
-    """The latest sticks and the parameters that scale them."""
+    """The latest sticks and the parameters that scale them (fields set by ``PARAMETERS``)."""
+
+    my_gcs: int
+    gain: float
+    speed: float
+    """m/s of full forward or lateral stick (POSHOLD)."""
+    speed_up: float
+    """m/s of full up stick."""
+    speed_dn: float
+    """m/s of full down stick as set: 0 takes ``speed_up`` (``speed_down``)."""
+    accel_z: float
+    """m/s/s of the pilot's depth target."""
+    yaw_rate: float
+    """rad/s of full yaw stick."""
 
     def __init__(self) -> None:
         self.sticks = Sticks()
         self.heard_at = -math.inf
         """Wall-clock time of the last input (the pilot failsafe's clock)."""
-        self.my_gcs = 255
-        self.gain = 0.5
-        self.speed = 0.5
-        """m/s of full forward or lateral stick (POSHOLD)."""
-        self.speed_up = 0.5
-        self._speed_dn = 0.0
-        self.accel_z = 0.5
-        self.yaw_rate = math.radians(15.0)
-        """rad/s of full yaw stick."""
+        apply_defaults(self)
 
     @property
     def speed_down(self) -> float:
         """m/s of full down stick: PILOT_SPEED_DN, or PILOT_SPEED_UP while that is 0."""
-        return self._speed_dn if self._speed_dn > 0.0 else self.speed_up
+        return self.speed_dn if self.speed_dn > 0.0 else self.speed_up
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return PARAMETERS
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        if name == "SYSID_MYGCS":
-            self.my_gcs = int(value)
-        elif name == "JS_GAIN_DEFAULT":
-            self.gain = value
-        elif name == "PILOT_SPEED":
-            self.speed = value / 100.0
-        elif name == "PILOT_SPEED_UP":
-            self.speed_up = value / 100.0
-        elif name == "PILOT_SPEED_DN":
-            self._speed_dn = value / 100.0
-        elif name == "PILOT_ACCEL_Z":
-            self.accel_z = value / 100.0
-        else:
-            self.yaw_rate = math.radians(value)
 
     def manual_control(self, x: int, y: int, z: int, r: int, now: float) -> None:
         """MANUAL_CONTROL: x forward, y right, r clockwise in -1000..1000; z 0..1000 (500

@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping
+from functools import partial
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.parameters import ParamOwner, ParamSpec
+from autopilot.core.parameters import ParamOwner, ParamSpec, apply_parameter
 from auvlink.mavlink.statustext import statustext
 from auvlink.mavlink.values import float_bits_as_int, int_bits_as_float, looks_bytewise
 
@@ -65,8 +66,8 @@ class ParamService:
 
     ``on_change(name, callback)`` lets code react to a parameter: the callback gets
     ``(name, new_value)`` after a change and may raise ValueError to refuse the value.
-    ``for_owners`` builds the table of owners' declarations with each owner as the callback
-    of its own parameters.
+    ``for_owners`` builds the table of owners' declarations, each value applied to the field
+    its declaration binds (``autopilot.core.parameters.apply_parameter``).
     """
 
     def __init__(
@@ -102,12 +103,12 @@ class ParamService:
 
     @classmethod
     def for_owners(cls, owners: Iterable[ParamOwner], **kwargs) -> ParamService:
-        """The parameters of every owner, each owner told of its own parameters' changes."""
+        """The parameters of every owner, each value set on the field its declaration names."""
         owners = list(owners)
         service = cls([spec for owner in owners for spec in owner.parameters()], **kwargs)
         for owner in owners:
             for spec in owner.parameters():
-                service.on_change(spec.name, owner.apply_parameter)
+                service.on_change(spec.name, partial(apply_parameter, owner))
                 service.owners[spec.name] = owner
         return service
 

@@ -34,6 +34,7 @@ PARAMETERS = (
     declare(
         "BARO_SPEC_GRAV", 1.0, 0.9, 1.1, "",
         "specific gravity of the water for the depth sensor: 1.0 fresh, 1.024 salt",
+        field="specific_gravity",
     ),
 )  # fmt: skip
 
@@ -46,9 +47,6 @@ class DepthSensor:
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return PARAMETERS
-
-    def apply_parameter(self, name: str, value: float) -> None:
-        self.specific_gravity = value
 
     def pressure_hpa(self, depth: float) -> float:
         """Absolute pressure at ``depth`` m (positive down), hPa."""

@@ -12,6 +12,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from autopilot.core.commander import Commander
 from autopilot.core.failsafe import BatteryAction, BatteryLevel, Failsafes
 from autopilot.core.mission import MissionLimits
+from autopilot.core.parameters import apply_parameter
 from autopilot.mavlink.onboard import Onboard
 from auvlink.mavlink.modes import Mode
 from auvlink.records import BatteryReading
@@ -69,7 +70,7 @@ def test_a_low_voltage_counts_only_once_it_has_lasted_batt_low_timer():
 
 def test_timer_zero_means_a_voltage_never_trips():
     fs = Failsafes(battery=SPEC)
-    fs.apply_parameter("BATT_LOW_TIMER", 0)
+    apply_parameter(fs.battery, "BATT_LOW_TIMER", 0)
     assert not feed(fs, [reading(t, 1.0) for t in range(200)])
 
 
@@ -92,8 +93,8 @@ def test_critical_follows_low_and_an_unknown_charge_never_trips():
 
 def commander(low: int, critical: int) -> tuple[Commander, Failsafes]:
     fs = Failsafes(battery=SPEC)
-    fs.apply_parameter("BATT_FS_LOW_ACT", low)
-    fs.apply_parameter("BATT_FS_CRT_ACT", critical)
+    apply_parameter(fs.battery, "BATT_FS_LOW_ACT", low)
+    apply_parameter(fs.battery, "BATT_FS_CRT_ACT", critical)
     c = Commander(MissionLimits(), fs)
     fs.fix_received(0.0)
     c.observe((0.0, 0.0, 20.0, 0.0))

@@ -2,6 +2,7 @@
 
 import pytest
 
+from autopilot.core.parameters import apply_parameter
 from autopilot.core.pilot import AXIS_INVALID, PilotInput, Sticks, pwm_to_stick
 
 
@@ -10,7 +11,7 @@ def test_manual_control_is_scaled_by_the_joystick_gain_as_ardusub_does():
     pilot.manual_control(1000, -1000, 1000, 500, now=1.0)
     assert pilot.sticks == Sticks(0.5, -0.5, 0.5, 0.25)
     assert pilot.heard_at == 1.0
-    pilot.apply_parameter("JS_GAIN_DEFAULT", 1.0)
+    apply_parameter(pilot, "JS_GAIN_DEFAULT", 1.0)
     pilot.manual_control(1000, 0, 0, 0, now=2.0)
     assert pilot.sticks == Sticks(1.0, 0.0, -1.0, 0.0)  # z 0: full down
 
@@ -23,7 +24,7 @@ def test_z_500_is_neutral_and_an_invalid_axis_is_neutral():
 
 def test_out_of_range_values_are_clamped_to_full_stick():
     pilot = PilotInput()
-    pilot.apply_parameter("JS_GAIN_DEFAULT", 1.0)
+    apply_parameter(pilot, "JS_GAIN_DEFAULT", 1.0)
     pilot.manual_control(30000, -30000, -20000, 5000, now=0.0)
     assert pilot.sticks == Sticks(1.0, -1.0, -1.0, 1.0)
 
@@ -43,7 +44,7 @@ def test_rc_override_maps_ardusub_channels_and_missing_ones_are_neutral():
 
 def test_pilot_speeds_come_in_ardusub_units():
     pilot = PilotInput()
-    pilot.apply_parameter("PILOT_SPEED_UP", 80.0)  # cm/s
+    apply_parameter(pilot, "PILOT_SPEED_UP", 80.0)  # cm/s
     assert pilot.speed_up == 0.8 and pilot.speed_down == 0.8  # DN 0: the UP speed
-    pilot.apply_parameter("PILOT_SPEED_DN", 30.0)
+    apply_parameter(pilot, "PILOT_SPEED_DN", 30.0)
     assert pilot.speed_down == 0.3
