@@ -32,6 +32,8 @@ STREAM_PER_TICK = 5
 STREAM_INTERVAL_S = 0.02
 """Least time between two batches of the list stream: at most 250 PARAM_VALUE/s."""
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
 ParamCallback = Callable[[str, float], None]
 
 
@@ -45,7 +47,12 @@ def mav_type(spec: ParamSpec) -> int:
 
 
 def coerce(spec: ParamSpec, value: float) -> float:
-    """The value as stored (float32-exact, or int), or ParamRefused saying why not."""
+    """The value as stored (float32-exact, or int), or ParamRefused saying why not.
+
+    A real value is judged as PARAM_SET carries it, in float32, against bounds rounded to
+    float32 too: the wire's 1.1 is 1.10000002, above the declared 1.1, yet it is the bound
+    (QGroundControl and MAVProxy send the bound so). A bound's float32 is stored as the bound.
+    """
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParamRefused(f"{spec.name}: {value!r} is not a number")
     if not math.isfinite(value):
@@ -53,12 +60,18 @@ def coerce(spec: ParamSpec, value: float) -> float:
     if spec.integer:
         if value != int(value):
             raise ParamRefused(f"{spec.name}: {value:g} is not an integer")
-        value = int(value)
-    elif spec.min <= value <= spec.max:
-        value = float(str(np.float32(value)))  # what PARAM_VALUE can carry, shortest form
-    if not spec.min <= value <= spec.max:
+        stored = int(value)
+        in_range = spec.min <= stored <= spec.max
+    elif abs(value) > FLOAT32_MAX:
+        stored, in_range = value, False
+    else:
+        wire = np.float32(value)
+        in_range = np.float32(spec.min) <= wire <= np.float32(spec.max)
+        # what PARAM_VALUE can carry, in its shortest form, and never past a bound
+        stored = min(max(float(str(wire)), spec.min), spec.max)
+    if not in_range:
         raise ParamRefused(f"{spec.name}: {value:g} is out of range [{spec.min:g}, {spec.max:g}]")
-    return value
+    return stored
 
 
 class ParamService:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import struct
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -231,5 +232,23 @@ def test_a_parameter_never_leaves_its_range(name, value):
     assert values(reply, name)  # always answered
     new = service.get(name)
     assert spec.min <= new <= spec.max
-    if not (math.isfinite(value) and spec.min <= value <= spec.max):
+    f32 = np.float32
+    if not (math.isfinite(value) and f32(spec.min) <= f32(value) <= f32(spec.max)):
         assert new == old
+
+
+@pytest.mark.parametrize("bound", ["min", "max"])
+def test_every_declared_bound_sent_as_float32_is_taken(bound):
+    """A ground station sends the documented bound as float32 (1.1 arrives as 1.10000002):
+    it is accepted, and the bound itself is stored. At 500 Hz every owner can fly every
+    bound (at 100 Hz an observer bandwidth of 500 rad/s is beyond the sample rate)."""
+    onboard = Onboard.build(AUV, rate_hz=500.0)
+    service = onboard.params
+    wire = Wire()
+    for spec in service.specs:
+        value = getattr(spec, bound)
+        sent = float(np.float32(value))
+        answers = wire.ask(service, param_set(spec.name, sent, kind=mav_type(spec)))
+        assert texts(answers) == [], (spec.name, sent)
+        assert service.get(spec.name) == value, spec.name
+        assert values(answers, spec.name) == [pytest.approx(value, rel=1e-7)]
