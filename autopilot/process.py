@@ -9,8 +9,10 @@ thruster monitor have to say; then answer the simulator, then publish.
 
 from __future__ import annotations
 
+import select
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,7 +25,7 @@ from autopilot.core.trajectory import ReferenceSample
 from autopilot.mavlink import reports, telemetry
 from autopilot.mavlink.ground_station import GroundStationService
 from autopilot.mavlink.onboard import Onboard
-from autopilot.scheduler import Scheduler
+from autopilot.scheduler import Ready, Scheduler, Timebase
 from autopilot.sim_link import SimulatorLink
 from autopilot.state_dir import StateDir, StateFileError
 from autopilot.timing import LoopTimer
@@ -136,6 +138,26 @@ class AutopilotProcess:
             }
         )
 
+    # -- what the scheduler runs (autopilot.scheduler.Scheduled) -------------------------------
+
+    def timebase(self) -> Timebase:
+        sim = self.sim
+        if sim.lockstep:
+            return Timebase.LOCKSTEP
+        return Timebase.SIM if sim.sim_clock else Timebase.WALL
+
+    def wait(self, timeout: float) -> Ready:
+        sim, gcs = self.sim.endpoint.sock, self.gcs.sock
+        ready, _, _ = select.select([sim, gcs], [], [], timeout)
+        return Ready(sim in ready, gcs in ready)
+
+    def receive(self, timeout: float = 0.0, spin: float = 0.0) -> Iterator[float]:
+        endpoint = self.sim.endpoint
+        msgs = endpoint.wait_recv(timeout, spin) if timeout > 0.0 else endpoint.recv()
+        for msg in msgs:
+            if self.sim.take(msg, time.monotonic()):
+                yield self.sim.sim_t
+
     # -- the control tick ---------------------------------------------------------------------
 
     def tick(self, t: float, scheduled: float) -> None:
@@ -159,7 +181,7 @@ class AutopilotProcess:
             self._unpublished = (t, ref, out)
         self.timer.record(scheduled, started, time.monotonic())
 
-    def answer(self) -> None:
+    def _answer(self) -> None:
         """The actuator answer to the newest sample (zero thrust unless armed and flying)."""
         v = self.onboard
         armed = v.commander.armed
@@ -176,7 +198,9 @@ class AutopilotProcess:
         self._unpublished_battery = reading
 
     def publish(self) -> None:
-        """The bus topics of the last tick (after the answer: off the critical path)."""
+        """The answer to the newest sample, then the bus topics of the last tick (after the
+        answer: off the critical path)."""
+        self._answer()
         if self._unpublished_battery is not None:
             reading, self._unpublished_battery = self._unpublished_battery, None
             self.output.publish_power(reading, self.onboard.failsafes.battery.level)

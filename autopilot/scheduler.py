@@ -1,7 +1,9 @@
 """When the control loops run: on the wall clock, or on simulation time.
 
 Real time: the loops run at ``--rate`` on the wall clock with absolute deadlines (sleep until
-1 ms before, then spin: ``time.sleep`` oversleeps ~0.1 ms), on the latest fix.
+1 ms before, then spin: ``time.sleep`` oversleeps ~0.1 ms), on the latest fix. A tick more
+than a period late is not made up: the deadlines skip to the next one still ahead, on the
+same grid.
 
 Simulation clock (the simulator's HEARTBEAT says its time is not the wall's: lockstep, or a
 speedup other than 1): the samples drive the loop. Every sample is answered at once; a control
@@ -11,25 +13,29 @@ while the simulator is talking (waking a sleeping process costs ~35 us a datagra
 times the whole raw exchange) and sleeps while it is silent.
 
 Between turns, the ground link and the failsafes are looked at every ``GCS_POLL`` of wall time.
+
+The scheduler knows what it runs only through ``Scheduled`` (as PX4's ``ScheduledWorkItem``
+knows only ``Run()``): its links' readiness, the simulator's samples, the tick, the answer and
+the housekeeping; and its time only through a ``Clock``, so a test can run it on a fake one.
 """
 
 from __future__ import annotations
 
+import enum
 import math
-import select
 import time
-from typing import TYPE_CHECKING
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Protocol
 
-from auvlink.cli import StopSignal
 from auvlink.mavlink.simlink import LOCKSTEP_SPIN
-
-if TYPE_CHECKING:
-    from autopilot.process import AutopilotProcess
 
 SPIN_MARGIN = 0.001
 """Sleep until this long before a deadline, then spin (time.sleep oversleeps ~0.1 ms)."""
 GCS_POLL = 0.002
 """On the simulation clock, how often the ground link and the failsafes are looked at."""
+LOCKSTEP_WAIT = 0.005
+"""Longest wait for a lockstep sample, so the slice still looks at its deadline."""
 SIM_SILENT = 0.05
 """Seconds without a sample after which a lockstep autopilot stops polling for the next."""
 TICK_EARLY_S = 1e-9
@@ -39,75 +45,157 @@ SIM_CLOCK_RESET_TICKS = 10
 clock went back (a restarted simulator): tick at once and schedule from it."""
 
 
+class Timebase(enum.Enum):
+    """What paces the loop, as the simulator's HEARTBEAT says."""
+
+    WALL = "wall"
+    """Real time: the wall clock's deadlines."""
+    SIM = "sim"
+    """The simulator's clock, not the wall's (a speedup): the samples, as they come."""
+    LOCKSTEP = "lockstep"
+    """The simulator waits for each answer: the samples, polled for while it talks."""
+
+
+@dataclass(frozen=True, slots=True)
+class Ready:
+    """Which links have something to read."""
+
+    sim: bool = False
+    gcs: bool = False
+
+
+class Scheduled(Protocol):
+    """What the scheduler runs: one vehicle's links and turns."""
+
+    def timebase(self) -> Timebase:
+        """What paces the loop now."""
+        ...
+
+    def wait(self, timeout: float) -> Ready:
+        """Wait up to ``timeout`` seconds for either link to have something to read."""
+        ...
+
+    def receive(self, timeout: float = 0.0, spin: float = 0.0) -> Iterable[float]:
+        """The simulator's new samples, taken one at a time as they are iterated: the
+        simulation time of each. Waits up to ``timeout`` for the first (polling for ``spin``
+        of it); a sample is taken only when the one before it has been answered."""
+        ...
+
+    def tick(self, t: float, scheduled: float) -> None:
+        """One control step on the newest sample (simulation time ``t``), due at wall time
+        ``scheduled``."""
+        ...
+
+    def publish(self) -> None:
+        """Answer the newest sample, then publish the tick's records."""
+        ...
+
+    def serve_gcs(self, now: float) -> None:
+        """Take what the ground stations sent (within the turn's budget)."""
+        ...
+
+    def housekeeping(self, now: float) -> None:
+        """The failsafes, the telemetry, the timers between turns."""
+        ...
+
+
+class Clock(Protocol):
+    """The wall clock the scheduler reads and spins on."""
+
+    def now(self) -> float: ...
+
+    def spin_until(self, deadline: float) -> None: ...
+
+
+class Stoppable(Protocol):
+    def check(self) -> None:
+        """Raise to end the run (auvlink.cli.StopSignal: on SIGINT or SIGTERM)."""
+        ...
+
+
+class MonotonicClock:
+    """``time.monotonic``; spinning polls it."""
+
+    now = staticmethod(time.monotonic)
+
+    @staticmethod
+    def spin_until(deadline: float) -> None:
+        while time.monotonic() < deadline:
+            pass
+
+
 class Scheduler:
-    """Runs the process's ticks, answers and housekeeping until a stop signal."""
+    """Runs the ticks, answers and housekeeping of a ``Scheduled`` until a stop."""
 
-    def __init__(self, process: AutopilotProcess, period: float) -> None:
-        self.p = process
+    def __init__(self, vehicle: Scheduled, period: float, clock: Clock | None = None) -> None:
+        self.vehicle = vehicle
         self.period = period
+        self.clock = clock or MonotonicClock()
         self._next_sim_tick = 0.0
+        self._sim_t = 0.0
+        """Simulation time of the newest sample (real time ticks on it)."""
+        self._heard = -math.inf
+        """Wall-clock time the simulator last sent a sample."""
 
-    def run(self, stop: StopSignal) -> None:
-        p, sim = self.p, self.p.sim
-        next_tick = time.monotonic()
+    def run(self, stop: Stoppable) -> None:
+        v, clock = self.vehicle, self.clock
+        next_tick = clock.now()
         while True:
             stop.check()
-            now = time.monotonic()
-            if sim.lockstep:
+            now = clock.now()
+            timebase = v.timebase()
+            if timebase is Timebase.LOCKSTEP:
                 self._lockstep_slice(now + GCS_POLL)
-            elif sim.sim_clock:  # the samples tick the loop (_take), as they come
+            elif timebase is Timebase.SIM:  # the samples tick the loop (_take), as they come
                 self._wait(now + GCS_POLL)
             else:
                 if now >= next_tick:
-                    p.tick(sim.sim_t, scheduled=next_tick)
-                    p.answer()
-                    p.publish()
+                    v.tick(self._sim_t, scheduled=next_tick)
+                    v.publish()
                     next_tick += self.period
                     if now - next_tick > self.period:
                         next_tick += self.period * math.ceil((now - next_tick) / self.period)
                 self._wait(next_tick)
-            p.housekeeping(time.monotonic())
+            v.housekeeping(clock.now())
 
-    def _take(self, msgs: list) -> None:
+    def _take(self, samples: Iterable[float]) -> None:
         """Samples from the simulator; on the simulation clock each one ticks and is answered."""
-        p, sim = self.p, self.p.sim
-        for msg in msgs:
-            if not sim.take(msg, time.monotonic()) or not sim.sim_clock:
+        v, clock = self.vehicle, self.clock
+        for t in samples:
+            self._sim_t = t
+            self._heard = clock.now()
+            if v.timebase() is Timebase.WALL:
                 continue
-            t = sim.sim_t
             due = self._next_sim_tick
             if t >= due - TICK_EARLY_S or t < due - SIM_CLOCK_RESET_TICKS * self.period:
-                p.tick(t, scheduled=time.monotonic())
+                v.tick(t, scheduled=clock.now())
                 self._next_sim_tick = t + self.period
-            p.answer()
-            p.publish()
+            v.publish()
 
     def _lockstep_slice(self, deadline: float) -> None:
         """Answer the simulator until ``deadline``, polling for its next sample while it is
         talking (a silent simulator, e.g. a dead one, is waited for asleep)."""
-        sim = self.p.sim
-        while sim.lockstep:
-            now = time.monotonic()
-            spin = LOCKSTEP_SPIN if now - sim.last_wall < SIM_SILENT else 0.0
-            self._take(sim.endpoint.wait_recv(spin=spin))
-            if time.monotonic() >= deadline:
+        v, clock = self.vehicle, self.clock
+        while v.timebase() is Timebase.LOCKSTEP:
+            now = clock.now()
+            spin = LOCKSTEP_SPIN if now - self._heard < SIM_SILENT else 0.0
+            self._take(v.receive(timeout=LOCKSTEP_WAIT, spin=spin))
+            if clock.now() >= deadline:
                 break
-        self.p.serve_gcs(time.monotonic())
+        v.serve_gcs(clock.now())
 
     def _wait(self, deadline: float) -> None:
         """Serve the links until ``deadline``; in real time spin the last millisecond."""
-        sim_sock, gcs_sock = self.p.sim.endpoint.sock, self.p.gcs.sock
-        socks = [sim_sock, gcs_sock]
+        v, clock = self.vehicle, self.clock
         while True:
-            remaining = deadline - time.monotonic()
+            remaining = deadline - clock.now()
             if remaining <= 0:
                 return
-            ready, _, _ = select.select(socks, [], [], max(0.0, remaining - SPIN_MARGIN))
-            if sim_sock in ready:
-                self._take(self.p.sim.endpoint.recv())
-            if gcs_sock in ready:
-                self.p.serve_gcs(time.monotonic())
-            if not ready and remaining <= SPIN_MARGIN:
-                while time.monotonic() < deadline:
-                    pass
+            ready = v.wait(max(0.0, remaining - SPIN_MARGIN))
+            if ready.sim:
+                self._take(v.receive())
+            if ready.gcs:
+                v.serve_gcs(clock.now())
+            if not (ready.sim or ready.gcs) and remaining <= SPIN_MARGIN:
+                clock.spin_until(deadline)
                 return

@@ -27,6 +27,7 @@ from autopilot.core.controller import (
     MotionController,
     make_controller,
 )
+from autopilot.core.depth_sensor import DepthSensor
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
@@ -35,7 +36,6 @@ from autopilot.mavlink.mission_service import MissionService
 from autopilot.mavlink.param_service import ParamService
 from autopilot.mavlink.streams import StreamScheduler
 from autopilot.mavlink.telemetry import DEFAULT_STREAMS
-from autopilot.mavlink.telemetry.scaled_pressure2 import DepthSensor
 from auvlink.geo import GeoOrigin, GeoPoint
 from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.mission_items import home_item as home_mission_item

@@ -11,9 +11,9 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.controller import ControlOutput
+from autopilot.core.depth_sensor import PASCAL_PER_METRE, SURFACE_PRESSURE_HPA
 from autopilot.mavlink import telemetry
 from autopilot.mavlink.onboard import Onboard
-from autopilot.mavlink.telemetry.scaled_pressure2 import PASCAL_PER_METRE, SURFACE_PRESSURE_HPA
 from autopilot.mavlink.telemetry.vfr_hud import heave_capacity
 from auvlink.mavlink.motor_frames import FRAMES
 from auvlink.records import BatteryReading, NavFix
