@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Mapping
+from functools import partial
 
 import numpy as np
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.parameters import ParamOwner, ParamSpec
+from autopilot.core.parameters import ParamOwner, ParamSpec, apply_parameter
 from auvlink.mavlink.statustext import statustext
 from auvlink.mavlink.values import float_bits_as_int, int_bits_as_float, looks_bytewise
 
@@ -30,6 +31,8 @@ STREAM_PER_TICK = 5
 """PARAM_VALUEs of a list request sent per ``tick``."""
 STREAM_INTERVAL_S = 0.02
 """Least time between two batches of the list stream: at most 250 PARAM_VALUE/s."""
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 ParamCallback = Callable[[str, float], None]
 
@@ -44,7 +47,12 @@ def mav_type(spec: ParamSpec) -> int:
 
 
 def coerce(spec: ParamSpec, value: float) -> float:
-    """The value as stored (float32-exact, or int), or ParamRefused saying why not."""
+    """The value as stored (float32-exact, or int), or ParamRefused saying why not.
+
+    A real value is judged as PARAM_SET carries it, in float32, against bounds rounded to
+    float32 too: the wire's 1.1 is 1.10000002, above the declared 1.1, yet it is the bound
+    (QGroundControl and MAVProxy send the bound so). A bound's float32 is stored as the bound.
+    """
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParamRefused(f"{spec.name}: {value!r} is not a number")
     if not math.isfinite(value):
@@ -52,12 +60,18 @@ def coerce(spec: ParamSpec, value: float) -> float:
     if spec.integer:
         if value != int(value):
             raise ParamRefused(f"{spec.name}: {value:g} is not an integer")
-        value = int(value)
-    elif spec.min <= value <= spec.max:
-        value = float(str(np.float32(value)))  # what PARAM_VALUE can carry, shortest form
-    if not spec.min <= value <= spec.max:
+        stored = int(value)
+        in_range = spec.min <= stored <= spec.max
+    elif abs(value) > FLOAT32_MAX:
+        stored, in_range = value, False
+    else:
+        wire = np.float32(value)
+        in_range = np.float32(spec.min) <= wire <= np.float32(spec.max)
+        # what PARAM_VALUE can carry, in its shortest form, and never past a bound
+        stored = min(max(float(str(wire)), spec.min), spec.max)
+    if not in_range:
         raise ParamRefused(f"{spec.name}: {value:g} is out of range [{spec.min:g}, {spec.max:g}]")
-    return value
+    return stored
 
 
 class ParamService:
@@ -65,8 +79,8 @@ class ParamService:
 
     ``on_change(name, callback)`` lets code react to a parameter: the callback gets
     ``(name, new_value)`` after a change and may raise ValueError to refuse the value.
-    ``for_owners`` builds the table of owners' declarations with each owner as the callback
-    of its own parameters.
+    ``for_owners`` builds the table of owners' declarations, each value applied to the field
+    its declaration binds (``autopilot.core.parameters.apply_parameter``).
     """
 
     def __init__(
@@ -102,12 +116,12 @@ class ParamService:
 
     @classmethod
     def for_owners(cls, owners: Iterable[ParamOwner], **kwargs) -> ParamService:
-        """The parameters of every owner, each owner told of its own parameters' changes."""
+        """The parameters of every owner, each value set on the field its declaration names."""
         owners = list(owners)
         service = cls([spec for owner in owners for spec in owner.parameters()], **kwargs)
         for owner in owners:
             for spec in owner.parameters():
-                service.on_change(spec.name, owner.apply_parameter)
+                service.on_change(spec.name, partial(apply_parameter, owner))
                 service.owners[spec.name] = owner
         return service
 
