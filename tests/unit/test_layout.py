@@ -1,146 +1,131 @@
-"""The layout's import rules, read from the source as the interpreter would run it.
+"""The layout's import rules (docs/architecture.md, "Packages and their rules").
 
-- The core (``autopilot/core``) and the vehicle's protocol services (``autopilot/mavlink``) do
-  no I/O: neither they nor any project module they pull in imports a socket, clock, file,
-  thread or process module. Imports under ``if TYPE_CHECKING:`` do not run and do not count.
-- ``auvlink`` is the shared layer: it imports none of the packages built on it.
-- ``groundstation`` is a client: it does not import the vehicle (``autopilot``).
+The rules are import-linter contracts in pyproject.toml (``[tool.importlinter]``): which
+package may import which, the core and the protocol services doing no I/O through any module
+they pull in, no import cycle between the modules of one package. This layer runs
+``lint-imports`` on the tree, and on a copy of it with a rule broken, so a contract that
+stopped seeing anything would fail here too. The one rule import-linter cannot express is
+checked here by reading the source: the contracts count imports under ``TYPE_CHECKING`` (a
+layer must not know the types above it, a cycle of type-only imports is still a cycle), so the
+I/O contract lets the core and the services name the vehicle file's types, and this module
+checks that such an import never runs.
 """
 
 from __future__ import annotations
 
 import ast
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PROJECT = ("autopilot", "auvlink", "sitl", "groundstation", "campaign", "tools")
-IO_MODULES = {
-    "socket", "select", "selectors", "time", "os", "io", "pathlib", "tempfile", "shutil",
-    "subprocess", "threading", "multiprocessing", "signal", "asyncio", "datetime", "sys",
-    "zenoh", "mcap", "fcntl",
-}  # fmt: skip
+LINT_IMPORTS = Path(sys.executable).parent / "lint-imports"
+PACKAGES = ("autopilot", "auvlink", "sitl", "groundstation", "campaign", "tools")
 PURE = ("autopilot/core", "autopilot/mavlink")
+TYPE_ONLY = "auvlink.vehicle"
+"""Loading a vehicle file is I/O; the pure parts may import it for its types alone."""
+LINT_TIMEOUT_S = 45
 
 
-def module_file(name: str) -> Path | None:
-    """The project file of a dotted module name (a package's __init__), None if not ours."""
-    if name.split(".")[0] not in PROJECT:
-        return None
-    base = ROOT.joinpath(*name.split("."))
-    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
-        if candidate.is_file():
-            return candidate
-    return None
+def lint_imports(root: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [str(LINT_IMPORTS), "--no-cache"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=LINT_TIMEOUT_S,
+    )
 
 
-def module_name(path: Path) -> str:
-    parts = path.relative_to(ROOT).with_suffix("").parts
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+def test_every_import_rule_is_kept():
+    result = lint_imports(ROOT)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "0 broken" in result.stdout
 
 
-def runtime_imports(path: Path) -> set[str]:
-    """Every module the file imports when it runs (relative imports resolved)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    skipped: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            skipped.update(id(n) for n in ast.walk(node))
-    package = module_name(path).rsplit(".", 1)[0] if path.name != "__init__.py" else None
-    names: set[str] = set()
-    for node in ast.walk(tree):
-        if id(node) in skipped:
-            continue
-        if isinstance(node, ast.Import):
-            names.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                anchor = (package or module_name(path)).split(".")
-                base = ".".join(anchor[: len(anchor) - node.level + 1] + ([base] if base else []))
-            names.add(base)
-            names.update(
-                f"{base}.{alias.name}"
-                for alias in node.names
-                if module_file(f"{base}.{alias.name}")
-            )
-    return names
-
-
-def project_closure(start: Path) -> dict[Path, set[str]]:
-    """Every project file ``start`` pulls in at run time, with its imports."""
-    seen: dict[Path, set[str]] = {}
-    todo = [start]
-    while todo:
-        path = todo.pop()
-        if path in seen:
-            continue
-        seen[path] = runtime_imports(path)
-        for name in seen[path]:
-            parts = name.split(".")
-            for i in range(1, len(parts) + 1):  # importing a.b.c runs a and a.b too
-                f = module_file(".".join(parts[:i]))
-                if f is not None and f not in seen:
-                    todo.append(f)
-    return seen
-
-
-def files_of(folder: str) -> list[Path]:
-    return sorted((ROOT / folder).rglob("*.py"))
-
-
-@pytest.mark.parametrize("path", [p for d in PURE for p in files_of(d)], ids=str)
-def test_the_core_and_the_protocol_services_do_no_io(path):
-    offending = {
-        f"{f.relative_to(ROOT)} imports {name}"
-        for f, names in project_closure(path).items()
-        for name in names
-        if name.split(".")[0] in IO_MODULES
-    }
-    assert not offending, sorted(offending)
-
-
-def test_the_core_does_not_reach_into_the_shell_or_the_services():
-    for path in files_of("autopilot/core"):
-        for name in runtime_imports(path):
-            if name.startswith("autopilot"):
-                assert name.startswith("autopilot.core"), f"{path.name} imports {name}"
+def _copy_of_the_tree(tmp_path: Path) -> Path:
+    for package in PACKAGES:
+        shutil.copytree(
+            ROOT / package, tmp_path / package, ignore=shutil.ignore_patterns("__pycache__")
+        )
+    shutil.copy(ROOT / "pyproject.toml", tmp_path)
+    return tmp_path
 
 
 @pytest.mark.parametrize(
-    ("folder", "forbidden"),
+    ("module", "line", "contract"),
     [
-        ("auvlink", ("autopilot", "sitl", "groundstation", "campaign", "tools")),
-        ("groundstation", ("autopilot", "tools")),
+        ("autopilot/core/ladrc.py", "import time", "the core and the protocol services do no I/O"),
+        ("autopilot/mavlink/streams.py", "import autopilot.state_dir", "in the vehicle, the shell"),
+        ("autopilot/process.py", "import sitl.dynamics", "the vehicle imports auvlink only"),
+        ("auvlink/geo.py", "import campaign.metrics", "auvlink is the shared layer"),
+        ("groundstation/link.py", "import autopilot.core.ladrc", "groundstation is a client"),
+        ("sitl/dynamics.py", "import autopilot.mavlink.streams", "the simulator imports"),
+        ("campaign/metrics.py", "import groundstation.link", "campaigns import"),
+        ("auvlink/files.py", "import auvlink.vehicle", "no import cycle"),
+        ("autopilot/core/ladrc.py", "import auvlink.geo", None),
     ],
 )
-def test_layers_import_only_downwards(folder, forbidden):
-    offending = [
-        f"{path.relative_to(ROOT)} imports {name}"
-        for path in files_of(folder)
-        for name in runtime_imports(path) | _type_only_imports(path)
-        if name.split(".")[0] in forbidden
+def test_the_rules_see_a_violation(tmp_path, module, line, contract):
+    """A copy of the tree with one import added breaks the contract named (auvlink.vehicle
+    imports auvlink.files, so the cycle); an import the rules allow breaks none."""
+    tree = _copy_of_the_tree(tmp_path)
+    path = tree / module
+    path.write_text(path.read_text(encoding="utf-8") + f"\n{line}\n", encoding="utf-8")
+    result = lint_imports(tree)
+    if contract is None:
+        assert result.returncode == 0, result.stdout + result.stderr
+        return
+    assert result.returncode == 1, result.stdout + result.stderr
+    _, _, broken = result.stdout.partition("Broken contracts")
+    assert f"\n{contract}" in broken, result.stdout
+
+
+def _runs(tree: ast.Module) -> list[ast.stmt]:
+    """The import statements that run: not those under ``if TYPE_CHECKING:``."""
+    skipped = {
+        id(inner)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+        for inner in ast.walk(node)
+    }
+    return [
+        node
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import | ast.ImportFrom) and id(node) not in skipped
     ]
-    assert not offending, offending
 
 
-def _type_only_imports(path: Path) -> set[str]:
-    """Imports under TYPE_CHECKING: a layer must not know the types above it either."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    names: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            for inner in ast.walk(node):
-                if isinstance(inner, ast.ImportFrom) and inner.module:
-                    names.add(inner.module)
-                elif isinstance(inner, ast.Import):
-                    names.update(a.name for a in inner.names)
-    return names
+def _imported(node: ast.stmt) -> list[str]:
+    """Every module the statement may import (``from a import b`` may import ``a.b``)."""
+    if isinstance(node, ast.ImportFrom):
+        base = node.module or ""
+        return [base] + [f"{base}.{alias.name}" for alias in node.names]
+    return [alias.name for alias in node.names]
 
 
-def test_the_rules_see_a_violation():
-    """The checker itself: a file that imports time is caught, through a project import too."""
-    closure = project_closure(ROOT / "autopilot" / "process.py")
-    assert "time" in closure[ROOT / "autopilot" / "scheduler.py"]
-    assert "socket" in closure[ROOT / "auvlink" / "mavlink" / "endpoint.py"]
+@pytest.mark.parametrize(
+    "path", [p for d in PURE for p in sorted((ROOT / d).rglob("*.py"))], ids=str
+)
+def test_the_pure_parts_import_the_vehicle_file_for_its_types_only(path):
+    running = [
+        f"line {node.lineno}: {name}"
+        for node in _runs(ast.parse(path.read_text(encoding="utf-8")))
+        for name in _imported(node)
+        if name == TYPE_ONLY or name.startswith(TYPE_ONLY + ".")
+    ]
+    assert not running, running
+
+
+def test_imports_under_type_checking_are_told_from_those_that_run():
+    source = (
+        "from typing import TYPE_CHECKING\n"
+        "if TYPE_CHECKING:\n"
+        "    import time\n"
+        "from auvlink import vehicle\n"
+    )
+    names = [name for node in _runs(ast.parse(source)) for name in _imported(node)]
+    assert names == ["typing", "typing.TYPE_CHECKING", "auvlink", "auvlink.vehicle"]
