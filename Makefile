@@ -45,6 +45,7 @@ paper: setup
 
 docs: setup
 	$(PY) -m tools.parameter_docs > docs/parameters.md
+	$(PY) -m tools.interface_docs
 
 # Re-pin constraints.txt from a fresh venv of the newest releases the bounds allow.
 lock:

@@ -6,16 +6,22 @@ pilot's body-frame forces on the axes the pilot drives directly. An axis the pil
 NaN in the reference (the bus then shows it as not controlled, as PX4 marks setpoints) and a
 force in ``pilot``; the other axes have a force of NaN. Horizontal x and y are driven together.
 
-``MODES`` maps each ArduSub mode number this vehicle flies to its class.
+``MODES`` maps each ArduSub mode number this vehicle flies to its class, gathered from this
+package's modules (a number two classes claim is an error at import). A mode's module docstring
+says first what the vehicle does in it, its class docstring what the sticks do there
+(docs/interfaces.md shows both).
 """
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from dataclasses import dataclass
 
 from autopilot.core.mission import MissionLimits
 from autopilot.core.pilot import PilotInput
 from autopilot.core.trajectory import Axes, ReferenceSample
+from auvlink.mavlink.modes import Mode
 
 NAN = float("nan")
 FREE: Axes = (NAN, NAN, NAN, NAN)
@@ -38,3 +44,22 @@ class Setpoint:
 
     ref: ReferenceSample
     pilot: Axes | None = None
+
+
+def _gather() -> dict[Mode, type]:
+    table: dict[Mode, type] = {}
+    for name in sorted(info.name for info in pkgutil.iter_modules(__path__)):
+        module = importlib.import_module(f"{__name__}.{name}")
+        for cls in vars(module).values():
+            if not (isinstance(cls, type) and cls.__module__ == module.__name__):
+                continue
+            number = getattr(cls, "number", None)
+            if isinstance(number, Mode):
+                if number in table:
+                    raise ImportError(f"mode {number.name} has two classes ({name})")
+                table[number] = cls
+    return table
+
+
+MODES = _gather()
+"""Every mode this vehicle flies, by its ArduSub number."""

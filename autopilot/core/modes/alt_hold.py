@@ -16,6 +16,9 @@ from auvlink.records import NavFix
 
 
 class AltHold(DepthMode):
+    """Yaw turns the heading and throttle moves the depth target (released, both are held);
+    forward and lateral are body forces."""
+
     number = Mode.ALT_HOLD
 
     def run(self, t: float, fix: NavFix) -> Setpoint:

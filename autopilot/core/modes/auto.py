@@ -18,6 +18,8 @@ from auvlink.records import NavFix
 
 
 class Auto:
+    """None: the mission flies every axis."""
+
     number = Mode.AUTO
 
     def __init__(

@@ -48,6 +48,8 @@ class GuidedTarget:
 
 
 class Guided:
+    """None: the targets a ground station or a script sends fly every axis."""
+
     number = Mode.GUIDED
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:

@@ -15,6 +15,9 @@ from auvlink.records import NavFix
 
 
 class Manual:
+    """Forward, lateral and throttle are body forces, yaw the yaw moment; neutral is zero
+    thrust."""
+
     number = Mode.MANUAL
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:

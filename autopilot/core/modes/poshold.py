@@ -19,6 +19,9 @@ from auvlink.records import NavFix
 
 
 class Poshold(DepthMode):
+    """Forward and lateral move the held point (body frame), throttle the depth, yaw the
+    heading; released, each axis brakes and holds where it stopped."""
+
     number = Mode.POSHOLD
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:

@@ -15,6 +15,9 @@ from auvlink.records import NavFix
 
 
 class Stabilize(HeadingMode):
+    """Yaw turns the heading (released, it is held); forward, lateral and throttle are body
+    forces."""
+
     number = Mode.STABILIZE
 
     def run(self, t: float, fix: NavFix) -> Setpoint:

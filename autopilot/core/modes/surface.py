@@ -21,6 +21,8 @@ from auvlink.records import NavFix
 
 
 class Surface(HeadingMode):
+    """Yaw turns the heading, forward and lateral are body forces; throttle is ignored."""
+
     number = Mode.SURFACE
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:

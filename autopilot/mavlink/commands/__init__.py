@@ -1,9 +1,10 @@
 """Command handlers, one module per family of MAV_CMD.
 
 Each module has ``HANDLERS``, a dict from MAV_CMD number to ``handler(onboard, msg) -> Reply``
-(``autopilot.mavlink.command_service``). This package gathers them, so adding a command is
-adding it to its family's module (or a new module here); a number claimed twice is an error
-at import.
+(``autopilot.mavlink.command_service``); a handler's docstring says first what the command
+does with its params (docs/interfaces.md shows it). This package gathers them, so adding a
+command is adding it to its family's module (or a new module here); a number claimed twice is
+an error at import.
 """
 
 from __future__ import annotations

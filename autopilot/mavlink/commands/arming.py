@@ -23,6 +23,9 @@ if TYPE_CHECKING:
 
 
 def arm_disarm(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """Arm (param1 exactly 1) or disarm (0); param2 21196 arms without a navigation fix and past
+    the battery check. Refused: any other param1, arming without a fresh fix or on a battery
+    below a failsafe threshold. Arming gives back the thrusters the monitor dropped."""
     c = v.commander
     was_armed = c.armed
     if msg.param1 == 1.0:

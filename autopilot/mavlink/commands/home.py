@@ -21,6 +21,9 @@ if TYPE_CHECKING:
 
 
 def set_home(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """Home, where RETURN_TO_LAUNCH goes: param1 1 is here, 0 the location in param5, param6,
+    param7 (COMMAND_INT: x, y, z; all 0: here); HOME_POSITION follows the ack. Refused: another
+    param1, no estimate yet for here, not a location."""
     lat, lon, alt, _ = location(msg)
     if msg.param1 not in (0.0, 1.0):  # NaN too: never taken for "here"
         return Reply.of(Outcome(False, "Home refused: param1 must be 1 (here) or 0 (a place)"))

@@ -41,7 +41,9 @@ def _streamable(v: Onboard, msgid_param: float) -> str | None:
 
 
 def set_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """param2: -1 stops the stream, 0 restores its default, > 0 is the interval in us."""
+    """Stream message param1 every param2 us of simulation time (under its wall cap); 0 restores
+    its default rate, -1 stops it. HEARTBEAT and a message the vehicle cannot send are refused
+    without a text."""
     name = _streamable(v, msg.param1)
     if name is None:
         return REFUSED
@@ -58,6 +60,7 @@ def set_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
 
 
 def get_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """MESSAGE_INTERVAL after the ack: message param1's interval, us (-1: not streamed)."""
     name = _streamable(v, msg.param1)
     if name is None:
         return REFUSED
@@ -75,14 +78,17 @@ def _send_message(v: Onboard, name: str, what: float) -> Reply:
 
 
 def request_message(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """Message param1, once, after the ack; refused when the vehicle cannot send it now."""
     return _send_message(v, message_name(msg.param1), msg.param1)
 
 
 def get_home_position(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """HOME_POSITION after the ack."""
     return _send_message(v, "HOME_POSITION", msg.param1)
 
 
 def request_autopilot_capabilities(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """AUTOPILOT_VERSION after the ack."""
     return _send_message(v, "AUTOPILOT_VERSION", msg.param1)
 
 

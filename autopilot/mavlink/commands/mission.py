@@ -22,7 +22,8 @@ if TYPE_CHECKING:
 
 
 def mission_start(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """AUTO from param1's item, jump counts cleared."""
+    """AUTO from item param1 (0: from the start), DO_JUMP counts cleared; param2 0 or the last
+    item. Refused: no mission, an item it has not, a param2 that would end the mission early."""
     first, last = whole_number(msg.param1), whole_number(msg.param2)
     if first is None:
         return Reply.of(Outcome(False, f"Mission start refused: param1 {msg.param1:g} is no item"))
@@ -35,6 +36,8 @@ def mission_start(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
 
 
 def set_mission_current(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """Item param1 is flown next, as MISSION_SET_CURRENT; param2 1 clears the DO_JUMP counts
+    (MAVLink's "reset mission"), 0 keeps them. Refused: no such item, param2 not 0 or 1."""
     seq = whole_number(msg.param1)
     if msg.param2 not in (0.0, 1.0):
         return Reply.of(Outcome(False, "param2 (reset jumps) must be 0 or 1"))

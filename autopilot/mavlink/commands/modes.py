@@ -24,6 +24,9 @@ def set_mode(v: Onboard, base: float, custom: float, sub: float = 0.0) -> Reply:
 
 
 def do_set_mode(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """Enter the mode param2 (custom_mode) names, param1 (base_mode) with CUSTOM_MODE_ENABLED,
+    param3 PX4's sub-mode under custom_mode 4 (see Modes). Refused: AUTO without a mission, a
+    mode this vehicle does not fly."""
     return set_mode(v, msg.param1, msg.param2, msg.param3)
 
 

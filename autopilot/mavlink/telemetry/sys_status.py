@@ -1,5 +1,6 @@
-"""SYS_STATUS: which sensors the vehicle has and whether they are healthy, the loop's load,
-the battery.
+"""SYS_STATUS: which sensors the vehicle has and whether they are healthy, the loop's load
+(median compute time over the control period, permille), the battery's newest reading, and in
+errors_comm the datagrams that did not parse on both links.
 
 The simulated vehicle gives position and heading only, so no gyro or accelerometer is
 claimed. The fix's sensors and the pre-arm check are healthy while fixes arrive, which is
