@@ -31,6 +31,7 @@ LINT_TIMEOUT_S = 45
 
 
 def lint_imports(root: Path) -> subprocess.CompletedProcess[str]:
+    assert LINT_IMPORTS.is_file(), f"{LINT_IMPORTS} is missing: make setup installs it"
     return subprocess.run(
         [str(LINT_IMPORTS), "--no-cache"],
         cwd=root,

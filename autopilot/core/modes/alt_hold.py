@@ -16,8 +16,8 @@ from auvlink.records import NavFix
 
 
 class AltHold(DepthMode):
-    """Yaw turns the heading and throttle moves the depth target (released, both are held);
-    forward and lateral are body forces."""
+    """Yaw turns the heading as in STABILIZE, throttle moves the depth target at PILOT_SPEED_UP /
+    PILOT_SPEED_DN (released, both are held); forward and lateral are body forces."""
 
     number = Mode.ALT_HOLD
 

@@ -15,8 +15,8 @@ from auvlink.records import NavFix
 
 
 class Manual:
-    """Forward, lateral and throttle are body forces, yaw the yaw moment; neutral is zero
-    thrust."""
+    """Forward, lateral and throttle are body forces, yaw the yaw moment (a full stick: the largest
+    the thrusters give on that axis, times the joystick gain); neutral is zero thrust."""
 
     number = Mode.MANUAL
 

@@ -19,8 +19,8 @@ from auvlink.records import NavFix
 
 
 class Poshold(DepthMode):
-    """Forward and lateral move the held point (body frame), throttle the depth, yaw the
-    heading; released, each axis brakes and holds where it stopped."""
+    """Forward and lateral move the held point at up to PILOT_SPEED (body frame), throttle the
+    depth, yaw the heading; released, each axis brakes and holds where it stopped."""
 
     number = Mode.POSHOLD
 

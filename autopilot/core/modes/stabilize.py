@@ -15,8 +15,8 @@ from auvlink.records import NavFix
 
 
 class Stabilize(HeadingMode):
-    """Yaw turns the heading (released, it is held); forward, lateral and throttle are body
-    forces."""
+    """Yaw turns the heading at up to PILOT_YAW_RATE (released, it is held); forward, lateral
+    and throttle are body forces."""
 
     number = Mode.STABILIZE
 

@@ -21,7 +21,8 @@ from auvlink.records import NavFix
 
 
 class Surface(HeadingMode):
-    """Yaw turns the heading, forward and lateral are body forces; throttle is ignored."""
+    """Yaw turns the heading; forward and lateral are body forces (neutral: it rises where the
+    water takes it); throttle is ignored."""
 
     number = Mode.SURFACE
 

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
     """Fly in GUIDED to latitude, longitude in param5, param6 (COMMAND_INT: x, y x 1e7), altitude
     in param7 / z (m, negative below the surface): param1 the speed, m/s (negative or NaN: the
-    default), param2 bit CHANGE_MODE enters GUIDED first, param4 the heading, deg (NaN: along
+    cruise speed), param2 bit CHANGE_MODE enters GUIDED first, param4 the heading, deg (NaN: along
     the leg). Refused: not in GUIDED without CHANGE_MODE, a terrain or local frame, a speed
     above the vehicle's, not a location."""
     lat, lon, alt, frame = location(msg)

@@ -22,8 +22,9 @@ if TYPE_CHECKING:
 
 
 def mission_start(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """AUTO from item param1 (0: from the start), DO_JUMP counts cleared; param2 0 or the last
-    item. Refused: no mission, an item it has not, a param2 that would end the mission early."""
+    """AUTO from item param1 (0: from the start; under ArduPilot's convention item 0 is home, so
+    item 1), DO_JUMP counts cleared; param2 0 or the last item. Refused: no mission, an item it
+    has not, a param2 that would end the mission early."""
     first, last = whole_number(msg.param1), whole_number(msg.param2)
     if first is None:
         return Reply.of(Outcome(False, f"Mission start refused: param1 {msg.param1:g} is no item"))
