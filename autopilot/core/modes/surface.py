@@ -21,6 +21,9 @@ from auvlink.records import NavFix
 
 
 class Surface(HeadingMode):
+    """Yaw turns the heading; forward and lateral are body forces (neutral: it rises where the
+    water takes it); throttle is ignored."""
+
     number = Mode.SURFACE
 
     def __init__(self, ctx: ModeContext, start: Axes) -> None:

@@ -47,7 +47,9 @@ def _streamable(v: Onboard, msgid_param: float) -> str | None:
 
 
 def set_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """param2: -1 stops the stream, 0 restores its default, > 0 is the interval in us."""
+    """Stream message param1 every param2 us of simulation time (under its wall cap); 0 restores
+    its default rate, -1 stops it. HEARTBEAT and a message the vehicle cannot send are refused
+    without a text."""
     name = _streamable(v, msg.param1)
     if name is None:
         return REFUSED
@@ -64,6 +66,7 @@ def set_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
 
 
 def get_message_interval(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """MESSAGE_INTERVAL after the ack: message param1's interval, us (-1: not streamed)."""
     name = _streamable(v, msg.param1)
     if name is None:
         return REFUSED
@@ -81,17 +84,20 @@ def _send_message(v: Onboard, name: str) -> Reply:
 
 
 def request_message(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """param1 the message id; one that is no whole number is bad input, DENIED with why."""
+    """Message param1, once, after the ack; param1 that is no whole number is bad input,
+    DENIED with why; a message the vehicle cannot send is FAILED alone."""
     if whole_number(msg.param1) is None:
         return Reply.of(Outcome(False, f"param1 {msg.param1:g} is not a message id"))
     return _send_message(v, message_name(msg.param1))
 
 
 def get_home_position(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """HOME_POSITION after the ack."""
     return _send_message(v, "HOME_POSITION")
 
 
 def request_autopilot_capabilities(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
+    """AUTOPILOT_VERSION after the ack."""
     return _send_message(v, "AUTOPILOT_VERSION")
 
 
