@@ -26,7 +26,8 @@ from autopilot.core.failsafe import (
     GcsAction,
     PilotAction,
 )
-from autopilot.core.guidance import MissionReport, ReportKind, Vec3
+from autopilot.core.geometry import Vec3
+from autopilot.core.guidance import MissionReport, ReportKind
 from autopilot.core.mission import Mission, MissionLimits
 from autopilot.core.modes import ModeContext
 from autopilot.core.modes.alt_hold import AltHold

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from autopilot.core.mission import REPEAT_FOREVER, Jump, Mission
+from autopilot.core.mission.items import REPEAT_FOREVER, Jump, Mission
 
 MAX_JUMPS_PER_WALK = 64
 """Jumps one walk may follow before it gives up: AP_Mission's guard against endless loops.

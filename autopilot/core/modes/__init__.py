@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from autopilot.core.mission import MissionLimits
+from autopilot.core.mission.limits import MissionLimits
 from autopilot.core.pilot import PilotInput
 from autopilot.core.trajectory import Axes, ReferenceSample
 

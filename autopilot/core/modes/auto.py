@@ -8,8 +8,10 @@ station.
 
 from __future__ import annotations
 
-from autopilot.core.guidance import Guidance, MissionReport, Vec3
-from autopilot.core.mission import Mission
+from autopilot.core.geometry import ORIGIN3, Vec3
+from autopilot.core.guidance.executor import Guidance
+from autopilot.core.guidance.reports import MissionReport
+from autopilot.core.mission.items import Mission
 from autopilot.core.modes import ModeContext, Setpoint
 from autopilot.core.sequencing import JumpCounts
 from autopilot.core.trajectory import Axes
@@ -26,7 +28,7 @@ class Auto:
         start: Axes,
         mission: Mission,
         seq: int = 0,
-        home: Vec3 = (0.0, 0.0, 0.0),
+        home: Vec3 = ORIGIN3,
         jumps: JumpCounts | None = None,
     ) -> None:
         self.guidance = Guidance(mission, start, ctx.limits, seq, home, jumps)

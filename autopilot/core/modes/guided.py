@@ -18,14 +18,14 @@ import math
 from dataclasses import dataclass
 
 from autopilot.core.axis_reference import AxisReference
-from autopilot.core.guidance import Guidance
-from autopilot.core.mission import ChangeSpeed, Mission, Waypoint
+from autopilot.core.geometry import Vec3
+from autopilot.core.guidance.executor import Guidance
+from autopilot.core.mission.items import ChangeSpeed, Mission, Waypoint
 from autopilot.core.modes import ModeContext, Setpoint
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode
 from auvlink.records import NavFix
 
-Vec3 = tuple[float, float, float]
 VELOCITY_TIMEOUT_S = 3.0
 """A velocity target not renewed for this long (sender's clock) is dropped: brake, hold."""
 SAME_POSITION_M = 0.01

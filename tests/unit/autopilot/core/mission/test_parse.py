@@ -10,9 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.mission import (
-    REFUSED,
-    SKIPPED,
+from autopilot.core.mission.items import (
     ChangeSpeed,
     ConditionDelay,
     ConditionYaw,
@@ -21,16 +19,16 @@ from autopilot.core.mission import (
     Loiter,
     LoiterTurns,
     Mission,
-    MissionError,
-    MissionLimits,
     NavDelay,
     ReturnToLaunch,
     SetHome,
     Skipped,
     Waypoint,
-    interpret,
     is_nav,
 )
+from autopilot.core.mission.limits import MissionLimits
+from autopilot.core.mission.parse import REFUSED, SKIPPED, interpret
+from autopilot.core.mission.reader import MissionError
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import RawMissionItem
@@ -350,16 +348,6 @@ def test_out_of_order_seq_is_an_invalid_sequence():
 
 def test_empty_mission_is_valid():
     assert len(interpret([], ORIGIN, LIMITS)) == 0
-
-
-def test_limits_come_from_the_vehicle_and_are_checked():
-    vehicle = load_vehicle("auv")
-    assert MissionLimits.for_vehicle(vehicle).max_depth == vehicle.max_depth
-    assert MissionLimits.for_vehicle(vehicle, max_speed=2.0).max_speed == 2.0
-    with pytest.raises(ValueError, match="cruise_speed"):
-        MissionLimits(max_speed=0.4, cruise_speed=0.5)
-    with pytest.raises(ValueError, match="acceleration"):
-        MissionLimits(acceleration=0.0)
 
 
 def test_paper_spiral_mission_reproduces_eq36():
