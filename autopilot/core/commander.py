@@ -11,7 +11,9 @@ the status topic shows); entering AUTO resumes there (MIS_RESTART 0, ArduPilot's
 MAV_CMD_MISSION_START restarts; DO_JUMP counts (``jumps``) survive a resume or a move to another
 item and are cleared by a restart, a new mission or a move to item 0, as AP_Mission's
 set_current_cmd(0) clears them. ``home`` (NED m; the origin at the surface until a DO_SET_HOME
-moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports.
+moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports. The navigation
+failsafe's latch ends the flight; the mode entered to recover (AUTO again included) starts
+from the vehicle's estimate, so AUTO restarts the current item from where the vehicle is.
 """
 
 from __future__ import annotations
@@ -275,7 +277,12 @@ class Commander:
         """What the loops track now (None: thrusters at zero); ``pilot_forces`` goes with it.
         ``now`` is the clock GUIDED's velocity targets expire on (default ``t``)."""
         flight = self._flight
-        if not self.armed or self.failsafes.nav_latched or flight is None:
+        if self.armed and self.failsafes.nav_latched:
+            # The latch ends the flight: its plan's clock must not run on, and the reference it
+            # tracked is no longer where the vehicle is. Recovery enters the mode afresh from
+            # the estimate, as ArduSub restarts the current item from the vehicle's position.
+            self._flight = self._last_ref = flight = None
+        if not self.armed or flight is None:
             self.pilot_forces = None
             return None
         if isinstance(flight, Auto):

@@ -288,3 +288,88 @@ def test_a_mission_set_home_moves_the_commanders_home_and_rtl_goes_there():
     assert c.home == (4.0, 4.0, 2.0)
     assert [r.seq for r in reports if r.kind.name == "HOME_SET"] == [1]
     assert c.last_reference.pos[:3] == pytest.approx((4.0, 4.0, 2.0))
+
+
+LEG_SPEED = 0.5
+DT = 0.1
+
+
+def fly_until(c: Commander, fs: Failsafes, t: float, until: float, pose: list[float]) -> list:
+    """An ideal vehicle on the reference, fixes arriving every tick: the references flown."""
+    refs = []
+    while t < until - 1e-9:
+        fs.fix_received(t)
+        fs.check(t, armed=True)
+        ref = c.reference(t, NavFix(t, *pose))
+        if ref is not None:
+            refs.append(ref)
+            pose[:] = [r if math.isfinite(r) else p for r, p in zip(ref.pos, pose, strict=True)]
+        c.observe(tuple(pose))
+        t = round(t + DT, 6)
+    return refs
+
+
+def latch_and_drift(c: Commander, fs: Failsafes, t: float, pose: list[float]) -> float:
+    """3 s without a fix trips the latch; 15 s latched while a current pushes the vehicle 3 m
+    east and 1 m north; then the fix is back. Returns the time after it all."""
+    stall_end = t + 3.0
+    while t < stall_end:  # no fix, so no control tick either
+        fs.check(t, armed=True)
+        t = round(t + DT, 6)
+    assert fs.nav_latched
+    fs.fix_received(t)
+    fs.check(t, armed=True)
+    for _ in range(150):
+        assert c.reference(t, NavFix(t, *pose)) is None  # latched: zero thrust
+        pose[0] += 1.0 / 150
+        pose[1] += 3.0 / 150
+        fs.fix_received(t)
+        fs.check(t, armed=True)
+        c.observe(tuple(pose))
+        t = round(t + DT, 6)
+    return t
+
+
+@pytest.mark.parametrize("mode", [Mode.AUTO, Mode.GUIDED, Mode.POSHOLD])
+def test_a_mode_entered_after_the_navigation_latch_starts_where_the_vehicle_is(mode):
+    """A 3 s stall, 15 s latched while the vehicle drifts, then the mode again: the reference
+    starts at the vehicle, at rest, and a mission's leg goes on at its speed (it sprinted at
+    1.65 m/s against a 0.5 m/s leg when the plan's clock ran on through the latch)."""
+    c, fs = commander()
+    c.set_mission(Mission((Waypoint(0, (60.0, 2.0, 3.0), 0.0, 0.5),)))
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(mode)
+    pose = [1.0, 2.0, 3.0, 0.5]
+    t = 20.0
+    fly_until(c, fs, 0.0, t, pose)
+    t = latch_and_drift(c, fs, t, pose)
+    drifted = tuple(pose)
+    assert c.set_mode(mode).accepted
+    resumed = fly_until(c, fs, t, t + 40.0, pose)
+    first = resumed[0]
+    assert first.pos == pytest.approx(drifted, abs=1e-6)  # no step: from where it is
+    assert first.vel[:3] == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)  # from rest
+    speeds = [math.hypot(*r.vel[:3]) for r in resumed]
+    assert max(speeds) <= LEG_SPEED + 1e-9
+    if mode is Mode.AUTO:
+        assert resumed[-1].pos[0] > drifted[0] + 10.0  # the leg goes on from there
+
+
+def test_a_mission_resumed_after_manual_goes_on_from_where_the_vehicle_is():
+    c, fs = commander()
+    c.set_mission(Mission((Waypoint(0, (60.0, 2.0, 3.0), 0.0, 0.5),)))
+    fs.fix_received(0.0)
+    c.arm()
+    c.set_mode(Mode.AUTO)
+    pose = [1.0, 2.0, 3.0, 0.5]
+    fly_until(c, fs, 0.0, 20.0, pose)
+    c.set_mode(Mode.MANUAL)
+    fly_until(c, fs, 20.0, 35.0, pose)
+    pose[1] += 3.0  # the pilot took it 3 m east
+    c.observe(tuple(pose))
+    drifted = tuple(pose)
+    c.set_mode(Mode.AUTO)
+    resumed = fly_until(c, fs, 35.0, 75.0, pose)
+    assert resumed[0].pos == pytest.approx(drifted, abs=1e-6)
+    assert max(math.hypot(*r.vel[:3]) for r in resumed) <= LEG_SPEED + 1e-9
