@@ -35,6 +35,8 @@ class Walk:
     index: int | None
     looped: bool = False
     notices: list[str] = field(default_factory=list)
+    last: int | None = None
+    """The index of the last item the walk looked at: where a mission that ends here ended."""
 
 
 def next_item(mission: Mission, start: int, counts: JumpCounts, count: bool) -> Walk:
@@ -50,15 +52,15 @@ def next_item(mission: Mission, start: int, counts: JumpCounts, count: bool) -> 
     while index < len(items):
         item = items[index]
         if not isinstance(item, Jump):
-            return Walk(index, notices=notices)
+            return Walk(index, notices=notices, last=index)
         budget -= 1
         if budget < 0 or (not count and first_jump == index):
-            return Walk(None, looped=True, notices=notices)
+            return Walk(None, looped=True, notices=notices, last=index)
         if first_jump is None:
             first_jump = index
         target = mission.index_of(item.target)
         if target is None:  # refused at upload; never jump out of the mission
-            return Walk(None, looped=True, notices=notices)
+            return Walk(None, looped=True, notices=notices, last=index)
         if item.repeat == REPEAT_FOREVER:
             index = target
             continue
@@ -70,4 +72,4 @@ def next_item(mission: Mission, start: int, counts: JumpCounts, count: bool) -> 
             index = target
         else:
             index += 1
-    return Walk(None, notices=notices)
+    return Walk(None, notices=notices, last=len(items) - 1 if items else None)

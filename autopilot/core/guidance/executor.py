@@ -166,7 +166,7 @@ class Guidance:
             else:
                 passed += 1
                 if passed > MAX_ITEMS_PER_ADVANCE:
-                    self._finish_at_end(t, Walk(None, looped=True))
+                    self._finish_at_end(t, Walk(None, looped=True, last=walk.index))
                     return
             index = walk.index + 1
         self._nav = RunningItem(walk.index, item, t, NAV_ITEMS[type(item)])
@@ -216,7 +216,14 @@ class Guidance:
         )
 
     def _finish_at_end(self, t: float, walk: Walk) -> None:
-        last = self._reached[-1].seq if self._reached else -1
+        """The mission ends at the last item reached, or where the walk ended if none was (a
+        loop of jumps that gave up before any item)."""
+        if self._reached:
+            last = self._reached[-1].seq
+        elif walk.last is not None:
+            last = self.mission.items[walk.last].seq
+        else:
+            last = -1
         if walk.looped:
             self.emit(
                 t,

@@ -48,3 +48,11 @@ def test_endless_jumps_end_the_walk_after_ardupilots_64():
 def test_the_end_of_the_mission_ends_the_walk():
     assert next_item(mission(WP), 1, {}, count=True).index is None
     assert not next_item(mission(WP), 1, {}, count=True).looped
+
+
+def test_a_walk_says_where_it_ended():
+    m = mission(Jump(1, 3, 100), WP, Jump(3, 1, 100))
+    looped = next_item(m, 0, {}, count=True)
+    assert looped.index is None and looped.looped and looped.last in (0, 2)
+    spent = next_item(mission(Waypoint(1, (0, 0, 1), 0, 0.5), Jump(2, 1, 0)), 1, {}, count=True)
+    assert spent.index is None and not spent.looped and spent.last == 1

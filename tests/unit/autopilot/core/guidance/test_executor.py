@@ -256,3 +256,15 @@ def test_any_mix_of_the_new_items_gives_a_consistent_limited_reference(kinds, an
     # difference over 40 ms would read as a 2e-3 acceleration error
     f = fly_ideal(Mission(tuple(items)), (0.0, 0.0, 2.0, 0.0), dt=0.01, after=1.0)
     assert_consistent_and_limited(f, LIMITS, LIMITS.cruise_speed)
+
+
+def test_a_forward_and_back_jump_loop_ends_at_the_item_where_the_walk_gave_up():
+    """Two jumps sending the walk to each other spend AP_Mission's 64 jumps before any item:
+    the mission ends, and the report names the jump it ended at, not item -1."""
+    mission = Mission(
+        (Jump(1, 3, 100), Waypoint(2, (1.0, 0.0, 1.0), 0.0, 1.0), Jump(3, 1, 100)), first_seq=1
+    )
+    f = run(Guidance(mission, (0.0, 0.0, 1.0, 0.0), LIMITS), 1.0)
+    assert texts(f, ReportKind.MISSION_FINISHED) == ["mission complete at item 1"]
+    finished = [e for e in f.events if e.kind is ReportKind.MISSION_FINISHED]
+    assert [e.seq for e in finished] == [1]
