@@ -237,8 +237,9 @@ class Commander:
         if not all(math.isfinite(v) for v in home):
             return Outcome(False, "Home refused: not a position")
         x, y, z = home
-        if max(abs(x), abs(y)) > self.limits.max_range or not 0.0 <= z <= self.limits.max_depth:
-            return Outcome(False, f"Home refused: beyond the {self.limits.max_range:g} m range")
+        problem = self._home_problem(home)
+        if problem:
+            return Outcome(False, f"Home refused: {problem}")
         self.home = home
         if isinstance(self._flight, Auto):
             self._flight.guidance.home = home
@@ -334,6 +335,19 @@ class Commander:
             self._flight = Auto(self.context, start, self.mission, seq, self.home, self.jumps)
         else:
             self._flight = PILOT_MODES[mode](self.context, start)
+
+    def _home_problem(self, home: Vec3) -> str:
+        """Which limit a home breaks ("" if none): each named, as it is the one to fix."""
+        x, y, z = home
+        lim = self.limits
+        distance = max(abs(x), abs(y))
+        if distance > lim.max_range:
+            return f"{distance:.0f} m from the origin is beyond the {lim.max_range:g} m range"
+        if z < 0.0:
+            return f"home {-z:g} m above the surface: home is at or below it"
+        if z > lim.max_depth:
+            return f"home depth {z:g} m is beyond the {lim.max_depth:g} m depth limit"
+        return ""
 
     def _is_start(self, seq: int) -> bool:
         """An item a mission may start or go on at: one of its items, or 0 (the first)."""

@@ -373,3 +373,19 @@ def test_a_mission_resumed_after_manual_goes_on_from_where_the_vehicle_is():
     resumed = fly_until(c, fs, 35.0, 75.0, pose)
     assert resumed[0].pos == pytest.approx(drifted, abs=1e-6)
     assert max(math.hypot(*r.vel[:3]) for r in resumed) <= LEG_SPEED + 1e-9
+
+
+@pytest.mark.parametrize(
+    ("home", "words"),
+    [
+        ((0.0, 0.0, -10.0), "home 10 m above the surface"),
+        ((0.0, 0.0, 5000.0), "home depth 5000 m is beyond the 1200 m depth limit"),
+        ((60_000.0, 0.0, 5.0), "60000 m from the origin is beyond the 50000 m range"),
+    ],
+)
+def test_a_home_refused_names_the_limit_that_refused_it(home, words):
+    """An altitude of +10 or -5000 was refused as "beyond the 50000 m range"."""
+    c, _ = commander()
+    outcome = c.set_home(home)
+    assert not outcome.accepted and words in outcome.text, outcome.text
+    assert c.home == (0.0, 0.0, 0.0)  # nothing changed
