@@ -96,6 +96,16 @@ def start_loiter_turns(
 ) -> NavStart:
     """A straight entry out (or in) to the circle at the current bearing, then the helix."""
     cx, cy = (here[0], here[1]) if math.isnan(item.centre[0]) else item.centre
+    reach = max(abs(cx), abs(cy)) + abs(item.radius)
+    if reach > g.limits.max_range:  # centred where the vehicle is: known only now
+        g.emit(
+            t,
+            ReportKind.WARNING,
+            item.seq,
+            f"Mission: skipping item {item.seq} (LOITER_TURNS): its circle reaches "
+            f"{reach:.0f} m from the origin, beyond the {g.limits.max_range:g} m range",
+        )
+        return NavStart([at_rest(here, t)], NavTarget(None, 0.0, 0.0), None, turn=False)
     dx, dy = here[0] - cx, here[1] - cy
     bearing = math.atan2(dy, dx) if math.hypot(dx, dy) > 1e-9 else psi
     r = abs(item.radius)

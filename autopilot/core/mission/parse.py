@@ -224,9 +224,13 @@ def _loiter_turns(r: ItemReader) -> LoiterTurns:
         raise r.param_error(
             3, "radius", "must not be 0 m (positive: clockwise, negative: counter-clockwise)"
         )
-    if abs(radius) > r.limits.max_range:
+    reach = abs(radius) + (0.0 if math.isnan(x) else max(abs(x), abs(y)))
+    if reach > r.limits.max_range:  # the whole circle, not only its centre, must be in range
         raise r.param_error(
-            3, "radius", f"{radius:g} m is beyond the {r.limits.max_range:g} m range"
+            3,
+            "radius",
+            f"{abs(radius):g} m about a centre {reach - abs(radius):.0f} m from the origin "
+            f"reaches {reach:.0f} m, beyond the {r.limits.max_range:g} m range",
         )
     return LoiterTurns(r.raw.seq, (x, y), turns, radius, end_depth)
 

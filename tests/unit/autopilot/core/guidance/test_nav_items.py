@@ -32,6 +32,8 @@ from tests.unit.autopilot.core.guidance.flights import (
     assert_consistent_and_limited,
     fly_ideal,
     run,
+    started_in_order,
+    texts,
     wrapped,
 )
 
@@ -184,3 +186,16 @@ def test_nav_delay_holds_where_the_last_item_left_the_vehicle():
     assert started[2] - started[1] == pytest.approx(12.0, abs=0.02)
     waiting = (f.t >= started[1]) & (f.t < started[2])
     assert np.ptp(f.pos[waiting], axis=0) == pytest.approx([0.0] * 4, abs=1e-12)
+
+
+def test_a_helix_centred_where_the_vehicle_is_that_would_leave_the_range_is_skipped():
+    """A NaN centre is known only when the item starts: there the whole circle is checked."""
+    limits = MissionLimits(max_depth=300.0, max_range=1000.0)
+    mission = Mission(
+        (LoiterTurns(0, (NAN, NAN), 1.0, 300.0, 5.0), Waypoint(1, (800.0, 0.0, 5.0), 0.0, 1.0))
+    )
+    f = run(Guidance(mission, (900.0, 0.0, 5.0, 0.0), limits), 2.0)
+    (warning,) = texts(f, ReportKind.WARNING)
+    assert "circle reaches 1200 m from the origin, beyond the 1000 m range" in warning
+    assert started_in_order(f) == [0, 1]  # skipped: the mission flies on
+    assert np.abs(f.pos[:, 0] - 900.0).max() < 1.0  # never went out along a circle

@@ -498,3 +498,22 @@ def test_an_empty_mission_is_empty_under_either_convention():
     for home_item in (False, True):
         assert interpret([], ORIGIN, LIMITS, home_item) == Mission()
     assert len(interpret([qgc_home()], ORIGIN, LIMITS, home_item=True)) == 0
+
+
+@pytest.mark.parametrize(
+    ("centre", "radius", "accepted"),
+    [((49_900.0, 0.0), 40_000.0, False), ((0.0, -30_000.0), -25_000.0, False),
+     ((49_900.0, 0.0), 100.0, True), ((10_000.0, 10_000.0), 40_000.0, True)],
+)  # fmt: skip
+def test_a_loiter_whose_circle_leaves_the_range_is_refused(centre, radius, accepted):
+    """LOITER_TURNS centred 49.9 km north with a 40 km radius reached 89.9 km, though the
+    50 km range holds for every position: the whole circle is checked, not its centre."""
+    item = raw(LOITER, (1.0, 0.0, radius, 0.0), local_int(*centre, 10.0))
+    if accepted:
+        assert isinstance(only(item), LoiterTurns)
+        return
+    with pytest.raises(MissionError) as refused:
+        only(item)
+    assert refused.value.code == mavlink.MAV_MISSION_INVALID_PARAM3
+    assert "beyond the 50000 m range" in refused.value.message, refused.value.message
+    assert f"reaches {max(map(abs, centre)) + abs(radius):.0f} m" in refused.value.message
