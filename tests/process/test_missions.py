@@ -11,6 +11,8 @@ import pytest
 from pymavlink import mavutil
 
 from auvlink.geo import GeoOrigin
+from auvlink.mavlink.modes import Mode
+from tests.support.gcs import fly_until, start_recorder
 from tests.support.missions import HELIX_SEQ, by_time, read_topics, survey_with_helix
 from tests.support.processes import groundstation
 
@@ -88,6 +90,44 @@ def test_a_mission_stopped_by_the_navigation_failsafe_ends_the_run_with_the_reas
     assert flown.returncode != 0  # the vehicle holds until an operator acts: not complete
     assert "mission interrupted: vehicle in failsafe" in flown.stderr
     assert "navigation fix lost" in flown.stderr
+
+
+LEG_SPEED = 0.5
+"""The survey's first legs fly at the cruise speed (MissionLimits' default)."""
+VEHICLE_MAX_SPEED = 1.2
+
+
+def test_auto_sent_again_after_the_navigation_failsafe_goes_on_from_the_vehicle_at_leg_speed(
+    stack, tmp_path
+):
+    """3 s of dropout trips the latch mid-leg; after 15 s latched, AUTO again. The plan's clock
+    ran on through the latch: the reference jumped 7.8 m ahead and the vehicle chased it at
+    1.65 m/s. Now the leg goes on from where the vehicle is, at the leg's speed."""
+    log = tmp_path / "resume.mcap"
+    recorder = start_recorder(stack, log)
+    dropout = 'name = "dropout"\n[[event]]\nat = 2.0\ntype = "nav-dropout"\nduration = 3.0\n'
+    flown = run_survey_under(stack, tmp_path, dropout, timeout=120)
+    assert "navigation fix lost" in flown.stderr, flown.stderr[-2000:]
+    latched_at = stack.sim_time(timeout=10.0)
+    fly_until(stack, latched_at + 15.0)
+    assert stack.set_mode(Mode.AUTO).result == M.MAV_RESULT_ACCEPTED
+    resumed_at = stack.sim_time()
+    fly_until(stack, resumed_at + 25.0)
+    assert recorder.stop() == 0
+    topics = read_topics(log)
+    truth = {r["t"]: r for r in topics["sim/truth"]}
+    rows = [r for r in topics["control/setpoint"] if r["t"] >= resumed_at - 0.5]
+    tracked = [r for r in rows if r["x"] is not None]  # null: at zero thrust, latched
+    assert len(tracked) > 1500, "the mission went on after AUTO"
+    first = tracked[0]
+    there = truth[min(truth, key=lambda t: abs(t - first["t"]))]
+    gap = math.dist((first["x"], first["y"], first["z"]), (there["x"], there["y"], there["z"]))
+    assert gap < 0.3, f"the resumed reference starts {gap:.2f} m from the vehicle"
+    ref_speed = max(math.hypot(r["vx"], r["vy"], r["vz"]) for r in tracked)
+    assert ref_speed <= LEG_SPEED + 1e-6, ref_speed
+    after = [r for t, r in truth.items() if t >= first["t"]]
+    vehicle_speed = max(math.hypot(r["u"], r["v"], r["w"]) for r in after)
+    assert vehicle_speed < VEHICLE_MAX_SPEED, vehicle_speed
 
 
 def test_a_failsafe_that_only_warns_lets_the_run_go_on_to_the_end(stack, tmp_path):
