@@ -11,7 +11,9 @@ the status topic shows); entering AUTO resumes there (MIS_RESTART 0, ArduPilot's
 MAV_CMD_MISSION_START restarts; DO_JUMP counts (``jumps``) survive a resume or a move to another
 item and are cleared by a restart, a new mission or a move to item 0, as AP_Mission's
 set_current_cmd(0) clears them. ``home`` (NED m; the origin at the surface until a DO_SET_HOME
-moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports.
+moves it) is where RETURN_TO_LAUNCH goes and what HOME_POSITION reports. The navigation
+failsafe's latch ends the flight; the mode entered to recover (AUTO again included) starts
+from the vehicle's estimate, so AUTO restarts the current item from where the vehicle is.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ from autopilot.core.failsafe import (
     GcsAction,
     PilotAction,
 )
-from autopilot.core.guidance import MissionReport, ReportKind, Vec3
+from autopilot.core.geometry import Vec3
+from autopilot.core.guidance import MissionReport, ReportKind
 from autopilot.core.mission import Mission, MissionLimits
 from autopilot.core.modes import ModeContext
 from autopilot.core.modes.alt_hold import AltHold
@@ -233,8 +236,9 @@ class Commander:
         if not all(math.isfinite(v) for v in home):
             return Outcome(False, "Home refused: not a position")
         x, y, z = home
-        if max(abs(x), abs(y)) > self.limits.max_range or not 0.0 <= z <= self.limits.max_depth:
-            return Outcome(False, f"Home refused: beyond the {self.limits.max_range:g} m range")
+        problem = self._home_problem(home)
+        if problem:
+            return Outcome(False, f"Home refused: {problem}")
         self.home = home
         if isinstance(self._flight, Auto):
             self._flight.guidance.home = home
@@ -273,7 +277,12 @@ class Commander:
         """What the loops track now (None: thrusters at zero); ``pilot_forces`` goes with it.
         ``now`` is the clock GUIDED's velocity targets expire on (default ``t``)."""
         flight = self._flight
-        if not self.armed or self.failsafes.nav_latched or flight is None:
+        if self.armed and self.failsafes.nav_latched:
+            # The latch ends the flight: its plan's clock must not run on, and the reference it
+            # tracked is no longer where the vehicle is. Recovery enters the mode afresh from
+            # the estimate, as ArduSub restarts the current item from the vehicle's position.
+            self._flight = self._last_ref = flight = None
+        if not self.armed or flight is None:
             self.pilot_forces = None
             return None
         if isinstance(flight, Auto):
@@ -325,6 +334,19 @@ class Commander:
             self._flight = Auto(self.context, start, self.mission, seq, self.home, self.jumps)
         else:
             self._flight = PILOT_MODES[mode](self.context, start)
+
+    def _home_problem(self, home: Vec3) -> str:
+        """Which limit a home breaks ("" if none): each named, as it is the one to fix."""
+        x, y, z = home
+        lim = self.limits
+        distance = max(abs(x), abs(y))
+        if distance > lim.max_range:
+            return f"{distance:.0f} m from the origin is beyond the {lim.max_range:g} m range"
+        if z < 0.0:
+            return f"home {-z:g} m above the surface: home is at or below it"
+        if z > lim.max_depth:
+            return f"home depth {z:g} m is beyond the {lim.max_depth:g} m depth limit"
+        return ""
 
     def _is_start(self, seq: int) -> bool:
         """An item a mission may start or go on at: one of its items, or 0 (the first)."""

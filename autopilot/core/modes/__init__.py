@@ -18,7 +18,7 @@ import importlib
 import pkgutil
 from dataclasses import dataclass
 
-from autopilot.core.mission import MissionLimits
+from autopilot.core.mission.limits import MissionLimits
 from autopilot.core.pilot import PilotInput
 from autopilot.core.trajectory import Axes, ReferenceSample
 from auvlink.mavlink.modes import Mode

@@ -10,9 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from autopilot.core.mission import (
-    REFUSED,
-    SKIPPED,
+from autopilot.core.mission.items import (
     ChangeSpeed,
     ConditionDelay,
     ConditionYaw,
@@ -21,16 +19,16 @@ from autopilot.core.mission import (
     Loiter,
     LoiterTurns,
     Mission,
-    MissionError,
-    MissionLimits,
     NavDelay,
     ReturnToLaunch,
     SetHome,
     Skipped,
     Waypoint,
-    interpret,
     is_nav,
 )
+from autopilot.core.mission.limits import MissionLimits
+from autopilot.core.mission.parse import REFUSED, SKIPPED, interpret
+from autopilot.core.mission.reader import MissionError
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.records import RawMissionItem
@@ -352,16 +350,6 @@ def test_empty_mission_is_valid():
     assert len(interpret([], ORIGIN, LIMITS)) == 0
 
 
-def test_limits_come_from_the_vehicle_and_are_checked():
-    vehicle = load_vehicle("auv")
-    assert MissionLimits.for_vehicle(vehicle).max_depth == vehicle.max_depth
-    assert MissionLimits.for_vehicle(vehicle, max_speed=2.0).max_speed == 2.0
-    with pytest.raises(ValueError, match="cruise_speed"):
-        MissionLimits(max_speed=0.4, cruise_speed=0.5)
-    with pytest.raises(ValueError, match="acceleration"):
-        MissionLimits(acceleration=0.0)
-
-
 def test_paper_spiral_mission_reproduces_eq36():
     """Heading pi/3, a start at eq. 36's t = 0 point, then 0.1 m/s around and 1 m/s down."""
     limits = MissionLimits.for_vehicle(load_vehicle("auv"))
@@ -510,3 +498,22 @@ def test_an_empty_mission_is_empty_under_either_convention():
     for home_item in (False, True):
         assert interpret([], ORIGIN, LIMITS, home_item) == Mission()
     assert len(interpret([qgc_home()], ORIGIN, LIMITS, home_item=True)) == 0
+
+
+@pytest.mark.parametrize(
+    ("centre", "radius", "accepted"),
+    [((49_900.0, 0.0), 40_000.0, False), ((0.0, -30_000.0), -25_000.0, False),
+     ((49_900.0, 0.0), 100.0, True), ((10_000.0, 10_000.0), 40_000.0, True)],
+)  # fmt: skip
+def test_a_loiter_whose_circle_leaves_the_range_is_refused(centre, radius, accepted):
+    """LOITER_TURNS centred 49.9 km north with a 40 km radius reached 89.9 km, though the
+    50 km range holds for every position: the whole circle is checked, not its centre."""
+    item = raw(LOITER, (1.0, 0.0, radius, 0.0), local_int(*centre, 10.0))
+    if accepted:
+        assert isinstance(only(item), LoiterTurns)
+        return
+    with pytest.raises(MissionError) as refused:
+        only(item)
+    assert refused.value.code == mavlink.MAV_MISSION_INVALID_PARAM3
+    assert "beyond the 50000 m range" in refused.value.message, refused.value.message
+    assert f"reaches {max(map(abs, centre)) + abs(radius):.0f} m" in refused.value.message
