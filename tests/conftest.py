@@ -15,11 +15,17 @@ os.environ["MAVLINK20"] = "1"
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 from tests.support.logs import write_synthetic  # noqa: E402
 from tools.stack import Stack  # noqa: E402
 
 HERE = Path(__file__).parent
+
+# Hypothesis's per-example deadline is a wall-clock assertion, and these machines swing 3-4x
+# in speed: examples are bounded by the layer's timeout instead.
+settings.register_profile("house", deadline=None)
+settings.load_profile("house")
 LAYER_TIMEOUT_S = {"unit": 60, "process": 240, "clients": 300}
 """Per test, in wall-clock seconds: a hang ends as a failure, not as a stuck CI job."""
 
