@@ -2,8 +2,9 @@
 
 ``mavutil.mavlink_connection`` plus ``recv_match`` costs ~150 us a round trip here, a bare
 ``MAVLink`` object over a non-blocking socket ~60 us (measured here), and lockstep at 100x has
-about 100 us for the whole exchange. An endpoint counts what it drops: datagrams that do not
-parse, and messages from systems it does not talk to, without ever raising into the loop.
+about 100 us for the whole exchange. An endpoint counts what it drops: datagrams with no
+message whose CRC (and signature, with signing on) checks, without ever raising into the
+loop.
 """
 
 from __future__ import annotations
@@ -174,29 +175,34 @@ class MavEndpoint:
         return msgs
 
     def _parse(self, data: bytes) -> list | None:
+        """The datagram's checked messages, None if it has none."""
+        mav = self.mav
         if _single_v2_frame(data):
             codec = HOT_CODECS.get(data[7] | data[8] << 8 | data[9] << 16)
-            if codec is not None and data[2] == 0 and self.mav.signing.secret_key is None:
+            if codec is not None and data[2] == 0 and mav.signing.secret_key is None:
                 msg = codec.unpack(data)
                 return None if msg is None else [msg]
             try:
-                msg = self.mav.decode(bytearray(data))  # checks length, CRC and signature
+                msg = mav.decode(bytearray(data))  # checks length, CRC and signature
             except Exception:
                 return None
-            return None if msg.get_type() in ("BAD_DATA", "UNKNOWN") else [msg]
+            return [msg] if _checked(msg) else None
         try:
-            msgs = self.mav.parse_buffer(data) or []
+            msgs = mav.parse_buffer(data) or []
         except Exception:  # pymavlink raises a variety of errors on garbage
-            self.mav.buf = bytearray()
-            self.mav.buf_index = 0
+            mav.buf, mav.buf_index = bytearray(), 0
             return None
-        good = [m for m in msgs if m.get_type() != "BAD_DATA"]
-        if not good:
-            return None
-        return good
+        return [m for m in msgs if _checked(m)] or None
 
     def close(self) -> None:
         self.sock.close()
+
+
+def _checked(msg: mavlink.MAVLink_message) -> bool:
+    """True for a message whose CRC was checked: not pymavlink's BAD_DATA, nor its UNKNOWN_*
+    for an id outside the dialect (no CRC extra to check it with). Only these may choose
+    the peer or reach the handlers."""
+    return not isinstance(msg, mavlink.MAVLink_bad_data | mavlink.MAVLink_unknown)
 
 
 def _single_v2_frame(data: bytes) -> bool:

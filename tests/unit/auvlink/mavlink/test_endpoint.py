@@ -1,13 +1,19 @@
 """The endpoint's datagram parser under arbitrary bytes: it never raises, never hands on a
-half-parsed message, and counts every datagram it drops."""
+half-parsed message or one whose CRC it could not check and counts every datagram it drops;
+only a checked frame chooses the peer."""
 
 from __future__ import annotations
 
+import select
+import socket
+
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
+from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint, parse_url
+from tests.support.vehicle_end import free_udp_port
 
 
 def _valid_frame(draw_bytes: bytes) -> bytes:
@@ -27,7 +33,57 @@ def test_the_link_parser_never_raises_and_counts_what_it_drops(data, cut, flip):
             m[flip % len(m)] ^= flip
             mutated = bytes(m)
         msgs = endpoint._accept(mutated, ("127.0.0.1", 1))
-        assert all(m.get_type() not in ("BAD_DATA", "UNKNOWN") for m in msgs)
+        assert not any(
+            m.get_type() == "BAD_DATA" or m.get_type().startswith("UNKNOWN") for m in msgs
+        )
         assert msgs or endpoint.bad_datagrams == 1
     finally:
         endpoint.close()
+
+
+def _link() -> tuple[MavEndpoint, socket.socket, socket.socket]:
+    """A udpin endpoint, its ground station's socket (the peer once it speaks) and a stranger's."""
+    vehicle = MavEndpoint(parse_url(f"udpin:127.0.0.1:{free_udp_port()}"), 1, 1)
+    gcs, stranger = (socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2))
+    for s in (gcs, stranger):
+        s.bind(("127.0.0.1", 0))
+        s.settimeout(5.0)
+    return vehicle, gcs, stranger
+
+
+def _heartbeat(system: int = 255, v1: bool = False) -> bytes:
+    sender = mavlink.MAVLink(None, srcSystem=system, srcComponent=190)
+    return sender.heartbeat_encode(6, 8, 0, 0, 0).pack(sender, force_mavlink1=v1)
+
+
+def _drain(endpoint: MavEndpoint, datagrams: int) -> list:
+    """The messages of the next ``datagrams`` datagrams, read one at a time (5 s for each)."""
+    got: list = []
+    for _ in range(datagrams):
+        assert select.select([endpoint.sock], [], [], 5.0)[0], "a datagram never arrived"
+        got += endpoint.recv(limit=1)
+    return got
+
+
+UNKNOWN_ID_FRAME = bytes.fromhex("fd0000000001014c4c4c0000")
+"""A MAVLink 2 frame of an id no dialect has (0x4c4c4c): its CRC cannot be checked."""
+
+
+@pytest.mark.parametrize(
+    "junk",
+    [UNKNOWN_ID_FRAME, UNKNOWN_ID_FRAME + UNKNOWN_ID_FRAME, b"\x01\x02" + UNKNOWN_ID_FRAME],
+    ids=["one frame", "two frames", "behind garbage"],
+)
+def test_a_datagram_without_a_checked_crc_does_not_take_the_link_over(junk):
+    vehicle, gcs, stranger = _link()
+    try:
+        gcs.sendto(_heartbeat(), vehicle.sock.getsockname())
+        assert [m.get_type() for m in _drain(vehicle, 1)] == ["HEARTBEAT"]
+        stranger.sendto(junk, vehicle.sock.getsockname())
+        assert _drain(vehicle, 1) == []
+        assert vehicle.bad_datagrams == 1
+        vehicle.send(mavlink.MAVLink_heartbeat_message(12, 3, 0, 19, 4, 3))
+        assert gcs.recvfrom(512)[0][0] == 0xFD  # the ground station still hears the vehicle
+    finally:
+        for s in (vehicle, gcs, stranger):
+            s.close()
