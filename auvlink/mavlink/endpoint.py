@@ -3,8 +3,8 @@
 ``mavutil.mavlink_connection`` plus ``recv_match`` costs ~150 us a round trip here, a bare
 ``MAVLink`` object over a non-blocking socket ~60 us (measured here), and lockstep at 100x has
 about 100 us for the whole exchange. An endpoint counts what it drops: datagrams with no
-message whose CRC (and signature, with signing on) checks, without ever raising into the
-loop.
+message whose CRC (and signature, with signing on) checks, and frames cut off by the end of
+their datagram, without ever raising into the loop.
 """
 
 from __future__ import annotations
@@ -105,6 +105,9 @@ class MavEndpoint:
         self.mav = mavlink.MAVLink(None, srcSystem=system, srcComponent=component)
         self.mav.robust_parsing = True
         self.bad_datagrams = 0
+        self.partial_frames = 0
+        """Frames cut off by the end of their datagram (dropped: the next datagram never
+        completes them)."""
         self.received = 0
         self.sent = 0
 
@@ -175,7 +178,8 @@ class MavEndpoint:
         return msgs
 
     def _parse(self, data: bytes) -> list | None:
-        """The datagram's checked messages, None if it has none."""
+        """The datagram's checked messages, None if it has none. A datagram is a whole unit
+        on UDP: it is parsed on its own and nothing of it is carried into the next one."""
         mav = self.mav
         if _single_v2_frame(data):
             codec = HOT_CODECS.get(data[7] | data[8] << 8 | data[9] << 16)
@@ -190,8 +194,12 @@ class MavEndpoint:
         try:
             msgs = mav.parse_buffer(data) or []
         except Exception:  # pymavlink raises a variety of errors on garbage
-            mav.buf, mav.buf_index = bytearray(), 0
-            return None
+            msgs = []
+        if mav.buf_len():
+            self.partial_frames += 1
+        mav.buf, mav.buf_index = bytearray(), 0
+        mav.expected_length = mavlink.HEADER_LEN_V1 + 2
+        mav.have_prefix_error = False
         return [m for m in msgs if _checked(m)] or None
 
     def close(self) -> None:

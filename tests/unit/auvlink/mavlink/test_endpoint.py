@@ -1,6 +1,6 @@
 """The endpoint's datagram parser under arbitrary bytes: it never raises, never hands on a
-half-parsed message or one whose CRC it could not check and counts every datagram it drops;
-only a checked frame chooses the peer."""
+half-parsed message or one whose CRC it could not check, counts every datagram it drops, and
+never lets one datagram's bytes reach the next; only a checked frame chooses the peer."""
 
 from __future__ import annotations
 
@@ -87,3 +87,22 @@ def test_a_datagram_without_a_checked_crc_does_not_take_the_link_over(junk):
     finally:
         for s in (vehicle, gcs, stranger):
             s.close()
+
+
+def test_a_partial_frame_ends_with_its_datagram():
+    vehicle, gcs, _stranger = _link()
+    try:
+        two = _heartbeat(254) + _heartbeat(255)
+        for datagram in (b"\xfd\xff", _heartbeat(v1=True), b"\xfd\xff", two):
+            gcs.sendto(datagram, vehicle.sock.getsockname())
+        got = _drain(vehicle, 4)
+        assert [(m.get_type(), m.get_srcSystem()) for m in got] == [
+            ("HEARTBEAT", 255),
+            ("HEARTBEAT", 254),
+            ("HEARTBEAT", 255),
+        ]
+        assert vehicle.partial_frames == 2 and vehicle.bad_datagrams == 2
+    finally:
+        vehicle.close()
+        gcs.close()
+        _stranger.close()
