@@ -201,7 +201,7 @@ class Commander:
         """A GUIDED target of any kind, checked before anything changes."""
         if self.mode is not Mode.GUIDED or not isinstance(self._flight, Guided):
             return Outcome(False, "Position target ignored: not in GUIDED")
-        problem = self._check(target)
+        problem = self.target_problem(target)
         if problem:
             return Outcome(False, f"Position target refused: {problem}")
         if now is None:
@@ -223,7 +223,7 @@ class Commander:
         GUIDED."""
         if not hasattr(self._flight, "depth_target"):
             return Outcome(False, f"Depth target ignored in {self.mode.name}")
-        problem = self._check(GuidedTarget(depth=z))
+        problem = self.target_problem(GuidedTarget(depth=z))
         if problem:
             return Outcome(False, f"Depth target refused: {problem}")
         self._flight.depth_target(max(z, SURFACE_DEPTH))
@@ -331,8 +331,9 @@ class Commander:
         """An item a mission may start or go on at: one of its items, or 0 (the first)."""
         return seq == 0 or self.mission.index_of(seq) is not None
 
-    def _check(self, target: GuidedTarget) -> str:
-        """Why a target cannot be flown ("" if it can)."""
+    def target_problem(self, target: GuidedTarget) -> str:
+        """Why a target cannot be flown ("" if it can), asked before anything changes (by a
+        command that would change the mode for it, too)."""
         lim = self.limits
         values = [v for v in (target.position, target.velocity) if v is not None]
         numbers = [x for v in values for x in v]

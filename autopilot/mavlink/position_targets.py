@@ -165,6 +165,8 @@ def global_int(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
 def _fly(v: Onboard, pos, vel, yaw, rate, z_only: bool, now: float) -> list:
     c = v.commander
     if z_only and vel is None:
+        if yaw is not None and not math.isfinite(yaw):  # checked before the depth is taken
+            return _refused(Refused("the heading must be a number"))
         say = _say(c.depth_target(pos[2]))
         return say if yaw is None else say + _say(c.heading_target(yaw))
     if z_only:

@@ -6,7 +6,7 @@ param1 is the speed (-1, any negative, or NaN as MAVSDK sends it: the default), 
 bit MAV_DO_REPOSITION_FLAGS_CHANGE_MODE enters GUIDED first (otherwise the vehicle must
 already be in GUIDED, as ArduPilot asks), param4 the heading in degrees (NaN: along the leg).
 The loiter radius (param3) has no meaning for a vehicle that holds station. Terrain frames
-are refused.
+are refused. A refusal changes nothing: the target is checked before the mode changes.
 """
 
 from __future__ import annotations
@@ -38,17 +38,22 @@ def reposition(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
         return Reply.of(
             Outcome(False, f"Reposition refused: speed {speed:g} m/s (0-{v.limits.max_speed:g})")
         )
-    c = v.commander
-    if c.mode is not Mode.GUIDED:
-        flags = whole_number(msg.param2) or 0
-        if not flags & mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE:
-            return Reply.of(Outcome(False, "Reposition refused: not in GUIDED"))
-        entered = c.set_mode(Mode.GUIDED)
-        if not entered.accepted:
-            return Reply.of(entered)
     x, y, depth = v.origin.to_local(lat, lon, alt)
     yaw = math.radians(msg.param4) if math.isfinite(msg.param4) else math.nan
     target = GuidedTarget(position=(x, y, depth), yaw=yaw, speed=speed)
+    c = v.commander
+    if c.mode is not Mode.GUIDED:  # everything checked before the mode changes
+        flags = whole_number(msg.param2) or 0
+        if not flags & mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE:
+            return Reply.of(Outcome(False, "Reposition refused: not in GUIDED"))
+        if not c.armed:
+            return Reply.of(Outcome(False, "Reposition refused: disarmed"))
+        problem = c.target_problem(target)
+        if problem:
+            return Reply.of(Outcome(False, f"Reposition refused: {problem}"))
+        entered = c.set_mode(Mode.GUIDED)
+        if not entered.accepted:
+            return Reply.of(entered)
     return Reply.of(c.guided(target))
 
 

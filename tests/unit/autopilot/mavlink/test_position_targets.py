@@ -225,3 +225,39 @@ def test_do_reposition_without_the_mode_flag_outside_guided_is_denied():
     out = vehicle.gs.handle(wire(msg), 0.0)
     ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
     assert ack.result == M.MAV_RESULT_DENIED and vehicle.v.commander.mode is Mode.POSHOLD
+
+
+@pytest.mark.parametrize(
+    ("north_m", "depth_m", "armed"),
+    [(370_000.0, 7.0, True), (15.0, 5000.0, True), (15.0, 7.0, False)],
+    ids=["370 km away", "5000 m deep", "disarmed"],
+)
+def test_a_refused_do_reposition_changes_nothing(north_m, depth_m, armed):
+    vehicle = Vehicle(Mode.POSHOLD)
+    if not armed:
+        vehicle.v.commander.disarm()
+    before = vehicle.fly(1.0)
+    goal = GeoOrigin().to_geodetic(north_m, 25.0, depth_m)
+    msg = M.MAVLink_command_int_message(
+        1, 1, M.MAV_FRAME_GLOBAL_INT, M.MAV_CMD_DO_REPOSITION, 0, 0,
+        -1, M.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE, 0, math.nan,
+        round(goal.lat * 1e7), round(goal.lon * 1e7), goal.alt,
+    )  # fmt: skip
+    out = vehicle.gs.handle(wire(msg), 0.0)
+    ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
+    assert ack.result == M.MAV_RESULT_DENIED
+    assert vehicle.v.commander.mode is Mode.POSHOLD
+    after = vehicle.fly(1.0)
+    assert (after is None) is (before is None)
+    if armed:
+        assert after.pos == pytest.approx(before.pos, abs=1e-9)
+
+
+def test_a_depth_target_with_a_heading_that_is_no_number_changes_nothing():
+    vehicle = Vehicle(Mode.ALT_HOLD)
+    before = vehicle.fly(1.0).pos
+    texts = vehicle.send(
+        local(M.MAV_FRAME_LOCAL_NED, 0b011 | VEL | ACC | YAW_RATE, z=9.0, yaw=math.nan)
+    )
+    assert len(texts) == 1 and "heading" in texts[0]
+    assert vehicle.fly(5.0).pos == pytest.approx(before, abs=1e-6, nan_ok=True)
