@@ -7,8 +7,14 @@ autopilot drives it from its loop and the tests drive it over any link they like
 Upload: MISSION_COUNT -> MISSION_REQUEST_INT(seq) ... MISSION_ITEM_INT (or the float
 MISSION_ITEM) ... -> MISSION_ACK. The vehicle always asks for the lowest missing item, re-asks
 after ``ITEM_TIMEOUT_S`` up to ``ITEM_RETRIES`` times (1.5 s of silence in all), ignores
-duplicates, and keeps early (out-of-order) items. The stored mission is replaced only when
-every item has arrived and the validator accepts the whole list; otherwise the old one stays.
+duplicates, and keeps early (out-of-order) items. Only the item asked for restarts that timer,
+and an item beyond the count is MAV_MISSION_INVALID_SEQUENCE: a sender cannot keep an upload
+(and with it every other ground station's upload, DENIED meanwhile) alive for ever. The stored
+mission is replaced only when every item has arrived and the validator accepts the whole list;
+otherwise the old one stays. Another ground station cannot end an upload: its MISSION_CLEAR_ALL
+is DENIED meanwhile, as ArduPilot's MissionItemProtocol refuses a clear while it receives
+(ArduPilot answers MAV_MISSION_ERROR, to the uploader's own clear too; here the uploader may
+still clear, which ends its upload).
 
 Under ArduPilot's convention (``home`` given) item 0 is home: stored as uploaded, but a
 download of item 0 gets the vehicle's home as it is now, and can be read even without a
@@ -90,6 +96,7 @@ class MissionService:
         item_timeout: float = ITEM_TIMEOUT_S,
         retries: int = ITEM_RETRIES,
         max_items: int = MAX_ITEMS,
+        warn: Callable[[str], None] = log.warning,
     ) -> None:
         self.validate = validate
         self.system_id = system_id
@@ -100,6 +107,8 @@ class MissionService:
         self.item_timeout = item_timeout
         self.retries = retries
         self.max_items = max_items
+        self.warn = warn
+        """Where the service's warnings go (the autopilot's shared warning lines)."""
         self._items: tuple[RawMissionItem, ...] = ()
         self.current = 0
         self.state = mavlink.MISSION_STATE_NO_MISSION
@@ -147,7 +156,7 @@ class MissionService:
             return []
         if up.retries >= self.retries:
             self._upload = None
-            log.warning("mission upload abandoned: no item %d from %s", up.requested, up.partner)
+            self.warn(f"mission upload abandoned: no item {up.requested} from {up.partner}")
             return [
                 *statustext(f"Mission upload timed out at item {up.requested}"),
                 self._ack(up.partner, mavlink.MAV_MISSION_OPERATION_CANCELLED),
@@ -216,13 +225,16 @@ class MissionService:
             if done and done.partner == partner and done.count and msg.seq == done.count - 1:
                 return [self._ack(partner, done.result)]
             return []
+        if msg.seq >= up.count:  # not stored; the upload and its timer go on as they were
+            return [self._ack(partner, mavlink.MAV_MISSION_INVALID_SEQUENCE)]
         if msg.seq in up.items:
             return []  # a duplicate: the pending request (and its timer) stays as it is
-        if msg.seq < up.count:
-            up.items[msg.seq] = item_from_message(msg)
-            up.use_int = msg.get_type() == "MISSION_ITEM_INT"
-            if len(up.items) == up.count:
-                return self._finish(up)
+        up.items[msg.seq] = item_from_message(msg)
+        up.use_int = msg.get_type() == "MISSION_ITEM_INT"
+        if len(up.items) == up.count:
+            return self._finish(up)
+        if msg.seq != up.requested:  # early: kept, the item asked for asked for again
+            return [self._request_message(up, up.requested)]
         up.retries = 0
         return [self._request(up, up.lowest_missing(), now)]
 
@@ -271,10 +283,16 @@ class MissionService:
         ]
 
     def _on_clear(self, msg: mavlink.MAVLink_message, now: float) -> list:
+        partner, up = _partner(msg), self._upload
+        if up is not None and up.partner != partner:
+            return [
+                *statustext(f"Mission clear refused: an upload from {up.partner} is in progress"),
+                self._ack(partner, mavlink.MAV_MISSION_DENIED, msg.mission_type),
+            ]
         if msg.mission_type in (MISSION, mavlink.MAV_MISSION_TYPE_ALL):
             self._upload = None
             self.replace(())
-        return [self._ack(_partner(msg), mavlink.MAV_MISSION_ACCEPTED, msg.mission_type)]
+        return [self._ack(partner, mavlink.MAV_MISSION_ACCEPTED, msg.mission_type)]
 
     def _on_set_current(self, msg: mavlink.MAVLink_message, now: float) -> list:
         if self.set_current(msg.seq):
@@ -299,8 +317,13 @@ class MissionService:
     # --- message construction ---------------------------------------------------------------
 
     def _request(self, up: _Upload, seq: int, now: float) -> mavlink.MAVLink_message:
+        """Ask for item ``seq``, restarting the item timer."""
         up.requested = seq
         up.sent_at = now
+        return self._request_message(up, seq)
+
+    @staticmethod
+    def _request_message(up: _Upload, seq: int) -> mavlink.MAVLink_message:
         cls = (
             mavlink.MAVLink_mission_request_int_message
             if up.use_int

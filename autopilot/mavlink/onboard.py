@@ -136,9 +136,14 @@ class Onboard:
             home_item=home_item,
         )
         missions.on_set_current = onboard.set_current_item
+        missions.warn = onboard.warn
         if home_item:
             missions.home = onboard.home_mission_item
         return onboard
+
+    def warn(self, text: str) -> None:
+        """A warning for the process's stderr (``autopilot: warning: ...``)."""
+        self.log.append(f"warning: {text}")
 
     def interpret(self, items: Sequence[RawMissionItem]) -> Mission:
         """Raw items as this vehicle flies them; MissionError for one it cannot fly."""

@@ -14,10 +14,12 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.mission import MissionError, MissionLimits, interpret
 from autopilot.mavlink.mission_service import ITEM_RETRIES, ITEM_TIMEOUT_S, MissionService
+from autopilot.mavlink.onboard import Onboard
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink.mission_items import MISSION, item_to_message, xy_scale
 from auvlink.mavlink.statustext import statustext
 from auvlink.records import RawMissionItem
+from auvlink.vehicle import load_vehicle
 from tests.support.missions import same_items
 from tests.support.text import number
 
@@ -280,15 +282,59 @@ def test_a_new_count_mid_upload_starts_the_upload_again_with_the_new_items():
 
 
 @pytest.mark.parametrize("seq", [2, 3, 999])
-def test_an_item_at_or_beyond_the_count_is_not_stored_and_the_missing_one_asked_for(seq):
+def test_an_item_at_or_beyond_the_count_is_an_invalid_sequence_and_not_stored(seq):
     svc, wire = service(), Wire()
     wire.send(svc, count(2))
     answers = wire.send(svc, item(waypoint(seq, north_m=9.0)))
-    assert kinds(answers) == ["MISSION_REQUEST_INT"] and answers[0].seq == 0
+    assert ack_of(answers) == mavlink.MAV_MISSION_INVALID_SEQUENCE and svc.uploading
     items = [waypoint(0), waypoint(1)]
     wire.send(svc, item(items[0]))
     assert ack_of(wire.send(svc, item(items[1]))) == mavlink.MAV_MISSION_ACCEPTED
     assert same_items(svc.items, items)
+
+
+def test_only_the_item_asked_for_keeps_an_upload_alive():
+    """Items beyond the count, early items and duplicates do not restart the item timer: the
+    upload times out on schedule, and another ground station may then upload."""
+    svc, wire, other = service(), Wire(255), Wire(254)
+    wire.send(svc, count(3))
+    t, cancelled = 0.0, []
+    for _ in range(ITEM_RETRIES + 1):
+        t += ITEM_TIMEOUT_S
+        for stray in (waypoint(3), waypoint(500), waypoint(2)):
+            wire.send(svc, item(stray), t)
+        cancelled += [m for m in wire.back(svc.tick(t)) if m.get_type() == "MISSION_ACK"]
+    assert [m.type for m in cancelled] == [mavlink.MAV_MISSION_OPERATION_CANCELLED]
+    assert not svc.uploading
+    assert kinds(other.send(svc, count(1), t)) == ["MISSION_REQUEST_INT"]
+
+
+def test_another_stations_clear_all_is_refused_during_an_upload():
+    """As ArduPilot's MissionItemProtocol refuses a clear while it receives: the upload goes on
+    and the mission stays; the clear is DENIED to its sender, with the reason."""
+    svc, wire, other = service(), Wire(255), Wire(254)
+    old = [waypoint(0, 1.0)]
+    upload(svc, wire, old)
+    wire.send(svc, count(2), now=1.0)
+    refused = other.send(svc, clear_all(), now=1.0)
+    assert ack_of(refused) == mavlink.MAV_MISSION_DENIED and refused[-1].target_system == 254
+    assert "upload" in refused[0].text
+    assert svc.uploading and same_items(svc.items, old)
+    new = [waypoint(0, 5.0), waypoint(1, 6.0)]
+    wire.send(svc, item(new[0]), now=1.0)
+    assert ack_of(wire.send(svc, item(new[1]), now=1.0)) == mavlink.MAV_MISSION_ACCEPTED
+    assert same_items(svc.items, new)
+    assert ack_of(other.send(svc, clear_all(), now=1.0)) == mavlink.MAV_MISSION_ACCEPTED
+    assert svc.items == ()
+
+
+def test_an_abandoned_upload_is_said_on_the_vehicles_warning_lines():
+    """The lines the autopilot prints as ``autopilot: warning: ...``."""
+    v = Onboard.build(load_vehicle("auv"))
+    Wire().send(v.missions, count(2))
+    for k in range(ITEM_RETRIES + 1):
+        v.missions.tick((k + 1) * ITEM_TIMEOUT_S)
+    assert v.log == ["warning: mission upload abandoned: no item 0 from (255, 190)"]
 
 
 def test_clear_all_during_an_upload_ends_it_and_empties_the_mission():
