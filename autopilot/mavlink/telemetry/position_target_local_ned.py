@@ -1,6 +1,8 @@
 """POSITION_TARGET_LOCAL_NED: the reference being tracked (position, velocity, acceleration,
 heading and yaw rate). Axes the pilot drives have no reference: their ignore bits are set
-and their fields 0. None while nothing is tracked."""
+and their fields 0. None while nothing is tracked: disarmed, and while the navigation failsafe
+holds (the loops get no reference then and the thrusters are at zero, though the commander
+keeps the last one to start from on recovery)."""
 
 from __future__ import annotations
 
@@ -35,7 +37,7 @@ AXIS_IGNORE = (
 
 def build(v: Onboard) -> mavlink.MAVLink_position_target_local_ned_message | None:
     ref = v.commander.last_reference
-    if v.output is None or ref is None:
+    if v.output is None or ref is None or v.failsafes.nav_latched:
         return None
     free = [math.isnan(p) for p in ref.pos]
     if all(free):

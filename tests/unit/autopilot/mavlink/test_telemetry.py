@@ -15,6 +15,7 @@ from autopilot.mavlink import telemetry
 from autopilot.mavlink.onboard import Onboard
 from autopilot.mavlink.telemetry.scaled_pressure2 import PASCAL_PER_METRE, SURFACE_PRESSURE_HPA
 from autopilot.mavlink.telemetry.vfr_hud import heave_capacity
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.motor_frames import FRAMES
 from auvlink.records import BatteryReading, NavFix
 from auvlink.vehicle import load_vehicle
@@ -240,3 +241,20 @@ def test_sys_status_battery_unhealthy_once_the_failsafe_tripped_and_absent_witho
 def test_every_new_message_is_streamed_by_default():
     names = {s.name for s in telemetry.DEFAULT_STREAMS}
     assert {"VFR_HUD", "SCALED_PRESSURE2", "SERVO_OUTPUT_RAW", "BATTERY_STATUS"} <= names
+
+
+# --- POSITION_TARGET_LOCAL_NED ---------------------------------------------------------------
+
+
+def test_position_target_is_not_sent_while_the_navigation_failsafe_holds():
+    v = flying()
+    v.failsafes.fix_received(0.0)
+    v.commander.observe(v.output.position)
+    v.commander.armed = False
+    assert v.commander.set_mode(Mode.POSHOLD).accepted and v.commander.arm().accepted
+    assert v.commander.reference(v.sim_t, v.fix) is not None
+    assert sent(v, "POSITION_TARGET_LOCAL_NED").x == pytest.approx(1.0)
+    for change in v.failsafes.check(100.0, armed=True):
+        v.commander.failsafe(change)
+    assert v.failsafes.nav_latched and v.commander.reference(v.sim_t, v.fix) is None
+    assert sent(v, "POSITION_TARGET_LOCAL_NED") is None
