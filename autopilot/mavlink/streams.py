@@ -59,9 +59,12 @@ class StreamScheduler:
             table.setdefault(name, -math.inf)
 
     def interval_us(self, name: str) -> int:
-        """MESSAGE_INTERVAL's figure for ``name``: microseconds, -1 when not streamed."""
-        rate = next((s.rate for s in self.streams if s.name == name), 0.0)
-        return round(1e6 / rate) if rate > 0 else -1
+        """MESSAGE_INTERVAL's figure for ``name``: the interval in force in microseconds (a
+        rate above the wall-clock cap runs at the cap), -1 when not streamed."""
+        stream = next((s for s in self.streams if s.name == name), None)
+        if stream is None:
+            return -1
+        return round(1e6 / min(stream.rate, stream.wall_cap))
 
     def due(self, sim_t: float, wall: float) -> list[str]:
         names = []

@@ -44,3 +44,13 @@ def test_a_message_not_streamed_by_default_can_be_asked_for():
     assert s.interval_us("AUTOPILOT_VERSION") == -1
     s.set_rate("AUTOPILOT_VERSION", 1.0)
     assert _count(s, "AUTOPILOT_VERSION", 10.0, 1.0) == 10
+
+
+def test_the_interval_reported_is_the_one_in_force_under_the_cap():
+    """A 0.5 us request (2 MHz) runs at the 20 Hz cap: 50 000 us, never 0 ("not available")."""
+    s = StreamScheduler((Stream("ATTITUDE", 10.0, 20.0),))
+    s.set_rate("ATTITUDE", 1e6 / 0.5)
+    assert _count(s, "ATTITUDE", 10.0, 1.0) == 200
+    assert s.interval_us("ATTITUDE") == 50_000
+    s.set_rate("ATTITUDE", 4.0)
+    assert s.interval_us("ATTITUDE") == 250_000
