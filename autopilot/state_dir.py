@@ -6,11 +6,16 @@ upload. Files are replaced atomically and durably (temp file, fsync, rename:
 ``auvlink.files.atomic_write_json``) by a writer thread, so that a slow disk never stalls the
 control loop (an fsync took up to 150 ms here); what could not be written comes back from
 ``problems()`` for the vehicle to announce, and ``close`` writes what is still queued.
+
+The files are strict JSON (RFC 8259 has no NaN): a mission item's number that is not finite
+(NaN: not set, as a waypoint's yaw) is written null and read back as NaN; files written with
+a bare NaN, as earlier versions did, still load.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import queue
 import tempfile
@@ -25,6 +30,8 @@ FILE_VERSION = 1
 PARAMS_FILE = "params.json"
 MISSION_FILE = "mission.json"
 _ITEM_FIELDS = {f.name for f in fields(RawMissionItem)}
+_NUMBER_FIELDS = frozenset(f.name for f in fields(RawMissionItem) if f.type in (float, "float"))
+"""The float fields of an item: null in the file is NaN."""
 
 
 class StateFileError(ValueError):
@@ -98,7 +105,7 @@ class StateDir:
         if doc.get("home_item", False) != self.home_item:  # files without it: item 0 flown
             kept = "with item 0 home" if not self.home_item else "with item 0 a real item"
             raise StateFileError(f"mission file {path} was kept {kept}, under the other identity")
-        return [RawMissionItem(**i) for i in items]
+        return [RawMissionItem(**_item_from_json(i)) for i in items]
 
     @staticmethod
     def _read(path: Path) -> object | None:
@@ -122,7 +129,7 @@ class StateDir:
         doc = {
             "version": FILE_VERSION,
             "home_item": self.home_item,
-            "items": [asdict(i) for i in items],
+            "items": [_item_to_json(i) for i in items],
         }
         self._queue.put((self.path / MISSION_FILE, doc))
 
@@ -148,3 +155,19 @@ class StateDir:
                     self._problems.append(
                         f"{what} not saved, lost on restart: cannot write {path} ({exc.strerror})"
                     )
+
+
+def _item_to_json(item: RawMissionItem) -> dict[str, object]:
+    """An item's fields, a number that is not finite as null (strict JSON has no NaN)."""
+    return {
+        name: None if isinstance(value, float) and not math.isfinite(value) else value
+        for name, value in asdict(item).items()
+    }
+
+
+def _item_from_json(row: dict[str, object]) -> dict[str, object]:
+    """The fields read back: null in a float field is NaN."""
+    return {
+        name: math.nan if value is None and name in _NUMBER_FIELDS else value
+        for name, value in row.items()
+    }

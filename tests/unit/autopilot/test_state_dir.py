@@ -2,6 +2,8 @@
 and what it says when a file cannot be read or written."""
 
 import json
+import math
+from dataclasses import asdict
 
 import pytest
 
@@ -89,3 +91,37 @@ def test_a_mission_kept_under_the_other_identity_is_not_misread(tmp_path):
     again = StateDir(tmp_path, home_item=False)
     assert len(again.load_mission()) == 4
     again.close()
+
+
+def _strict(text: str):
+    """JSON as a strict reader takes it: NaN and Infinity are no JSON."""
+
+    def refuse(constant: str):
+        raise ValueError(f"{constant} is not JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_the_mission_file_is_strict_json_with_null_for_nan_and_reads_back(tmp_path):
+    spiral = paper_spiral_mission(depth=20.0)
+    assert any(math.isnan(item.param4) for item in spiral)
+    state = StateDir(tmp_path)
+    state.save_mission(tuple(spiral))
+    state.close()
+    doc = _strict((tmp_path / "mission.json").read_text())
+    assert [i["param4"] for i in doc["items"]] == [
+        None if math.isnan(item.param4) else item.param4 for item in spiral
+    ]
+    again = StateDir(tmp_path)
+    assert repr(again.load_mission()) == repr(spiral)
+    again.close()
+
+
+def test_a_mission_file_written_with_nan_still_loads(tmp_path):
+    spiral = paper_spiral_mission(depth=20.0)
+    old = {"version": 1, "home_item": False, "items": [asdict(i) for i in spiral]}
+    (tmp_path / "mission.json").write_text(json.dumps(old))
+    assert "NaN" in (tmp_path / "mission.json").read_text()
+    state = StateDir(tmp_path)
+    assert repr(state.load_mission()) == repr(spiral)
+    state.close()
