@@ -203,17 +203,22 @@ def test_set_attitude_target_sets_the_heading_and_ignores_roll_and_pitch():
     assert vehicle.send(bad) == ["Attitude target refused: the quaternion is not a rotation"]
 
 
-def test_do_reposition_enters_guided_and_goes_there():
-    vehicle = Vehicle(Mode.POSHOLD)
-    goal = GeoOrigin().to_geodetic(15.0, 25.0, 7.0)
+def reposition_result(vehicle: Vehicle, north_m: float, east_m: float, depth_m: float) -> int:
+    """The COMMAND_ACK result of a DO_REPOSITION (COMMAND_INT, CHANGE_MODE) to a local point."""
+    goal = GeoOrigin().to_geodetic(north_m, east_m, depth_m)
     msg = M.MAVLink_command_int_message(
         1, 1, M.MAV_FRAME_GLOBAL_INT, M.MAV_CMD_DO_REPOSITION, 0, 0,
         -1, M.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE, 0, math.nan,
         round(goal.lat * 1e7), round(goal.lon * 1e7), goal.alt,
     )  # fmt: skip
     out = vehicle.gs.handle(wire(msg), 0.0)
-    ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
-    assert ack.result == M.MAV_RESULT_ACCEPTED and vehicle.v.commander.mode is Mode.GUIDED
+    return [m for m in out if m.get_type() == "COMMAND_ACK"][0].result
+
+
+def test_do_reposition_enters_guided_and_goes_there():
+    vehicle = Vehicle(Mode.POSHOLD)
+    assert reposition_result(vehicle, 15.0, 25.0, 7.0) == M.MAV_RESULT_ACCEPTED
+    assert vehicle.v.commander.mode is Mode.GUIDED
     assert vehicle.fly(200.0).pos[:3] == pytest.approx((15.0, 25.0, 7.0), abs=0.02)
 
 
@@ -237,15 +242,7 @@ def test_a_refused_do_reposition_changes_nothing(north_m, depth_m, armed):
     if not armed:
         vehicle.v.commander.disarm()
     before = vehicle.fly(1.0)
-    goal = GeoOrigin().to_geodetic(north_m, 25.0, depth_m)
-    msg = M.MAVLink_command_int_message(
-        1, 1, M.MAV_FRAME_GLOBAL_INT, M.MAV_CMD_DO_REPOSITION, 0, 0,
-        -1, M.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE, 0, math.nan,
-        round(goal.lat * 1e7), round(goal.lon * 1e7), goal.alt,
-    )  # fmt: skip
-    out = vehicle.gs.handle(wire(msg), 0.0)
-    ack = [m for m in out if m.get_type() == "COMMAND_ACK"][0]
-    assert ack.result == M.MAV_RESULT_DENIED
+    assert reposition_result(vehicle, north_m, 25.0, depth_m) == M.MAV_RESULT_DENIED
     assert vehicle.v.commander.mode is Mode.POSHOLD
     after = vehicle.fly(1.0)
     assert (after is None) is (before is None)
