@@ -284,12 +284,13 @@ class MissionService:
 
     def _on_clear(self, msg: mavlink.MAVLink_message, now: float) -> list:
         partner, up = _partner(msg), self._upload
-        if up is not None and up.partner != partner:
+        clears_mission = msg.mission_type in (MISSION, mavlink.MAV_MISSION_TYPE_ALL)
+        if clears_mission and up is not None and up.partner != partner:
             return [
                 *statustext(f"Mission clear refused: an upload from {up.partner} is in progress"),
                 self._ack(partner, mavlink.MAV_MISSION_DENIED, msg.mission_type),
             ]
-        if msg.mission_type in (MISSION, mavlink.MAV_MISSION_TYPE_ALL):
+        if clears_mission:
             self._upload = None
             self.replace(())
         return [self._ack(partner, mavlink.MAV_MISSION_ACCEPTED, msg.mission_type)]
