@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 from autopilot.core.guidance.heading import FixedHeading, HeadingPlan
 from autopilot.core.guidance.reports import ReportKind
-from autopilot.core.guidance.state import FlightState, RunningItem
+from autopilot.core.guidance.state import FlightState, MissionContext, RunningItem
 from autopilot.core.mission.items import (
     ChangeSpeed,
     ConditionDelay,
@@ -27,9 +27,6 @@ from autopilot.core.mission.limits import MissionLimits
 from auvlink.geo import wrap_angle
 from auvlink.mavlink.mission_items import command_name
 
-if TYPE_CHECKING:
-    from autopilot.core.guidance.executor import Guidance
-
 YAW_REACHED = math.radians(2.0)
 """A CONDITION_YAW is done within this of its heading (ArduSub's verify_yaw: 2 degrees)."""
 
@@ -37,12 +34,12 @@ YAW_REACHED = math.radians(2.0)
 class DoHandler(NamedTuple):
     """A DO or CONDITION item's functions; ``replay`` puts its setting in force on a resume."""
 
-    start: Callable[[Guidance, float, RunningItem], None]
-    verify: Callable[[Guidance, float, RunningItem], bool]
+    start: Callable[[MissionContext, float, RunningItem], None]
+    verify: Callable[[MissionContext, float, RunningItem], bool]
     replay: Callable[[FlightState, MissionLimits, MissionItem], None] | None = None
 
 
-def done_at_once(g: Guidance, t: float, running: RunningItem) -> bool:
+def done_at_once(g: MissionContext, t: float, running: RunningItem) -> bool:
     return True
 
 
@@ -51,7 +48,7 @@ def replay_change_speed(st: FlightState, limits: MissionLimits, item: ChangeSpee
         st.speed = min(item.speed, limits.max_speed)
 
 
-def start_change_speed(g: Guidance, t: float, running: RunningItem) -> None:
+def start_change_speed(g: MissionContext, t: float, running: RunningItem) -> None:
     item = running.item
     st = g.state
     replay_change_speed(st, g.limits, item)
@@ -65,11 +62,11 @@ def start_change_speed(g: Guidance, t: float, running: RunningItem) -> None:
         )
 
 
-def start_condition_delay(g: Guidance, t: float, running: RunningItem) -> None:
+def start_condition_delay(g: MissionContext, t: float, running: RunningItem) -> None:
     """Nothing to do but wait: ``running.since`` is when the delay began."""
 
 
-def verify_condition_delay(g: Guidance, t: float, running: RunningItem) -> bool:
+def verify_condition_delay(g: MissionContext, t: float, running: RunningItem) -> bool:
     return t >= running.since + running.item.seconds
 
 
@@ -79,7 +76,7 @@ def replay_condition_yaw(st: FlightState, limits: MissionLimits, item: Condition
         st.absolute_heading = item.heading
 
 
-def start_condition_yaw(g: Guidance, t: float, running: RunningItem) -> None:
+def start_condition_yaw(g: MissionContext, t: float, running: RunningItem) -> None:
     item = running.item
     st = g.state
     plan = st.heading
@@ -101,7 +98,7 @@ def start_condition_yaw(g: Guidance, t: float, running: RunningItem) -> None:
     st.heading = HeadingPlan.onto(target, psi, begin, g.limits, rate, rate_limit, plan)
 
 
-def verify_condition_yaw(g: Guidance, t: float, running: RunningItem) -> bool:
+def verify_condition_yaw(g: MissionContext, t: float, running: RunningItem) -> bool:
     st = g.state
     if st.absolute_heading != running.heading:
         return True  # another item set a heading since: this one is over
@@ -110,7 +107,7 @@ def verify_condition_yaw(g: Guidance, t: float, running: RunningItem) -> bool:
     return settled and abs(wrap_angle(psi - running.heading)) <= YAW_REACHED
 
 
-def start_set_home(g: Guidance, t: float, running: RunningItem) -> None:
+def start_set_home(g: MissionContext, t: float, running: RunningItem) -> None:
     item = running.item
     if item.position is not None:
         home = item.position
@@ -131,11 +128,11 @@ def start_set_home(g: Guidance, t: float, running: RunningItem) -> None:
     )
 
 
-def start_skipped(g: Guidance, t: float, running: RunningItem) -> None:
+def start_skipped(g: MissionContext, t: float, running: RunningItem) -> None:
     warn_skipped(g, t, running.item)
 
 
-def warn_skipped(g: Guidance, t: float, item: Skipped) -> None:
+def warn_skipped(g: MissionContext, t: float, item: Skipped) -> None:
     """A command stored but not flown (navigation or not) is said when reached."""
     g.emit(
         t,

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 from autopilot.core.geometry import Vec3
 from autopilot.core.guidance.paths import HelixLeg, Path, StraightLeg, Traverse, at_rest
 from autopilot.core.guidance.profile import RestToRestProfile
 from autopilot.core.guidance.reports import ReportKind
-from autopilot.core.guidance.state import FlightState, NavTarget, RunningItem
+from autopilot.core.guidance.state import FlightState, MissionContext, NavTarget, RunningItem
 from autopilot.core.mission.items import (
     Land,
     Loiter,
@@ -28,9 +28,6 @@ from autopilot.core.mission.items import (
 )
 from autopilot.core.mission.limits import MissionLimits
 from auvlink.records import NavFix
-
-if TYPE_CHECKING:
-    from autopilot.core.guidance.executor import Guidance
 
 CENTRIPETAL_SHARE = 0.5
 """Share of the acceleration limit a helix may spend on centripetal acceleration (the rest,
@@ -52,12 +49,12 @@ class NavStart(NamedTuple):
 class NavHandler(NamedTuple):
     """A navigation item's functions; ``replay`` puts its settings in force on a resume."""
 
-    start: Callable[[Guidance, float, MissionItem, Vec3, float], NavStart]
-    verify: Callable[[Guidance, float, RunningItem], bool]
+    start: Callable[[MissionContext, float, MissionItem, Vec3, float], NavStart]
+    verify: Callable[[MissionContext, float, RunningItem], bool]
     replay: Callable[[FlightState, MissionLimits, MissionItem], None] | None = None
 
 
-def verify_arrival(g: Guidance, t: float, running: RunningItem) -> bool:
+def verify_arrival(g: MissionContext, t: float, running: RunningItem) -> bool:
     """Arrived, within reach, held, and the heading settled (ArduSub's verify_nav_wp)."""
     st = g.state
     nav = st.nav
@@ -77,14 +74,14 @@ def replay_waypoint(st: FlightState, limits: MissionLimits, item: Waypoint) -> N
         st.absolute_heading = item.yaw
 
 
-def start_waypoint(g: Guidance, t: float, item: Waypoint, here: Vec3, psi: float) -> NavStart:
+def start_waypoint(g: MissionContext, t: float, item: Waypoint, here: Vec3, psi: float) -> NavStart:
     replay_waypoint(g.state, g.limits, item)
     end = resolve(item.position, here)
     leg = straight(g, here, end, t)
     return NavStart([leg], NavTarget(end, item.acceptance_radius, item.hold), leg)
 
 
-def start_loiter(g: Guidance, t: float, item: Loiter, here: Vec3, psi: float) -> NavStart:
+def start_loiter(g: MissionContext, t: float, item: Loiter, here: Vec3, psi: float) -> NavStart:
     end = resolve(item.position, here)
     leg = straight(g, here, end, t)
     hold = math.inf if item.duration is None else item.duration
@@ -92,7 +89,7 @@ def start_loiter(g: Guidance, t: float, item: Loiter, here: Vec3, psi: float) ->
 
 
 def start_loiter_turns(
-    g: Guidance, t: float, item: LoiterTurns, here: Vec3, psi: float
+    g: MissionContext, t: float, item: LoiterTurns, here: Vec3, psi: float
 ) -> NavStart:
     """A straight entry out (or in) to the circle at the current bearing, then the helix."""
     cx, cy = (here[0], here[1]) if math.isnan(item.centre[0]) else item.centre
@@ -125,13 +122,13 @@ def start_loiter_turns(
 
 
 def start_return_to_launch(
-    g: Guidance, t: float, item: ReturnToLaunch, here: Vec3, psi: float
+    g: MissionContext, t: float, item: ReturnToLaunch, here: Vec3, psi: float
 ) -> NavStart:
     leg = straight(g, here, g.home, t)
     return NavStart([leg], NavTarget(g.home, g.limits.acceptance_radius, 0.0), leg)
 
 
-def start_land(g: Guidance, t: float, item: Land, here: Vec3, psi: float) -> NavStart:
+def start_land(g: MissionContext, t: float, item: Land, here: Vec3, psi: float) -> NavStart:
     """Across at the current depth, then straight up (ArduSub's do_surface)."""
     x, y, _ = resolve((*item.position, here[2]), here)
     across = straight(g, here, (x, y, here[2]), t)
@@ -139,7 +136,9 @@ def start_land(g: Guidance, t: float, item: Land, here: Vec3, psi: float) -> Nav
     return NavStart([across, up], NavTarget((x, y, 0.0), g.limits.acceptance_radius, 0.0), across)
 
 
-def start_nav_delay(g: Guidance, t: float, item: NavDelay, here: Vec3, psi: float) -> NavStart:
+def start_nav_delay(
+    g: MissionContext, t: float, item: NavDelay, here: Vec3, psi: float
+) -> NavStart:
     return NavStart([at_rest(here, t)], NavTarget(None, 0.0, item.seconds), None, turn=False)
 
 
@@ -154,17 +153,17 @@ NAV_ITEMS: dict[type, NavHandler] = {
 """The navigation items this vehicle flies, by type."""
 
 
-def straight(g: Guidance, start: Vec3, end: Vec3, t0: float) -> Traverse:
+def straight(g: MissionContext, start: Vec3, end: Vec3, t0: float) -> Traverse:
     """A straight leg at the speed in force."""
     return traverse(g, StraightLeg(start, end), g.state.speed, g.limits.acceleration, t0)
 
 
-def traverse(g: Guidance, path: Path, speed: float, acc: float, t0: float) -> Traverse:
+def traverse(g: MissionContext, path: Path, speed: float, acc: float, t0: float) -> Traverse:
     profile = RestToRestProfile.plan(path.length, speed, acc, g.limits.jerk)
     return Traverse(path, profile, t0)
 
 
-def _helix_limits(g: Guidance, helix: HelixLeg) -> tuple[float, float]:
+def _helix_limits(g: MissionContext, helix: HelixLeg) -> tuple[float, float]:
     """Speed and tangential acceleration that keep the helix within every limit."""
     lim = g.limits
     speed = min(g.state.speed, math.sqrt(CENTRIPETAL_SHARE * lim.acceleration / helix.curvature))

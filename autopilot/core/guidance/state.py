@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from autopilot.core.geometry import Vec3
 from autopilot.core.guidance.heading import HeadingPlan
 from autopilot.core.guidance.paths import Traverse
+from autopilot.core.guidance.reports import ReportKind
 from autopilot.core.mission.items import MissionItem
+from autopilot.core.mission.limits import MissionLimits
+from auvlink.records import NavFix
 
 
 @dataclass
@@ -45,3 +48,18 @@ class FlightState:
     traverses: list[Traverse] = field(default_factory=list)
     heading: HeadingPlan | None = None
     nav: NavTarget | None = None
+
+
+class MissionContext(Protocol):
+    """What an item's start and verify functions see of the mission running them (as
+    ArduSub's ``do_*``/``verify_*`` see the mission object): its state, limits, home and fix,
+    and a way to tell the ground station. The executor is one; the item tables need no more."""
+
+    state: FlightState
+    limits: MissionLimits
+    home: Vec3
+    fix: NavFix | None
+
+    def emit(
+        self, t: float, kind: ReportKind, seq: int, text: str, position: Vec3 | None = None
+    ) -> None: ...
