@@ -1,83 +1,96 @@
 """Line numbers of TOML keys, for error messages that point into the user's file.
 
-``tomllib`` gives values but no positions, so the text is searched for them: a key before the
-first table, a key in a ``[table]``, or a key in the n-th ``[[array]]`` table. A scenario and
-a vehicle file both name the offending line this way, so a typo is found by its line number.
+``tomllib`` gives values but no positions, so the text is read once for every key's line and
+each is recorded under its full path: table headers, the n-th ``[[array]]`` table counted from
+1, a sub-table of the last one (``[event.period]``), dotted keys (``scale.m11 = 1``). A field
+inside an inline table has its key's line. Scenario, vehicle and campaign spec files all name
+the offending line this way, so a typo is found by its line number.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 
-_TABLE = re.compile(r"^[ \t]*\[")
-_PATH = re.compile(r"^(?P<table>[A-Za-z_][\w-]*)(\[(?P<index>\d+)\])?(\.(?P<key>[\w-]+))?")
+_HEADER = re.compile(r"^[ \t]*(\[\[?)[ \t]*([^\]]+?)[ \t]*\]\]?")
+_KEY = re.compile(r"^[ \t]*((?:[A-Za-z0-9_\-]+|\"[^\"]*\"|'[^']*')(?:[ \t]*\.[ \t]*"
+                  r"(?:[A-Za-z0-9_\-]+|\"[^\"]*\"|'[^']*'))*)[ \t]*=")  # fmt: skip
+_PART = re.compile(r"\"[^\"]*\"|'[^']*'|[^.\s]+")
+_FIELD = re.compile(r"(?P<key>[^.\[\]]+)(?:\[(?P<index>\d+)\])?")
 
 
 class TomlLines:
     """Where keys are in one TOML text (lines counted from 1; None when not found)."""
 
     def __init__(self, text: str) -> None:
-        self.lines = text.splitlines()
+        self.where: dict[tuple, int] = {}
+        counts: dict[tuple, int] = {}
+        table: tuple = ()
+        for i, line in enumerate(text.splitlines(), start=1):
+            m = _HEADER.match(line)
+            if m:
+                keys = list(_split_key(m.group(2)))
+                prefix: list = []
+                for k in keys[:-1]:  # [event.scale]: a table of the last [[event]]
+                    prefix.append(k)
+                    if tuple(prefix) in counts:
+                        prefix.append(counts[tuple(prefix)])
+                whole = (*prefix, keys[-1])
+                if m.group(1) == "[[":
+                    counts[whole] = counts.get(whole, 0) + 1
+                    self.where.setdefault(whole, i)
+                    table = (*whole, counts[whole])
+                else:
+                    table = whole
+                self.where.setdefault(table, i)
+                continue
+            m = _KEY.match(line)
+            if m:
+                keys = tuple(_split_key(m.group(1)))
+                for n in range(1, len(keys) + 1):  # scale.m11 = ...: scale is here too
+                    self.where.setdefault((*table, *keys[:n]), i)
+
+    def find(self, path: tuple) -> int | None:
+        """The line of ``path`` (keys, and array tables' numbers from 1), else of its nearest
+        enclosing key or table; None when an array table it names is not there."""
+        for n in range(len(path), 0, -1):
+            line = self.where.get(tuple(path[:n]))
+            if line is not None:
+                return line
+            if isinstance(path[n - 1], int):
+                return None
+        return None
 
     def top_level(self, key: str) -> int | None:
         """Line of ``key = ...`` before the first table, else of a ``[key]`` table header."""
-        first_table = next((i for i, s in enumerate(self.lines) if _TABLE.match(s)), None)
-        found = self._find(key, 0, len(self.lines) if first_table is None else first_table)
-        if found is None:
-            header = re.compile(rf"^[ \t]*\[\[?[ \t]*{re.escape(key)}[ \t]*\]")
-            found = next((i + 1 for i, s in enumerate(self.lines) if header.match(s)), None)
-        return found
+        return self.where.get((key,))
 
     def in_table(self, table: str, key: str) -> int | None:
         """Line of ``key`` in the ``[table]`` section, else of its header."""
-        header = self._header(rf"\[[ \t]*{re.escape(table)}[ \t]*\]")
-        if not header:
+        if (table,) not in self.where:
             return None
-        start = header[0]
-        return self._find(key, start + 1, self._end_of(start, table), table) or start + 1
+        return self.find((table, key) if key else (table,))
 
     def in_array(self, table: str, n: int, key: str) -> int | None:
         """Line of ``key`` in the n-th ``[[table]]`` (from 1), else of that table's header."""
-        headers = self._header(rf"\[\[[ \t]*{re.escape(table)}[ \t]*\]\]")
-        if not 0 < n <= len(headers):
-            return None
-        start = headers[n - 1]
-        return self._find(key, start + 1, self._end_of(start, table), table) or start + 1
+        return self.find((table, n, key) if key else (table, n))
 
     def locate(self, path: str) -> int | None:
         """Line of a field path as error messages spell it: ``name``, ``battery.capacity``,
         ``thrusters[2].motor`` (array index from 0)."""
-        m = _PATH.match(path)
-        if m is None:
+        parts: list = []
+        for piece in path.split("."):
+            m = _FIELD.fullmatch(piece)
+            if m is None:
+                return None
+            parts.append(m.group("key"))
+            if m.group("index") is not None:
+                parts.append(int(m.group("index")) + 1)
+        if not parts or (parts[0],) not in self.where:
             return None
-        table, index, key = m.group("table"), m.group("index"), m.group("key")
-        if index is not None:
-            return self.in_array(table, int(index) + 1, key or "")
-        if key is not None:
-            return self.in_table(table, key)
-        return self.top_level(table)
+        return self.find(tuple(parts))
 
-    def _header(self, pattern: str) -> list[int]:
-        compiled = re.compile(rf"^[ \t]*{pattern}")
-        return [i for i, s in enumerate(self.lines) if compiled.match(s)]
 
-    def _end_of(self, start: int, table: str) -> int:
-        """Where the table that starts at line index ``start`` ends: the next header that is
-        not one of its own sub-tables (``[event.period]`` belongs to its ``[[event]]``)."""
-        own = re.compile(rf"^[ \t]*\[[ \t]*{re.escape(table)}\.")
-        for i in range(start + 1, len(self.lines)):
-            line = self.lines[i]
-            if _TABLE.match(line) and not own.match(line):
-                return i
-        return len(self.lines)
-
-    def _find(self, key: str, start: int, end: int, table: str = "") -> int | None:
-        if not key:
-            return None
-        k = re.escape(key)
-        sub = rf"|\[[ \t]*{re.escape(table)}\.{k}[ \t]*\]" if table else ""
-        pattern = re.compile(rf'^[ \t]*(["\']?{k}["\']?[ \t]*[.=]{sub})')
-        for i in range(start, end):
-            if pattern.match(self.lines[i]):
-                return i + 1
-        return None
+def _split_key(key: str) -> Iterator[str]:
+    for part in _PART.findall(key):
+        yield part.strip("\"'")

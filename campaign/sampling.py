@@ -25,7 +25,9 @@ import numpy as np
 from scipy import stats
 from scipy.stats import qmc
 
-from campaign.spec import CampaignSpec, Distribution, Input, substitute
+from campaign.distributions import Distribution, substitute
+from campaign.inputs import Input
+from campaign.spec import CampaignSpec
 
 _EDGE = 1e-12
 """Unit coordinates are kept this far inside (0, 1): the normal's inverse CDF is infinite at the

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from campaign.distributions import Distribution
 from campaign.sampling import draws, run_seed, unit_points, value_of
-from campaign.spec import Distribution, parse_spec
+from campaign.spec import parse_spec
 
 SPEC = """\
 seed = 11
