@@ -10,7 +10,8 @@ What a researcher asks of a Monte Carlo campaign, one figure each:
 - how often runs fail (not flown to the end, or never back within the band after the
   disturbance), with Wilson 95 % intervals;
 - whether N draws are enough: the 95th percentile over the first n draws against n, with its
-  distribution-free 95 % interval from order statistics.
+  distribution-free 95 % interval from order statistics and the coverage it really has
+  (campaign/intervals.py), none below the 59 draws such an interval takes.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from campaign.intervals import fewest_runs, quantile_interval, quantile_lower_bound, wilson
 from campaign.outputs import CampaignDir
 
 COLOURS = {"ladrc": "tab:blue", "pid": "tab:orange"}
@@ -57,21 +59,6 @@ def failed(result: dict) -> bool:
     m = result.get("metrics") or {}
     key = "recovery_path" if m.get("event_t") is not None else "settle_path"
     return m.get(key) is None
-
-
-def wilson(failures: int, n: int) -> tuple[float, float]:
-    """95 % Wilson interval of a proportion."""
-    if n == 0:
-        return (math.nan, math.nan)
-    ci = stats.binomtest(failures, n).proportion_ci(0.95, method="wilson")
-    return float(ci.low), float(ci.high)
-
-
-def quantile_interval(n: int, q: float = 0.95) -> tuple[int, int]:
-    """Order statistics (0-based) bracketing the q-quantile of n draws with 95 % confidence."""
-    lo = int(stats.binom.ppf(0.025, n, q)) - 1
-    hi = int(stats.binom.ppf(0.975, n, q))
-    return max(lo, 0), min(hi, n - 1)
 
 
 def _metric(results: list[dict], name: str) -> np.ndarray:
@@ -357,6 +344,7 @@ def _failures(results: list[dict], controllers: list[str], out: Path):
 
 def _convergence(by_ctrl: dict[str, list[dict]], metric: str, out: Path):
     text = ["", f"## Convergence: 95th percentile of {metric} against the number of draws", ""]
+    first = fewest_runs(0.95, 0.95)
     fig, ax = _figure(figsize=(7, 4))
     for c, rs in by_ctrl.items():
         ordered = sorted(rs, key=lambda r: (r["draw"], r["point"]))
@@ -369,19 +357,42 @@ def _convergence(by_ctrl: dict[str, list[dict]], metric: str, out: Path):
         for n in ns:
             s = np.sort(v[:n])
             p95.append(np.percentile(s, 95))
-            i, j = quantile_interval(int(n))
-            lo.append(s[i])
-            hi.append(s[j])
-        ax.plot(ns, p95, color=COLOURS.get(c), label=c)
-        ax.fill_between(ns, lo, hi, color=COLOURS.get(c), alpha=0.2)
-        half = (hi[-1] - lo[-1]) / 2.0
-        text.append(
-            f"- {c}: p95 {p95[-1]:.4g} over {v.size} runs, 95 % interval {lo[-1]:.4g}-"
-            f"{hi[-1]:.4g} (half-width {half / p95[-1]:.1%} of it)"
-            if p95[-1]
-            else f"- {c}: p95 0 over {v.size} runs"
-        )
+            interval = quantile_interval(int(n), 0.95, 0.95)
+            low, high = interval.bounds(s) if interval else (np.nan, np.nan)
+            lo.append(low)
+            hi.append(high)
+        colour = COLOURS.get(c)
+        ax.plot(ns, p95, color=colour, label=c)
+        banded = np.isfinite(lo)
+        ax.fill_between(ns, lo, hi, where=banded, color=colour, alpha=0.2, lw=0)
+        text.append(_p95_line(c, np.sort(v), p95[-1]))
+    if any(len(rs) >= first for rs in by_ctrl.values()):
+        ax.axvline(first, color="k", lw=0.8, ls=":", label=f"{first} runs: first 95 % interval")
     ax.set(xlabel="runs (in draw order)", ylabel=f"p95 of {metric}", title="has it converged?")
     ax.grid(alpha=0.3)
     ax.legend()
     return _save(fig, out / "convergence.png"), text
+
+
+def _p95_line(controller: str, ordered: np.ndarray, p95: float) -> str:
+    """The p95 of the sorted draws with its 95 % interval and the coverage it really has, or
+    why there is none and the one-sided bound there is."""
+    n = ordered.size
+    head = f"- {controller}: p95 {p95:.4g} over {n} runs"
+    interval = quantile_interval(n, 0.95, 0.95)
+    if interval is not None:
+        low, high = interval.bounds(ordered)
+        half = f"; half-width {(high - low) / 2.0 / p95:.1%} of it" if p95 else ""
+        return (
+            f"{head}, interval {low:.4g}-{high:.4g} of coverage {interval.coverage:.1%} "
+            f"(order statistics {interval.lower + 1} and {interval.upper + 1} of {n}){half}"
+        )
+    text = f"{head}; too few runs (n < {fewest_runs(0.95, 0.95)}) for a 95 % interval of the p95"
+    bound = quantile_lower_bound(n, 0.95, 0.95)
+    if bound is not None:
+        low, _ = bound.bounds(ordered)
+        text += (
+            f"; one-sided: the p95 is at least {low:.4g} (order statistic {bound.lower + 1}, "
+            f"coverage {bound.coverage:.1%})"
+        )
+    return text

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from campaign.outputs import CampaignDir
-from campaign.report import ReportError, failed, make_report, quantile_interval, wilson
+from campaign.report import ReportError, failed, make_report
 
 
 def _journal(folder: CampaignDir, draws: int = 40) -> None:
@@ -66,14 +66,24 @@ def test_no_report_of_an_empty_journal(tmp_path):
         make_report(folder)
 
 
-def test_failures_and_intervals():
+def test_failures():
     assert failed({"status": "refused"})
     assert failed({"status": "ok", "metrics": {"event_t": 3.0, "recovery_path": None}})
     assert not failed({"status": "ok", "metrics": {"event_t": 3.0, "recovery_path": 2.0}})
     assert failed({"status": "ok", "metrics": {"event_t": None, "settle_path": None}})
-    lo, hi = wilson(0, 20)
-    assert lo == 0.0 and 0.1 < hi < 0.2
-    lo, hi = wilson(10, 100)
-    assert lo < 0.1 < hi
-    i, j = quantile_interval(1000)
-    assert i < 949 < j and j - i < 40
+
+
+def test_the_p95_interval_states_its_coverage_and_is_not_given_of_too_few_runs(tmp_path):
+    big = CampaignDir(tmp_path / "big")
+    _journal(big)  # 160 runs of each controller
+    make_report(big)
+    text = (big.report / "summary.md").read_text()
+    assert "- ladrc: p95" in text and "over 160 runs, interval" in text
+    assert "of coverage 95." in text and "of 160)" in text
+    small = CampaignDir(tmp_path / "small")
+    _journal(small, draws=6)  # 24 runs of LADRC: no 95 % interval of a p95 yet
+    make_report(small)
+    text = (small.report / "summary.md").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("- ladrc: p95"))
+    assert "over 24 runs; too few runs (n < 59) for a 95 % interval of the p95" in line
+    assert "one-sided: the p95 is at least" in line and "coverage 97.0%" in line
