@@ -12,9 +12,11 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(PIP) -e '.[dev]'
-	# Real ground stations the tests fly against. MAVProxy without its GUI dependencies
-	# (about 1.4 GB of them): its own runtime needs are these three.
-	$(PIP) --no-deps mavproxy pyserial pynmeagps defusedxml
+	# MAVProxy, a real ground station the tests fly against, without its dependencies: its
+	# metadata requires vtk, opencv-python, quantized-mesh-tile and matplotlib on every Linux
+	# (about 1.4 GB, its GUI), so it cannot be an extra; its runtime needs (pyserial,
+	# pynmeagps, defusedxml) come with the [test] extra.
+	$(PIP) --no-deps mavproxy
 	touch $@
 
 demo: setup
@@ -49,6 +51,6 @@ docs: setup
 # Re-pin constraints.txt from a fresh venv of the newest releases the bounds allow.
 lock:
 	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
-	.venv-lock/bin/pip install -q -e '.[dev]' && .venv-lock/bin/pip install -q --no-deps mavproxy pyserial pynmeagps defusedxml
+	.venv-lock/bin/pip install -q -e '.[dev]' && .venv-lock/bin/pip install -q --no-deps mavproxy
 	{ head -2 constraints.txt; .venv-lock/bin/pip freeze --exclude-editable; } > constraints.new && mv constraints.new constraints.txt
 	rm -rf .venv-lock

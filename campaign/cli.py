@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.extras import require
 from campaign.metrics import METRIC_NAMES
 from campaign.outputs import DEFAULT_ROOT, CampaignDir, OutputError
 from campaign.spec import CampaignSpec, SpecError, bundled_specs, load_spec
@@ -83,6 +84,7 @@ def _spec(name: str) -> CampaignSpec:
 
 
 def _run(args: argparse.Namespace) -> int:
+    require("campaign run", *(() if args.serial else ("dask", "distributed")), "scipy", "tomli_w")
     from campaign.engine import EngineError, make_engine
     from campaign.execute import run_campaign
 
@@ -130,6 +132,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
+    require("campaign report", "matplotlib", "scipy")
     from campaign.report import ReportError, make_report
 
     path = Path(args.campaign)

@@ -19,8 +19,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 from scipy import stats
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 
 from campaign.intervals import fewest_runs, quantile_interval, quantile_lower_bound, wilson
 from campaign.outputs import CampaignDir
@@ -34,17 +38,10 @@ class ReportError(RuntimeError):
 
 
 def _figure(*args, **kwargs):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     return plt.subplots(*args, **kwargs)
 
 
 def _save(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

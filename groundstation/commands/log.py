@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from auvlink.cli import StatusLine, UserError
+from auvlink.extras import require
 from groundstation.logreview.reader import LogData, LogError, read_log
 from groundstation.logreview.recover import default_output, recover
 
@@ -125,6 +126,7 @@ def _writing_into(directory: Path) -> Iterator[None]:
 
 def run_plot(args: argparse.Namespace) -> int:
     """Write the figures and list them."""
+    require("groundstation log plot", "matplotlib")
     from groundstation.logreview.plot import plot_log
 
     out = _directory(args.output)
@@ -152,6 +154,7 @@ def run_export(args: argparse.Namespace) -> int:
 
 def run_compare(args: argparse.Namespace) -> int:
     """Print the side-by-side table; overlaid plots into -o DIR."""
+    require("groundstation log compare", "matplotlib")
     from groundstation.logreview.compare import compare_logs
 
     out = _directory(args.output) if args.output else None
