@@ -121,8 +121,10 @@ def _run(args: argparse.Namespace) -> int:
     print(
         f"{PROG}: {outcome.flown} runs flown ({statuses}), {outcome.skipped} already done, "
         f"of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in runs; "
-        f"{len(outcome.workers)} workers checked; table {outcome.tables[0]}"
+        f"{len(outcome.workers)} workers checked; table {outcome.tables.written[0]}"
     )
+    for line in outcome.tables.skipped:
+        print(f"{PROG}: {line}", file=sys.stderr, flush=True)
     if args.stack:
         from campaign.stack import refly_worst
 

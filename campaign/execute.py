@@ -15,7 +15,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from campaign.engine import DaskEngine, EngineError, SerialEngine, mismatch
-from campaign.outputs import CampaignDir
+from campaign.outputs import CampaignDir, Tables
 from campaign.runs import FINISHED, Case, build_cases, reference_digest, scenario_name
 from campaign.sampling import Draw, draws
 from campaign.spec import CampaignSpec
@@ -35,7 +35,7 @@ class Outcome:
     wall_s: float = 0.0
     cpu_s: float = 0.0
     """The flown runs' own CPU time, summed over the workers."""
-    tables: list[Path] = field(default_factory=list)
+    tables: Tables = field(default_factory=lambda: Tables([]))
     workers: dict[str, dict] = field(default_factory=dict)
 
 

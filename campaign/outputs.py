@@ -6,8 +6,9 @@
 - ``journal.jsonl``: one JSON line per finished run, appended and flushed as each lands, so a
   kill loses only the runs in flight. The last line of a run wins; a torn last line (a kill
   mid-write) is cut off when the journal is opened again.
-- ``runs.csv`` (and ``runs.parquet`` with pyarrow): the journal as a table, rewritten whole at
-  the end of every ``campaign run``.
+- ``runs.csv`` and ``runs.parquet``: the journal as a table, rewritten whole at the end of every
+  ``campaign run``; without pyarrow (the ``[campaign]`` extra) the Parquet one is skipped, and
+  ``campaign run`` says so.
 - ``scenarios/NAME-dNNNNN.toml``: each draw's scenario, as ``sitl --scenario`` reads it.
 - ``stack/RUN.mcap``: the runs re-flown through the processes; ``report/``: figures, summary.
 """
@@ -19,10 +20,12 @@ import io
 import os
 import shutil
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import orjson
 
+from auvlink.extras import install_hint
 from campaign.metrics import METRIC_NAMES
 
 DEFAULT_ROOT = Path("out/campaigns")
@@ -107,8 +110,9 @@ class CampaignDir:
             _write_atomic(path, text)
         return path
 
-    def write_tables(self, results: Iterable[dict]) -> list[Path]:
-        """runs.csv, and runs.parquet when pyarrow is installed; the paths written."""
+    def write_tables(self, results: Iterable[dict]) -> Tables:
+        """runs.csv, and runs.parquet where pyarrow is installed (else a line that says why
+        not): what was written and what was skipped."""
         rows = [flatten(r) for r in results]
         columns = table_columns(rows)
         buffer = io.StringIO()
@@ -117,18 +121,29 @@ class CampaignDir:
         for row in rows:
             writer.writerow({k: "" if row.get(k) is None else row.get(k) for k in columns})
         _write_atomic(self.csv, buffer.getvalue())
-        written = [self.csv]
+        tables = Tables([self.csv])
         try:
             import pyarrow as pa
             import pyarrow.parquet as pq
         except ImportError:
-            return written
+            tables.skipped.append(
+                f"parquet skipped: pyarrow is not installed ({install_hint('campaign')})"
+            )
+            return tables
         table = pa.Table.from_pylist([{k: row.get(k) for k in columns} for row in rows])
         tmp = self.parquet.with_name(self.parquet.name + ".tmp")
         pq.write_table(table, tmp)
         os.replace(tmp, self.parquet)
-        written.append(self.parquet)
-        return written
+        tables.written.append(self.parquet)
+        return tables
+
+
+@dataclass
+class Tables:
+    """The tables a campaign wrote, and a line for each optional one it could not."""
+
+    written: list[Path]
+    skipped: list[str] = field(default_factory=list)
 
 
 class Journal:

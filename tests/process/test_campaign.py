@@ -218,3 +218,27 @@ def test_stack_reflies_the_worst_run_through_the_processes_into_an_mcap(tmp_path
     assert metadata["autopilot"]["controller"] == "pid"
     params = (folder / "stack" / worst["run"] / "groundstation.log").read_text()
     assert "ADRC_X_WC" in params and "2.5" in params  # the run's gains, set as parameters
+
+
+def test_without_pyarrow_the_parquet_table_is_skipped_with_a_line_that_says_so(tmp_path):
+    """The command as a user runs it where pyarrow is not installed (None in sys.modules
+    makes every import of it fail): the CSV table, and one line for the Parquet one."""
+    spec_file = _spec(tmp_path, "no-parquet", draws=1, duration=2.0, wc="2.0")
+    without_pyarrow = (
+        "import sys; sys.modules['pyarrow'] = None; from campaign.cli import main; "
+        "sys.exit(main(sys.argv[1:]))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", without_pyarrow, "run", str(spec_file), "--serial",
+         "--no-progress"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    said = (
+        "campaign: parquet skipped: pyarrow is not installed "
+        "(pip install 'auv-ladrc-sitl[campaign]')"
+    )
+    assert said in done.stderr.splitlines()
+    folder = tmp_path / "out" / "campaigns" / "no-parquet"
+    assert len((folder / "runs.csv").read_text().splitlines()) == 3  # header, LADRC, PID
+    assert not (folder / "runs.parquet").exists()

@@ -63,8 +63,8 @@ def test_the_table_has_a_row_per_run_with_inputs_gains_and_metrics(tmp_path):
     folder = CampaignDir(tmp_path / "c")
     folder.prepare("", "aaa")
     rows = [_result("d00000-g000-ladrc", path_rms=0.25), _result("d00000-g000-pid", "refused")]
-    written = folder.write_tables(rows)
-    assert written[0] == folder.csv
+    tables = folder.write_tables(rows)
+    assert tables.written[0] == folder.csv
     table = list(csv.DictReader(folder.csv.open()))
     assert [r["run"] for r in table] == ["d00000-g000-ladrc", "d00000-g000-pid"]
     assert table[0]["in.event1.current.speed"] == "0.2"
@@ -80,7 +80,7 @@ def test_the_table_as_parquet(tmp_path):
 
     folder = CampaignDir(tmp_path / "c")
     folder.prepare("", "aaa")
-    written = folder.write_tables([_result("d00000-g000-ladrc", path_rms=0.25)])
-    assert folder.parquet in written
+    tables = folder.write_tables([_result("d00000-g000-ladrc", path_rms=0.25)])
+    assert folder.parquet in tables.written and not tables.skipped
     table = pq.read_table(folder.parquet).to_pylist()
     assert table[0]["run"] == "d00000-g000-ladrc" and table[0]["path_rms"] == 0.25
