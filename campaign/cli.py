@@ -106,8 +106,9 @@ def _run(args: argparse.Namespace) -> int:
     raise_stop_on_signals()
     draws = spec.draws if args.limit is None else min(args.limit, spec.draws)
     print(
-        f"{PROG}: {spec.name}: {draws} of {spec.draws} draws x {len(spec.gain_points)} gain "
-        f"points x {len(spec.controllers)} controllers, on a {engine.name}",
+        f"{PROG}: {spec.name}: {draws} of {_count(spec.draws, 'draw')} x "
+        f"{_count(len(spec.gain_points), 'gain point')} x "
+        f"{_count(len(spec.controllers), 'controller')}, on a {engine.name}",
         file=sys.stderr,
         flush=True,
     )
@@ -119,9 +120,9 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(str(exc)) from None
     statuses = ", ".join(f"{k} {v}" for k, v in sorted(outcome.statuses.items())) or "none"
     print(
-        f"{PROG}: {outcome.flown} runs flown ({statuses}), {outcome.skipped} already done, "
-        f"of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in runs; "
-        f"{len(outcome.workers)} workers checked; table {outcome.tables.written[0]}"
+        f"{PROG}: {_count(outcome.flown, 'run')} flown ({statuses}), {outcome.skipped} already "
+        f"done, of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in "
+        f"runs; {_count(len(outcome.workers), 'worker')} checked; table {outcome.tables.written[0]}"
     )
     for line in outcome.tables.skipped:
         print(f"{PROG}: {line}", file=sys.stderr, flush=True)
@@ -131,6 +132,10 @@ def _run(args: argparse.Namespace) -> int:
         for line in refly_worst(spec, folder, args.stack, args.stack_by):
             print(f"{PROG}: {line}", flush=True)
     return 0
+
+
+def _count(n: int, thing: str) -> str:
+    return f"{n} {thing}{'' if n == 1 else 's'}"
 
 
 def _report(args: argparse.Namespace) -> int:
@@ -154,8 +159,9 @@ def _check(args: argparse.Namespace) -> int:
     spec = _spec(args.spec)
     print(f"{spec.name}: {spec.description}")
     print(
-        f"  {spec.runs} runs: {spec.draws} draws ({spec.sampling}, seed {spec.seed}) x "
-        f"{len(spec.gain_points)} gain points x {', '.join(spec.controllers)}"
+        f"  {_count(spec.runs, 'run')}: {_count(spec.draws, 'draw')} ({spec.sampling}, seed "
+        f"{spec.seed}) x {_count(len(spec.gain_points), 'gain point')} x "
+        f"{', '.join(spec.controllers)}"
     )
     print(f"  {spec.duration:g} s each, mission {spec.mission}, vehicle {spec.vehicle_name}")
     if spec.base is not None:
@@ -175,7 +181,7 @@ def _check(args: argparse.Namespace) -> int:
 def _list(args: argparse.Namespace) -> int:
     for name in bundled_specs():
         spec = load_spec(name)
-        print(f"{name}: {spec.description} ({spec.runs} runs)")
+        print(f"{name}: {spec.description} ({_count(spec.runs, 'run')})")
     return 0
 
 

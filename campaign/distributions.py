@@ -38,8 +38,12 @@ class Distribution:
         return self.params
 
     def describe(self) -> str:
+        """As messages show it: ``normal [1, 0.1] truncated to [0.8, 1.2]``."""
         inner = ", ".join(repr(p) if isinstance(p, str) else f"{p:g}" for p in self.params)
-        return f"{self.kind} [{inner}]"
+        text = f"{self.kind} [{inner}]"
+        if math.isfinite(self.low) or math.isfinite(self.high):
+            text += f" truncated to [{self.low:g}, {self.high:g}]"
+        return text
 
 
 def parse_distribution(path: tuple, value: dict) -> Distribution:
@@ -91,6 +95,17 @@ def parse_distribution(path: tuple, value: dict) -> Distribution:
             )
         return Distribution(kind, (a, b), float(low), float(high))
     return Distribution(kind, (a, b))
+
+
+def unknown_distribution(value: Any) -> str | None:
+    """What is wrong with a table shaped like a distribution, ``{ NAME = [...] }`` (with ``min``
+    or ``max`` perhaps), whose NAME is none; None for any other value."""
+    if not isinstance(value, dict):
+        return None
+    names = [k for k in value if k not in ("min", "max")]
+    if len(names) != 1 or names[0] in DISTRIBUTIONS or not isinstance(value[names[0]], list):
+        return None
+    return f"unknown distribution '{names[0]}': one of {', '.join(DISTRIBUTIONS)}"
 
 
 def walk(value: Any, path: tuple) -> Iterator[tuple[tuple, Distribution]]:

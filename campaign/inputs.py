@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from auvlink.vehicle import VehicleParams
-from campaign.distributions import Distribution, substitute, walk
+from campaign.distributions import Distribution, substitute, unknown_distribution, walk
 from campaign.spec_errors import SpecFieldError
 from sitl.scenario import EVENT_TYPES, EventFieldError, parse_event
 
@@ -64,7 +64,8 @@ def parse_initial(table: Any, inputs: list[Input]) -> dict:
             or not math.isfinite(value)
         ):
             raise SpecFieldError(
-                ("initial", key), f"must be a number or a distribution, got {value!r}"
+                ("initial", key),
+                unknown_distribution(value) or f"must be a number or a distribution, got {value!r}",
             )
     return dict(table)
 
@@ -123,9 +124,22 @@ def _check_event(
             field_path = ("event", n, *exc.field.split("."))
             dist = by_path.get(field_path)
             if dist is None:
-                raise SpecFieldError(field_path, exc.problem) from None
+                written = _value_at(table, field_path[2:])
+                raise SpecFieldError(
+                    field_path, unknown_distribution(written) or exc.problem
+                ) from None
             at = values[field_path]
             shown = repr(at) if isinstance(at, str) else f"{at:g}"
             raise SpecFieldError(
                 field_path, f"{exc.problem} (a draw of {dist.describe()} reaches {shown})"
             ) from None
+
+
+def _value_at(table: dict, keys: tuple) -> Any:
+    """The value the spec wrote at ``keys`` in an event table (None where there is none)."""
+    value: Any = table
+    for key in keys:
+        if not isinstance(value, dict):
+            return None
+        value = value.get(key)
+    return value

@@ -41,9 +41,10 @@ def _figure(*args, **kwargs):
     return plt.subplots(*args, **kwargs)
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig, path: Path, description: str = "") -> Path:
+    """The figure as a PNG; ``description``, what it states in numbers, also in its metadata."""
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Description": description} if description else None)
     plt.close(fig)
     return path
 
@@ -133,9 +134,17 @@ def _overview(results: list[dict], controllers: list[str]) -> list[str]:
             v = _metric(mine, name)
             if name == "recovery_path":  # never back: beyond every time
                 v = np.where(np.isnan(v), np.inf, v)
-            row.append(_fmt(float(np.percentile(v, q))) if v.size else "-")
+            row.append(_fmt(_percentile(v, q)) if v.size else "-")
         lines.append("| " + " | ".join(row) + " |")
     return lines
+
+
+def _percentile(v: np.ndarray, q: float) -> float:
+    """The q-th percentile, inf where it falls among runs that never got there (between two
+    infs the interpolation would give nan)."""
+    with np.errstate(invalid="ignore"):
+        x = float(np.percentile(v, q))
+    return math.inf if math.isnan(x) and np.isinf(v).any() else x
 
 
 def _fmt(x: float) -> str:
@@ -179,21 +188,31 @@ def _paired(ok: list[dict], controllers: list[str], metric: str, out: Path):
         return None, [*text, "No draw was flown by both controllers."]
     better = int(np.count_nonzero(d < 0))
     lo, hi = wilson(better, d.size)
+    share = (
+        f"LADRC is better on {better} of {d.size} paired draws ({better / d.size:.1%}, Wilson 95 % "
+        f"interval {lo:.1%}-{hi:.1%})"
+    )
     text.append(
-        f"LADRC is better on {better} of {d.size} paired draws ({better / d.size:.1%}, 95 % "
-        f"interval {lo:.1%}-{hi:.1%}); median difference {np.median(d):.4g}, 5-95 % "
+        f"{share}; median difference {np.median(d):.4g}, 5-95 % "
         f"{np.percentile(d, 5):.4g} to {np.percentile(d, 95):.4g}."
     )
-    fig, axes = _figure(1, 2, figsize=(11, 4))
+    fig, axes = _figure(1, 2, figsize=(11, 4.4))
+    fig.suptitle(share)
     axes[0].hist(d, bins=min(50, max(5, d.size // 5)), color="tab:green")
     axes[0].axvline(0.0, color="k", lw=1)
     axes[0].set(xlabel=f"{metric}: LADRC - PID", ylabel="draws", title="paired differences")
     axes[1].plot(np.sort(d), np.arange(1, d.size + 1) / d.size, color="tab:green")
     axes[1].axvline(0.0, color="k", lw=1)
+    rate = better / d.size
+    axes[1].errorbar(
+        [0.0], [rate], yerr=[[rate - lo], [hi - rate]], fmt="o", color="k", capsize=5,
+        label=f"LADRC better: {rate:.1%} of {d.size} (Wilson 95 %)",
+    )  # fmt: skip
+    axes[1].legend(loc="lower right")
     axes[1].set(xlabel=f"{metric}: LADRC - PID", ylabel="share of draws", title="their CDF")
     for ax in axes:
         ax.grid(alpha=0.3)
-    return _save(fig, out / "paired.png"), text
+    return _save(fig, out / "paired.png", share), text
 
 
 def _inputs(r: dict) -> dict:

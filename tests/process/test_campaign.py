@@ -19,6 +19,7 @@ from campaign.runs import fly_case
 from campaign.spec import load_spec
 from sitl.scenario import load_scenario
 from tests.support.bus import free_endpoint, wait_for
+from tests.support.processes import listening_addresses
 
 CAMPAIGN = Path(sys.executable).with_name("campaign")
 
@@ -128,6 +129,8 @@ def test_sigint_stops_a_campaign_that_the_next_run_resumes(tmp_path):
     assert wait_for(lambda: journal.is_file() and len(journal.read_bytes().splitlines()) >= 6, 120)
     children = psutil.Process(proc.pid).children(recursive=True)
     assert len(children) >= 2  # the worker processes
+    pids = {proc.pid} | {c.pid for c in children}
+    assert listening_addresses(pids) == {"127.0.0.1"}  # scheduler, workers, HTTP servers
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -234,6 +237,7 @@ def test_without_pyarrow_the_parquet_table_is_skipped_with_a_line_that_says_so(t
         cwd=tmp_path, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
+    assert "2 runs flown" in done.stdout and "1 worker checked" in done.stdout
     said = (
         "campaign: parquet skipped: pyarrow is not installed "
         "(pip install 'auv-ladrc-sitl[campaign]')"

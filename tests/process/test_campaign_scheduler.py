@@ -15,7 +15,7 @@ from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
 from tests.support.bus import wait_for
-from tests.support.processes import free_tcp_port, tcp_listening
+from tests.support.processes import free_tcp_port, listening_addresses, tcp_listening
 
 BIN = Path(sys.executable).parent
 HERE = Path(__file__).parent
@@ -33,6 +33,11 @@ north = { uniform = [-0.3, 0.3] }
 """
 
 
+LOOPBACK_HTTP = ("--no-dashboard", "--dashboard-address", "127.0.0.1:0")
+"""The dashboard off, and the HTTP server that serves the rest (metrics, health) on loopback:
+with --no-dashboard alone it listens on 0.0.0.0 (the scheduler on :8787)."""
+
+
 class Cluster:
     """`dask scheduler` and its workers on 127.0.0.1, each a child process known by PID."""
 
@@ -41,7 +46,7 @@ class Cluster:
         self.port = free_tcp_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
         self.processes: list[subprocess.Popen] = []
-        self._start("scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard")
+        self._start("scheduler", "--host", "127.0.0.1", "--port", str(self.port), *LOOPBACK_HTTP)
         assert wait_for(lambda: tcp_listening(self.port), 30), "the scheduler did not listen"
 
     def _start(self, kind: str, *args: str) -> subprocess.Popen:
@@ -58,7 +63,7 @@ class Cluster:
         """A worker without a nanny: killed, it stays dead (a nanny would restart it)."""
         return self._start(
             "worker", self.address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny",
-            "--no-dashboard", *extra,
+            *LOOPBACK_HTTP, *extra,
         )  # fmt: skip
 
     def close(self) -> None:
@@ -97,6 +102,8 @@ def test_a_campaign_on_two_dask_workers_survives_one_killed(tmp_path):
             return {str(doomed.pid), str(survivor.pid)} <= pids
 
         assert wait_for(both_flew, 120), "both workers should fly before one is killed"
+        cluster_pids = {p.pid for p in cluster.processes}
+        assert listening_addresses(cluster_pids) == {"127.0.0.1"}  # nothing beyond loopback
         os.kill(doomed.pid, signal.SIGKILL)
         before_kill = _journal(journal)
         out, err = run.communicate(timeout=200)

@@ -9,6 +9,8 @@ import subprocess
 import time
 from pathlib import Path
 
+import psutil
+
 from tools.stack import BIN
 
 
@@ -26,6 +28,15 @@ def tcp_listening(port: int) -> bool:
         return True
     except OSError:
         return False
+
+
+def listening_addresses(pids: set[int]) -> set[str]:
+    """The IP addresses on which these processes accept TCP connections."""
+    return {
+        c.laddr.ip
+        for c in psutil.net_connections("tcp")
+        if c.status == psutil.CONN_LISTEN and c.pid in pids
+    }
 
 
 def run(command: str, *args, timeout: float = 120, cwd: Path | None = None):

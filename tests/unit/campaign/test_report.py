@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from campaign.outputs import CampaignDir
 from campaign.report import ReportError, failed, make_report
@@ -57,6 +58,11 @@ def test_a_report_of_figures_and_a_summary(tmp_path):
     assert "- ladrc: 4 of 160 (2.5%" in text  # draw 3 never recovered, at 4 gain points
     assert "- pid: 20 of 160 (12.5%" in text and "refused gains 16" in text
     assert "![cdf](cdf.png)" in text
+    # the paired figure states the share where LADRC wins, of how many, with its interval
+    said = Image.open(folder.report / "paired.png").info["Description"]
+    assert said == (
+        "LADRC is better on 144 of 144 paired draws (100.0%, Wilson 95 % interval 97.4%-100.0%)"
+    )
 
 
 def test_no_report_of_an_empty_journal(tmp_path):
@@ -87,3 +93,6 @@ def test_the_p95_interval_states_its_coverage_and_is_not_given_of_too_few_runs(t
     line = next(x for x in text.splitlines() if x.startswith("- ladrc: p95"))
     assert "over 24 runs; too few runs (n < 59) for a 95 % interval of the p95" in line
     assert "one-sided: the p95 is at least" in line and "coverage 97.0%" in line
+    # 4 of LADRC's 24 runs never recover: their p95 is "never", not a blank
+    row = next(x for x in text.splitlines() if x.startswith("| ladrc |"))
+    assert row.split(" | ")[6] == "never"

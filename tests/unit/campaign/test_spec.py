@@ -99,8 +99,16 @@ ERRORS = [
     (EV + 'type = "storm"\n', 5, "event 1 (storm), field type: must be one of"),
     (EV + 'type = "current"\nprobability = 1.5\n', 6,
      "event 1 (current), field probability: must be in (0, 1]"),
-    (EV + 'type = "current"\nnorth = { gamma = [1, 2] }\n', 6,
-     "event 1 (current), field north: must be a number"),
+    (EV + 'type = "current"\nnorth = { gamma = [1, 2] }\n', 6, "event 1 (current), field north: "
+     "unknown distribution 'gamma': one of uniform, normal, loguniform, choice"),
+    (EV + 'type = "parameters"\nscale = { m11 = { gauss = [1, 0.1], min = 0.8 } }\n', 6,
+     "field scale.m11: unknown distribution 'gauss': one of uniform, normal"),
+    (EV + 'type = "parameters"\nscale = { m11 = [1.0, 1.2] }\n', 6,
+     "field scale.m11: must be a number, got [1.0, 1.2]"),  # a list, not a distribution
+    (BASE + "[initial]\ndx = { unifrom = [0, 1] }\n", 4,
+     "field initial.dx: unknown distribution 'unifrom': one of uniform"),
+    (EV + 'type = "nav-noise"\nx = { normal = [0.01, 0.01], min = -0.01 }\n', 6,
+     "(a draw of normal [0.01, 0.01] truncated to [-0.01, inf] reaches -0.01)"),
     (EV + 'type = "current"\nnorth = { uniform = [0, 1], choice = [1] }\n',
      6, "event 1 (current), field north: give one distribution"),
     (EV + 'type = "current"\nnorth = { uniform = [0.3, 0.1] }\n', 6,
