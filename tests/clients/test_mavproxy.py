@@ -9,9 +9,7 @@ import time
 
 from pymavlink import mavutil
 
-from autopilot.mavlink.onboard import Onboard
 from auvlink.geo import GeoOrigin
-from auvlink.vehicle import load_vehicle
 from tests.support.text import number
 from tools.stack import BIN
 
@@ -93,6 +91,22 @@ class Typist:
             self.proc.wait()
 
 
+def _parameter_count(stack) -> int:
+    """How many parameters the vehicle says it has (PARAM_VALUE's param_count), asked over
+    MAVLink; the ground-station port is then left for MAVProxy."""
+    stack.wait_heartbeat()
+    m = stack.gcs()
+    try:
+        for _ in range(10):
+            m.mav.param_request_read_send(stack.sysid, 1, b"", 0)
+            value = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
+            if value is not None:
+                return value.param_count
+    finally:
+        stack.close_gcs()
+    raise AssertionError("no PARAM_VALUE for PARAM_REQUEST_READ of index 0")
+
+
 def test_mavproxy_loads_a_global_mission_and_flies_it(stack, tmp_path):
     mission = tmp_path / "survey.txt"
     _global_wpl(mission, [(5.0, 0.0, 2.0), (5.0, 5.0, 3.0)])
@@ -118,12 +132,13 @@ def test_mavproxy_gets_the_parameters_without_waiting_for_ftp(stack, tmp_path):
     """MAVProxy asks for the parameters over MAVLink FTP first; unanswered, it retries until
     'FTP: request timed out' (~11 s) and only then falls back to PARAM_REQUEST_LIST. The
     vehicle's NAK sends it there at once: all parameters, and no FTP timeout on the way."""
+    count = _parameter_count(stack)
     mp = Typist(stack, tmp_path)
     try:
         assert mp.wait_for("Detected vehicle", 30)
         received = mp.wait_for(r"Received \d+ parameters", 60)
         assert received is not None
-        assert number(received, "Received") == len(Onboard.build(load_vehicle("auv")).params.specs)
+        assert number(received, "Received") == count
         assert not any("FTP: request timed out" in line for line in mp.lines)
         assert not any("fence breach" in line for line in mp.lines)  # there is no fence
     finally:

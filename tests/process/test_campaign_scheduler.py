@@ -11,11 +11,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+from auvlink.instances import claim
 from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
 from tests.support.bus import wait_for
-from tests.support.processes import free_tcp_port, listening_addresses, tcp_listening
+from tests.support.processes import instance_tcp_port, listening_addresses, tcp_listening
 
 BIN = Path(sys.executable).parent
 HERE = Path(__file__).parent
@@ -43,7 +44,8 @@ class Cluster:
 
     def __init__(self, tmp: Path) -> None:
         self.tmp = tmp
-        self.port = free_tcp_port()
+        self._claim = claim()  # its port is the scheduler's
+        self.port = instance_tcp_port(self._claim.instance)
         self.address = f"tcp://127.0.0.1:{self.port}"
         self.processes: list[subprocess.Popen] = []
         self._start("scheduler", "--host", "127.0.0.1", "--port", str(self.port), *LOOPBACK_HTTP)
@@ -76,6 +78,7 @@ class Cluster:
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait(5)
+        self._claim.release()
 
 
 def _journal(path: Path) -> list[dict]:

@@ -18,7 +18,7 @@ from pathlib import Path
 from mcap.reader import make_reader
 
 from tests.support.bus import wait_for
-from tests.support.processes import free_tcp_port, tcp_listening
+from tests.support.processes import claimed_tcp_port, tcp_listening
 from tools.stack import BIN, Process, Stack, published_counts
 
 DEPTH_M = 2.0
@@ -144,7 +144,11 @@ def _router(tmp_path: Path, name: str, listen: int, connect: int | None) -> subp
 
 
 def test_vehicles_behind_one_router_and_the_recorder_behind_another(tmp_path):
-    vehicles_port, ground_port = free_tcp_port(), free_tcp_port()
+    with claimed_tcp_port() as vehicles_port, claimed_tcp_port() as ground_port:
+        _fly_behind_routers(tmp_path, vehicles_port, ground_port)
+
+
+def _fly_behind_routers(tmp_path: Path, vehicles_port: int, ground_port: int) -> None:
     routers = [_router(tmp_path, "vehicles", vehicles_port, None)]
     assert wait_for(lambda: tcp_listening(vehicles_port), 15.0)
     routers.append(_router(tmp_path, "ground", ground_port, vehicles_port))

@@ -2,23 +2,34 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
 import subprocess
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import psutil
 
+from auvlink.instances import claimed, zenoh_endpoint
 from tools.stack import BIN
 
 
-def free_tcp_port() -> int:
-    """A TCP port on 127.0.0.1 that the system has just given out, for a process to listen on."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+def instance_tcp_port(instance: int) -> int:
+    """The TCP port on 127.0.0.1 a claimed instance owns: its Zenoh port (17000 + N), free for
+    another listener of a test that flies no vehicle on that instance."""
+    return int(zenoh_endpoint(instance).rsplit(":", 1)[1])
+
+
+@contextlib.contextmanager
+def claimed_tcp_port() -> Iterator[int]:
+    """A TCP port for a process of a test to listen on, claimed through auvlink/instances.py so
+    that no other test run, benchmark or vehicle takes it meanwhile (a port the system hands
+    out and this process lets go is anyone's until the test's process binds it)."""
+    with claimed() as instance:
+        yield instance_tcp_port(instance)
 
 
 def tcp_listening(port: int) -> bool:
