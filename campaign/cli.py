@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from auvlink.cli import Parser, UserError, raise_stop_on_signals, run_main
+from auvlink.extras import require
 from campaign.metrics import METRIC_NAMES
 from campaign.outputs import DEFAULT_ROOT, CampaignDir, OutputError
 from campaign.spec import CampaignSpec, SpecError, bundled_specs, load_spec
@@ -83,6 +84,7 @@ def _spec(name: str) -> CampaignSpec:
 
 
 def _run(args: argparse.Namespace) -> int:
+    require("campaign run", *(() if args.serial else ("dask", "distributed")), "scipy", "tomli_w")
     from campaign.engine import EngineError, make_engine
     from campaign.execute import run_campaign
 
@@ -104,8 +106,9 @@ def _run(args: argparse.Namespace) -> int:
     raise_stop_on_signals()
     draws = spec.draws if args.limit is None else min(args.limit, spec.draws)
     print(
-        f"{PROG}: {spec.name}: {draws} of {spec.draws} draws x {len(spec.gain_points)} gain "
-        f"points x {len(spec.controllers)} controllers, on a {engine.name}",
+        f"{PROG}: {spec.name}: {draws} of {_count(spec.draws, 'draw')} x "
+        f"{_count(len(spec.gain_points), 'gain point')} x "
+        f"{_count(len(spec.controllers), 'controller')}, on a {engine.name}",
         file=sys.stderr,
         flush=True,
     )
@@ -117,10 +120,12 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError(str(exc)) from None
     statuses = ", ".join(f"{k} {v}" for k, v in sorted(outcome.statuses.items())) or "none"
     print(
-        f"{PROG}: {outcome.flown} runs flown ({statuses}), {outcome.skipped} already done, "
-        f"of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in runs; "
-        f"{len(outcome.workers)} workers checked; table {outcome.tables[0]}"
+        f"{PROG}: {_count(outcome.flown, 'run')} flown ({statuses}), {outcome.skipped} already "
+        f"done, of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in "
+        f"runs; {_count(len(outcome.workers), 'worker')} checked; table {outcome.tables.written[0]}"
     )
+    for line in outcome.tables.skipped:
+        print(f"{PROG}: {line}", file=sys.stderr, flush=True)
     if args.stack:
         from campaign.stack import refly_worst
 
@@ -129,7 +134,12 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _count(n: int, thing: str) -> str:
+    return f"{n} {thing}{'' if n == 1 else 's'}"
+
+
 def _report(args: argparse.Namespace) -> int:
+    require("campaign report", "matplotlib", "scipy")
     from campaign.report import ReportError, make_report
 
     path = Path(args.campaign)
@@ -149,8 +159,9 @@ def _check(args: argparse.Namespace) -> int:
     spec = _spec(args.spec)
     print(f"{spec.name}: {spec.description}")
     print(
-        f"  {spec.runs} runs: {spec.draws} draws ({spec.sampling}, seed {spec.seed}) x "
-        f"{len(spec.gain_points)} gain points x {', '.join(spec.controllers)}"
+        f"  {_count(spec.runs, 'run')}: {_count(spec.draws, 'draw')} ({spec.sampling}, seed "
+        f"{spec.seed}) x {_count(len(spec.gain_points), 'gain point')} x "
+        f"{', '.join(spec.controllers)}"
     )
     print(f"  {spec.duration:g} s each, mission {spec.mission}, vehicle {spec.vehicle_name}")
     if spec.base is not None:
@@ -170,7 +181,7 @@ def _check(args: argparse.Namespace) -> int:
 def _list(args: argparse.Namespace) -> int:
     for name in bundled_specs():
         spec = load_spec(name)
-        print(f"{name}: {spec.description} ({spec.runs} runs)")
+        print(f"{name}: {spec.description} ({_count(spec.runs, 'run')})")
     return 0
 
 
