@@ -27,17 +27,13 @@ from pathlib import Path
 
 import lz4.frame
 import numpy as np
+import orjson
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.records import Channel, Metadata
 
 from auvlink.topics import parse_key, record_type_for_key
-
-try:  # optional: parses the float-heavy batches ~4x faster than json
-    from orjson import loads as _fast_loads
-except ImportError:  # pragma: no cover - depends on the environment
-    _fast_loads = json.loads
 
 MAGIC = b"\x89MCAP0\r\n"
 OP_FOOTER, OP_CHANNEL, OP_MESSAGE, OP_CHUNK, OP_METADATA = 0x02, 0x04, 0x05, 0x06, 0x0C
@@ -235,10 +231,11 @@ def _other_column(values: list) -> np.ndarray:
 
 
 def _decode(payloads: list[bytes]) -> tuple[list[dict], list[int]]:
-    """JSON objects of a batch in one parse; on failure one by one (lenient ``json``, which
-    also takes NaN tokens), skipping the bad ones."""
+    """JSON objects of a batch in one parse (orjson: ~4x faster than ``json`` on these
+    float-heavy batches); on failure one by one (lenient ``json``, which also takes NaN
+    tokens), skipping the bad ones."""
     try:
-        objects = _fast_loads(b"[" + b",".join(payloads) + b"]")
+        objects = orjson.loads(b"[" + b",".join(payloads) + b"]")
         if len(objects) == len(payloads) and all(isinstance(o, dict) for o in objects):
             return objects, list(range(len(payloads)))
     except (ValueError, UnicodeDecodeError):
