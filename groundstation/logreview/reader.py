@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from functools import cache
 from operator import itemgetter
 from pathlib import Path
+from typing import BinaryIO, TypeVar
 
 import lz4.frame
 import numpy as np
@@ -31,7 +32,7 @@ import orjson
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.records import Channel, Metadata
+from mcap.records import Channel, Message, Metadata
 
 from auvlink.topics import parse_key, record_type_for_key
 
@@ -44,6 +45,7 @@ _CHUNK_HEAD = struct.Struct("<QQQII")
 PARALLEL_MIN_BYTES = 16 << 20
 RECOVER_HINT = "`groundstation log recover` rebuilds it"
 
+T = TypeVar("T")
 Span = tuple[int, int]  # (offset of the chunk record, length of its body)
 
 
@@ -458,14 +460,17 @@ def _walk_chunk(
         elif op == OP_CHANNEL:
             batches.flush()
             pending = batches.pending
-            yield _read_record(Channel, data[pos + 9 : end])
+            yield read_record(Channel, data[pos + 9 : end])
         pos = end
 
 
-def _read_record(kind, body: bytes):
+def read_record(kind: type[T], body: bytes) -> T:
+    """One record of mcap's ``kind`` (Channel, Metadata, Chunk, ...) from its whole body;
+    ValueError if it is damaged."""
+    stream = ReadDataStream(io.BytesIO(body))
     try:
-        return kind.read(ReadDataStream(io.BytesIO(body)))
-    except (McapError, struct.error, UnicodeDecodeError) as exc:
+        return kind.read(stream, len(body)) if kind is Message else kind.read(stream)
+    except (McapError, struct.error, UnicodeDecodeError, ValueError) as exc:
         raise ValueError(f"bad {kind.__name__} record: {exc}") from None
 
 
@@ -484,50 +489,79 @@ class _Scan:
     finished: bool = False
 
 
-def _scan(f: io.BufferedReader, size: int) -> _Scan:
+class RecordWalk:
+    """The top-level records of an MCAP file as far as they are whole, in file order.
+
+    Iterating gives (offset, opcode, body length) with the file positioned at the body; it
+    stops after the footer, at the end of the file, or before a record the file cuts short.
+    Then ``finished`` says whether the footer was reached, ``end`` is the byte where the whole
+    records end, and ``problem`` says why the walk stopped early (empty for a finished file).
+    Both the reader and ``recover`` walk files this way: a cut costs only the cut record.
+    """
+
+    def __init__(self, f: BinaryIO, size: int) -> None:
+        self.f = f
+        self.size = size
+        self.end = len(MAGIC)
+        self.finished = False
+        self.problem = ""
+
+    def __iter__(self) -> Iterator[tuple[int, int, int]]:
+        offset = len(MAGIC)
+        while True:
+            self.f.seek(offset)
+            head = self.f.read(9)
+            if not head:
+                self.problem = (
+                    f"file ends at byte {offset} without a footer (a killed recording?); "
+                    + RECOVER_HINT
+                )
+                return
+            if len(head) < 9:
+                break
+            op, length = _RECORD_HEAD.unpack(head)
+            if offset + 9 + length > self.size:
+                break
+            yield offset, op, length
+            offset += 9 + length
+            self.end = offset
+            if op == OP_FOOTER:
+                self.finished = True
+                return
+        self.problem = (
+            f"file is cut short in the record at byte {offset} (a killed recording?); "
+            + RECOVER_HINT
+        )
+
+
+def _scan(f: BinaryIO, size: int) -> _Scan:
     scan = _Scan()
-    offset = 8
-    while True:
-        head = f.read(9)
-        if not head:
-            scan.problems.append(
-                f"file ends at byte {offset} without a footer (a killed recording?); "
-                + RECOVER_HINT
-            )
-            return scan
-        if len(head) < 9:
-            break
-        op, length = _RECORD_HEAD.unpack(head)
-        if offset + 9 + length > size:
-            break
+    walk = RecordWalk(f, size)
+    for offset, op, length in walk:
         if op == OP_CHUNK:
             scan.spans.append((offset, length))
-            f.seek(length, os.SEEK_CUR)
-        else:
-            body = f.read(length)
-            try:
-                _top_record(scan, op, body)
-            except ValueError as exc:
-                scan.problems.append(f"record at byte {offset}: {exc}; skipped")
-            if op == OP_FOOTER:
-                scan.finished = True
-                return scan
-        offset += 9 + length
-    scan.problems.append(
-        f"file is cut short in the record at byte {offset} (a killed recording?); " + RECOVER_HINT
-    )
+            continue
+        try:
+            _top_record(scan, op, f.read(length))
+        except ValueError as exc:
+            scan.problems.append(f"record at byte {offset}: {exc}; skipped")
+    if walk.problem:
+        scan.problems.append(walk.problem)
+    scan.finished = walk.finished
     return scan
 
 
 def _top_record(scan: _Scan, op: int, body: bytes) -> None:
     if op == OP_MESSAGE:
+        if len(body) < _MESSAGE_HEAD.size:
+            raise ValueError("bad Message record: shorter than its fields")
         cid, _, log_time, publish_time = _MESSAGE_HEAD.unpack_from(body, 0)
         scan.loose.message(cid, log_time, publish_time, body[22:])
     elif op == OP_CHANNEL:
-        channel = _read_record(Channel, body)
+        channel = read_record(Channel, body)
         scan.channels.setdefault(channel.id, channel)
     elif op == OP_METADATA:
-        m = _read_record(Metadata, body)
+        m = read_record(Metadata, body)
         scan.metadata[_metadata_name(scan.metadata, m.name, dict(m.metadata))] = dict(m.metadata)
 
 

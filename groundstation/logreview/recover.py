@@ -1,23 +1,26 @@
 """Rebuild a whole, finished MCAP file from a killed or damaged recording.
 
-``make_reader`` cannot read a file without its summary, so the records are taken in order
-with mcap's ``StreamReader`` (chunks handed over whole, broken up here one at a time so that
-one bad chunk costs only itself) and written again by mcap's Writer, which adds the indexes,
-statistics and summary. Everything up to the first cut record is kept.
+``make_reader`` cannot read a file without its summary, so the records are taken in order by
+the log reader's walk (``RecordWalk``: whole records only, so a cut costs only the cut record),
+each parsed by mcap's record classes from its own bytes (chunks broken up one at a time, so
+that one bad chunk or record costs only itself), and written again by mcap's Writer, which adds
+the indexes, statistics and summary. Everything up to the first cut record is kept.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import BinaryIO
 
-from mcap.exceptions import McapError
+from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, Chunk, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.stream_reader import breakup_chunk
 from mcap.writer import CompressionType, Writer
 
-from groundstation.logreview.reader import MAGIC, LogError
+from groundstation.logreview.reader import MAGIC, LogError, RecordWalk, read_record
 from groundstation.mcap_writer import ChunkWriter
 
 
@@ -116,7 +119,7 @@ def recover(path: str | Path, output: str | Path | None = None) -> RecoverResult
         tmp = dst.with_name(dst.name + ".part")
         try:
             with open(tmp, "wb") as out:
-                result = _rebuild(f, out, dst)
+                result = _rebuild(f, size, out, dst)
             tmp.replace(dst)
         except OSError as exc:
             raise LogError(f"cannot write {dst}: {exc.strerror}") from None
@@ -125,46 +128,55 @@ def recover(path: str | Path, output: str | Path | None = None) -> RecoverResult
     return result
 
 
-def _rebuild(f, out, dst: Path) -> RecoverResult:
+_COPIED = {
+    Opcode.HEADER: Header,
+    Opcode.SCHEMA: Schema,
+    Opcode.CHANNEL: Channel,
+    Opcode.MESSAGE: Message,
+    Opcode.CHUNK: Chunk,
+    Opcode.METADATA: Metadata,
+    Opcode.ATTACHMENT: Attachment,
+}
+"""The records copied; the rest (indexes, statistics, summary, footer) the Writer makes anew."""
+
+
+def _rebuild(f: BinaryIO, size: int, out: BinaryIO, dst: Path) -> RecoverResult:
     """Copy the records of ``f`` (checked to start with the magic) into a new file ``out``."""
     result = RecoverResult(dst)
-    records = StreamReader(f, emit_chunks=True, record_size_limit=1 << 31).records
+    walk = RecordWalk(f, size)
+    records = _records(walk, f, result)
     writer = ChunkWriter(out, compression=CompressionType.ZSTD)
-    try:
-        first = next(records)
-    except (McapError, ValueError, EOFError, StopIteration):
-        writer.start("", "recovered")  # cut before its header: an empty, whole file
-        result.stopped = "the input ends before its first record"
-        writer.finish()
-        return result
+    first = next(records, None)
     header = first if isinstance(first, Header) else Header("", "")
     writer.start(header.profile, header.library or "recovered")
     rebuild = _Rebuilder(writer, result)
-    if not isinstance(first, Header):
+    if first is None:  # cut before its header: an empty, whole file
+        result.stopped = "the input ends before its first record"
+    elif not isinstance(first, Header):
         rebuild.record(first)
-    _copy(records, rebuild, result)
+    for record in records:
+        rebuild.record(record)
     writer.finish()
+    result.was_finished = walk.finished
+    if not walk.finished and not result.stopped:
+        result.stopped = f"input ends in a cut record at byte {walk.end}"
     return result
 
 
-def _copy(records, rebuild: _Rebuilder, result: RecoverResult) -> None:
-    while True:
+def _records(walk: RecordWalk, f: BinaryIO, result: RecoverResult) -> Iterator[object]:
+    """The copied records of the whole ones, in order; chunks broken up; damage skipped."""
+    for offset, op, length in walk:
+        kind = _COPIED.get(op)
+        if kind is None:
+            continue
         try:
-            record = next(records)
-        except StopIteration:
-            result.was_finished = True
-            return
-        except (McapError, ValueError, EOFError, OSError) as exc:
-            result.stopped = f"input ends in a cut or damaged record ({type(exc).__name__})"
-            return
-        if isinstance(record, Chunk):
-            try:
-                inner = breakup_chunk(record, validate_crc=True)
-            except Exception as exc:  # zstd/lz4 errors have no common base class
+            record = read_record(kind, f.read(length))
+            inner = breakup_chunk(record, validate_crc=True) if kind is Chunk else [record]
+        except Exception as exc:  # zstd/lz4 errors have no common base class
+            if kind is Chunk:
                 result.skipped_chunks += 1
-                result.problems.append(f"a damaged chunk was skipped ({exc})")
-                continue
-            for r in inner:
-                rebuild.record(r)
-        else:
-            rebuild.record(record)
+                result.problems.append(f"a damaged chunk at byte {offset} was skipped ({exc})")
+            else:
+                result.problems.append(f"a damaged record at byte {offset} was skipped ({exc})")
+            continue
+        yield from inner

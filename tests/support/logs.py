@@ -1,18 +1,27 @@
-"""The synthetic recording the log-review tests read (groundstation/logreview/synthetic.py):
-a run whose statistics are known in advance."""
+"""The recordings the log-review tests read: the synthetic one
+(groundstation/logreview/synthetic.py), a run whose statistics are known in advance, and a
+small one made by the real recorder from a real bus, chunk by chunk."""
 
 from __future__ import annotations
 
+import dataclasses
+import io
 import json
 from pathlib import Path
 
+from mcap.data_stream import ReadDataStream
+from mcap.reader import make_reader
+from mcap.records import Chunk, Message
+from mcap.stream_reader import breakup_chunk
 from mcap.writer import Writer
 
-from auvlink.topics import ControlSetpoint, SimTruth, VehicleStatus
+from auvlink.bus import BusConfig, BusPublisher, open_bus
+from auvlink.topics import RECORD_TYPES, ControlSetpoint, PoseInFrame, SimTruth, VehicleStatus
 from groundstation.logreview.reader import read_log
 from groundstation.logreview.synthetic import write_synthetic_log
-from groundstation.recorder import TopicChannels
-from tests.support.bus import wait_for
+from groundstation.recorder import Recorder, TopicChannels
+from tests.support.bus import free_endpoint, wait_for
+from tests.support.records import sample
 
 DURATION, RATE = 60.0, 100.0
 N = int(DURATION * RATE)
@@ -69,3 +78,46 @@ def wait_until_recorded(path, total: int, timeout: float = 60.0) -> None:
     have stopped; what they published is still on its way), at most ``timeout`` s. It does
     not assert: the comparison of the finished file, topic by topic, says what is missing."""
     wait_for(lambda: messages_on_disk(path) >= total, timeout, period=0.2)
+
+
+def record_bus_log(path: Path, chunks: int = 6, ticks: int = 5) -> Path:
+    """A small real recording: ``groundstation record``'s Recorder on a real Zenoh bus, every
+    topic of a vehicle published ``ticks`` times for each of ``chunks`` chunks (each burst
+    waited for on disk before the next, so that each closes a chunk of its own)."""
+    endpoint = free_endpoint()
+    with (
+        open_bus(BusConfig(endpoint=endpoint)) as bus,
+        open_bus(BusConfig(endpoint=endpoint)) as client,
+    ):
+        recorder = Recorder(bus, path, {"scenario": {"name": "none", "seed": 1}}, flush_period=0.05)
+        publisher = BusPublisher(client, 1, RECORD_TYPES)
+        assert publisher.wait_matched(10.0)
+        published = 0
+        for burst in range(chunks):
+            size = path.stat().st_size
+            for tick in range(ticks):
+                t = 0.01 * (burst * ticks + tick)
+                for record_type in RECORD_TYPES:
+                    if record_type is PoseInFrame:
+                        publisher.publish(PoseInFrame.from_ned(t, t, 0.0, 1.0, 0.1))
+                    else:
+                        publisher.publish(dataclasses.replace(sample(record_type), t=t))
+                    published += 1
+            assert wait_for(lambda n=published: recorder.stats().written == n, 30.0)
+            assert wait_for(lambda s=size: path.stat().st_size > s, 30.0)
+        recorder.close()
+    return path
+
+
+def chunk_messages(path: Path) -> list[tuple[int, list[Message]]]:
+    """Each chunk of a finished file: the byte where its record ends, and its messages."""
+    with open(path, "rb") as f:
+        indexes = make_reader(f).get_summary().chunk_indexes
+        chunks = []
+        for index in sorted(indexes, key=lambda i: i.chunk_start_offset):
+            f.seek(index.chunk_start_offset + 9)
+            body = f.read(index.chunk_length - 9)
+            chunk = Chunk.read(ReadDataStream(io.BytesIO(body)))
+            messages = [r for r in breakup_chunk(chunk) if isinstance(r, Message)]
+            chunks.append((index.chunk_start_offset + index.chunk_length, messages))
+    return chunks
