@@ -15,7 +15,16 @@ from mcap.writer import Writer
 from groundstation.logreview.export import csv_name
 from groundstation.logreview.reader import read_log
 from groundstation.logreview.synthetic import write_synthetic_log
-from tests.support.logs import DURATION, RATE, TOPICS, N, cut_copy, write_odd_types
+from tests.support.logs import (
+    DURATION,
+    RATE,
+    TOPICS,
+    N,
+    chunk_messages,
+    cut_copy,
+    record_bus_log,
+    write_odd_types,
+)
 from tests.support.processes import run
 
 
@@ -175,3 +184,42 @@ def test_values_of_the_wrong_type_are_reported_not_a_traceback(tmp_path, command
     done = log_command(command, path, *extra)
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr and "values of x" in done.stderr
+
+
+@pytest.fixture(scope="module")
+def damaged_logs(tmp_path_factory) -> list:
+    """A small real recording (the recorder on a real bus) damaged four ways: cut in its
+    header, in its third chunk and in its summary; one bit flipped in its second chunk."""
+    folder = tmp_path_factory.mktemp("damaged")
+    source = record_bus_log(folder / "whole.mcap")
+    content = source.read_bytes()
+    ends = [end for end, _ in chunk_messages(source)]
+    flipped = bytearray(content)
+    flipped[(ends[0] + ends[1]) // 2] ^= 0x10
+    copies = {
+        "cut-in-header": content[:20],
+        "cut-in-chunk": content[: (ends[1] + ends[2]) // 2],
+        "cut-in-summary": content[:-30],
+        "flipped-chunk": bytes(flipped),
+    }
+    for name, data in copies.items():
+        (folder / f"{name}.mcap").write_bytes(data)
+    return [folder / f"{name}.mcap" for name in copies]
+
+
+@pytest.mark.timeout(420)
+@pytest.mark.parametrize("command", ["summary", "plot", "export", "recover"])
+def test_damaged_recordings_give_a_result_or_one_error_line(damaged_logs, command, tmp_path):
+    """The in-process fuzz over every cut and flip: tests/unit/groundstation/test_log_damage.py."""
+    for path in damaged_logs:
+        output = [] if command == "summary" else ["-o", tmp_path / f"{path.stem}.out"]
+        done = run("groundstation", "log", command, path, *output, timeout=200)
+        lines = done.stderr.splitlines()
+        assert "Traceback" not in done.stderr, (path.name, done.stderr)
+        if done.returncode == 2:
+            assert len(lines) == 1 and lines[0].startswith("groundstation: error: "), lines
+        else:
+            assert done.returncode == 0, (path.name, done.stderr)
+            assert all(w.startswith("groundstation: warning: ") for w in lines), lines
+            if command in ("summary", "recover"):  # plot and export of no messages: no files
+                assert done.stdout, (path.name, done.stderr)
