@@ -17,11 +17,13 @@ import multiprocessing
 import os
 import struct
 import zlib
+from collections import Counter
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from functools import cache
+from itertools import chain
 from operator import itemgetter
 from pathlib import Path
 from typing import BinaryIO, TypeVar
@@ -136,6 +138,8 @@ class _Part:
     publish_time: np.ndarray
     columns: dict[str, np.ndarray]
     bad: int
+    odd: Counter[str]
+    """Field -> values read as missing in a numeric column: strings, arrays, objects."""
 
 
 class _Columns:
@@ -148,6 +152,7 @@ class _Columns:
         self.other: dict[str, list] = {}
         self.count = 0
         self.bad = 0
+        self.odd: Counter[str] = Counter()
         self._numbers: tuple[str, ...] | None = None
         self._others: tuple[str, ...] = ()
 
@@ -174,7 +179,7 @@ class _Columns:
         self.log_times.append(log_times)
         self.publish_times.append(publish_times)
         if self._numbers:
-            block = _number_block(objects, self._numbers)
+            block = _number_block(objects, self._numbers, self.odd)
             for j, name in enumerate(self._numbers):
                 self.numeric.setdefault(name, []).append(block[:, j])
         for name in self._others:
@@ -184,7 +189,7 @@ class _Columns:
     def part(self) -> _Part:
         columns = {k: np.concatenate(v) for k, v in self.numeric.items()}
         columns |= {k: _other_column(v) for k, v in self.other.items()}
-        return _Part(_ints(self.log_times), _ints(self.publish_times), columns, self.bad)
+        return _Part(_ints(self.log_times), _ints(self.publish_times), columns, self.bad, self.odd)
 
 
 def _ints(batches: list[list[int]]) -> np.ndarray:
@@ -193,13 +198,27 @@ def _ints(batches: list[list[int]]) -> np.ndarray:
     return np.concatenate([np.array(b, dtype=np.int64) for b in batches])
 
 
-def _number_block(objects: list[dict], names: tuple[str, ...]) -> np.ndarray:
-    """(n, len(names)) floats; null, missing or non-numeric values are NaN."""
+_NUMBER_TYPES = frozenset({int, float, bool, type(None)})
+
+
+def _number_block(objects: list[dict], names: tuple[str, ...], odd: Counter[str]) -> np.ndarray:
+    """(n, len(names)) floats; null, missing or non-numeric values are NaN, and the
+    non-numeric ones (a string, an array, an object) are counted by field in ``odd``."""
     try:
         rows = list(map(itemgetter(*names), objects))
-        return np.array(rows, dtype=float).reshape(len(objects), len(names))
+        values = chain.from_iterable(rows) if len(names) > 1 else rows
+        if set(map(type, values)) <= _NUMBER_TYPES:  # one pass in C: the usual batch
+            return np.array(rows, dtype=float).reshape(len(objects), len(names))
     except (KeyError, TypeError, ValueError):
-        return np.column_stack([_numbers(o.get(n) for o in objects) for n in names])
+        pass
+    columns = []
+    for name in names:
+        values = [o.get(name) for o in objects]
+        columns.append(_numbers(values))
+        wrong = sum(v is not None and not isinstance(v, int | float) for v in values)
+        if wrong:
+            odd[name] += wrong
+    return np.column_stack(columns)
 
 
 def _numbers(values: Iterable) -> np.ndarray:
@@ -272,33 +291,49 @@ def _all_text(col: np.ndarray) -> bool:
     return all(v is None or isinstance(v, str) for v in col.tolist())
 
 
-def _conform(series: Series) -> list[str]:
-    """Columns of a known topic in the types its schema gives, whatever another writer (or a
-    hand-edited file) put there: a number that came as a string is NaN, a mode that came as a
-    number is None. What had to be changed is reported, not raised downstream."""
-    problems = []
-    for name, kinds in schema_kinds(series.key).items():
+def _conform(series: Series, odd: Counter[str]) -> str | None:
+    """Columns of a topic in the types its schema gives (a topic this version does not know:
+    the types of its first sample), whatever another writer (or a hand-edited file) put there:
+    a number that came as a string is NaN, a mode that came as a number is None. ``odd``
+    counts the values already read as missing in numeric columns. What had to be changed is
+    one line for the channel, not raised downstream."""
+    wrong: dict[str, tuple[int, str]] = {}
+    kinds_of = schema_kinds(series.key)
+    for name, kinds in kinds_of.items():
         col = series.columns.get(name)
         if col is None:
             continue
-        if kinds & {"number", "integer", "boolean"} and (col.dtype == object or col.ndim != 1):
+        numeric = bool(kinds & {"number", "integer", "boolean"})
+        if numeric and (col.dtype == object or col.ndim != 1):
             numbers = _numbers(col) if col.ndim == 1 else np.full(col.shape[0], np.nan)
-            wrong = int(np.sum(~np.isfinite(numbers))) - sum(v is None for v in col.tolist())
+            count = int(np.sum(~np.isfinite(numbers))) - sum(v is None for v in col.tolist())
             series.columns[name] = numbers
         elif "string" in kinds and col.dtype != object:
-            wrong = int(np.sum(np.isfinite(col))) if col.ndim == 1 else len(col)
+            count = int(np.sum(np.isfinite(col))) if col.ndim == 1 else len(col)
             series.columns[name] = np.full(col.shape[0], None, dtype=object)
+        elif "string" in kinds and col.ndim == 1:
+            values = col.tolist()
+            count = sum(v is not None and not isinstance(v, str) for v in values)
+            if count:
+                col[:] = [v if isinstance(v, str) else None for v in values]
         elif "array" in kinds and col.ndim != 2 and not _all_text(col):
-            wrong = sum(v is not None for v in col.tolist())
+            count = sum(v is not None for v in col.tolist())
             series.columns[name] = np.full((col.shape[0], 0), np.nan)
         else:
-            continue
-        if wrong > 0:
-            problems.append(
-                f"{series.key}: {wrong} values of {name} are not of the schema's type "
-                f"({'/'.join(sorted(k for k in kinds if k != 'null'))}); read as missing"
-            )
-    return problems
+            count = 0
+        count += odd.get(name, 0) if numeric else 0
+        if count > 0:
+            wrong[name] = (count, "/".join(sorted(k for k in kinds if k != "null")))
+    for name, count in odd.items():
+        if name not in kinds_of and count > 0:
+            wrong[name] = (count, "number")
+    if not wrong:
+        return None
+    whose = "the schema's" if kinds_of else "its first sample's"
+    listed = ", ".join(
+        f"{n} values of {name} (expected {kind})" for name, (n, kind) in wrong.items()
+    )
+    return f"{series.key}: values not of {whose} type, read as missing: {listed}"
 
 
 def _no_names(x: np.ndarray) -> np.ndarray:
@@ -640,12 +675,21 @@ def read_log(path: str | Path, topics: Iterable[str] | None = None) -> LogData:
         if channel is None:
             orphans += sum(pt.log_time.size for pt in plist)
             continue
+        if channel.message_encoding != "json":
+            n = sum(pt.log_time.size + pt.bad for pt in plist)
+            problems.append(
+                f"{n} messages on {channel.topic} are in the encoding "
+                f"{channel.message_encoding!r}, not json; skipped"
+            )
+            continue
         bad = sum(pt.bad for pt in plist)
         if bad:
             problems.append(f"{bad} messages on {channel.topic} are not JSON objects; skipped")
         if any(pt.log_time.size for pt in plist):
             series[channel.topic] = merged = _merge(channel.topic, plist)
-            problems += _conform(merged)
+            problem = _conform(merged, sum((pt.odd for pt in plist), Counter()))
+            if problem:
+                problems.append(problem)
     if orphans:
         problems.append(f"{orphans} messages on undeclared channels; skipped")
     return LogData(p, series, scan.metadata, problems, scan.finished)

@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
+import json
 import math
 import re
 
@@ -169,6 +171,71 @@ def test_bad_payloads_are_skipped_and_reported(tmp_path):
     truth = log.topic("sim/truth")
     assert list(truth.t) == [0, 1, 2, 4, 5, 6, 8, 9]
     assert log.problems == ["2 messages on auv/1/sim/truth are not JSON objects; skipped"]
+
+
+def write_topic(path, key: str, payloads: list[bytes], encoding: str = "json"):
+    """One channel of ``payloads`` (the recorder's schema and encoding unless another)."""
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        if encoding == "json":
+            cid = TopicChannels(w).channel_id(key)
+        else:
+            cid = w.register_channel(key, encoding, 0)
+        for k, data in enumerate(payloads):
+            w.add_message(cid, k, data, k)
+        w.finish()
+    return path
+
+
+def truth_payloads(odd: dict[int, dict]) -> list[bytes]:
+    """Ten sim/truth samples, those in ``odd`` with some fields changed."""
+    rows = [dataclasses.asdict(SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0)) for k in range(10)]
+    return [json.dumps(row | odd.get(k, {})).encode() for k, row in enumerate(rows)]
+
+
+@pytest.mark.parametrize(
+    ("key", "payloads", "expected"),
+    [
+        (
+            SimTruth.key(1),
+            truth_payloads({3: {"x": "3"}, 5: {"x": [5], "y": {"v": 1}}, 7: {"x": "7"}}),
+            "auv/1/sim/truth: values not of the schema's type, read as missing: "
+            "3 values of x (expected number), 1 values of y (expected number)",
+        ),
+        (
+            VehicleStatus.key(1),
+            [
+                json.dumps({"t": k, "mode": "AUTO" if k != 4 else 4, "armed": True}).encode()
+                for k in range(10)
+            ],
+            "auv/1/status: values not of the schema's type, read as missing: "
+            "1 values of mode (expected string)",
+        ),
+        (
+            "auv/1/extra/unknown",
+            [json.dumps({"t": k, "depth": "deep" if k % 2 else k}).encode() for k in range(10)],
+            "auv/1/extra/unknown: values not of its first sample's type, read as missing: "
+            "5 values of depth (expected number)",
+        ),
+    ],
+)
+def test_a_sample_of_the_wrong_types_is_one_warning_per_channel_with_a_count(
+    tmp_path, key, payloads, expected
+):
+    """Whichever sample it is (the first fixes a column's type) and whatever the topic."""
+    log = read_log(write_topic(tmp_path / "odd.mcap", key, payloads))
+    assert log.problems == [expected]
+    assert len(log.series[key]) == 10
+
+
+def test_a_channel_in_another_encoding_is_one_warning_with_a_count(tmp_path):
+    path = write_topic(tmp_path / "cbor.mcap", SimTruth.key(1), truth_payloads({}), "cbor")
+    log = read_log(path)
+    assert log.problems == [
+        "10 messages on auv/1/sim/truth are in the encoding 'cbor', not json; skipped"
+    ]
+    assert log.topic("sim/truth") is None
 
 
 def test_parallel_decoding_gives_the_same_columns(synthetic_log, monkeypatch):
