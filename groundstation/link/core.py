@@ -189,6 +189,19 @@ class LinkCore:
         """STATUSTEXTs received since ``mark`` (a length of ``_texts``) that mention ``word``."""
         return [t for t in self._texts[mark:] if word in t]
 
+    def _recv_or_retry(
+        self, deadline: float, tries: int, failure: Callable[[int], str]
+    ) -> tuple[mavlink.MAVLink_message | None, int]:
+        """For a transfer the vehicle drives: its next message and ``tries`` as they were, or
+        None and the number of the next try after a silence (the caller resends), or
+        UserError(``failure(tries)`` and a hint) once the last try has gone unanswered."""
+        msg = self._recv(deadline)
+        if msg is not None:
+            return msg, tries
+        if tries >= self.timing.attempts:
+            raise UserError(f"{failure(tries)}{self._hint()}")
+        return None, tries + 1
+
     def _exchange(
         self,
         make: Callable[[int], mavlink.MAVLink_message],

@@ -58,14 +58,15 @@ class Missions(LinkCore):
         self._send(count)
         deadline = time.monotonic() + self.timing.upload_silence
         while True:
-            msg = self._recv(deadline)
+            msg, tries = self._recv_or_retry(
+                deadline,
+                tries,
+                lambda t: (
+                    f"mission upload: no answer from the vehicle after {t} tries"
+                    f" ({len(sent)} of {n} items sent)"
+                ),
+            )
             if msg is None:
-                if tries >= self.timing.attempts:
-                    raise UserError(
-                        f"mission upload: no answer from the vehicle after {tries} tries"
-                        f" ({len(sent)} of {n} items sent){self._hint()}"
-                    )
-                tries += 1
                 if n and n - 1 in sent:
                     self._send(item_to_message(items[-1], ts, tc, as_int=last_as_int))
                 else:

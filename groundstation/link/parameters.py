@@ -79,14 +79,14 @@ class Parameters(LinkCore):
         self._send(mavlink.MAVLink_param_request_list_message(ts, tc))
         deadline = time.monotonic() + self.timing.param_list_idle
         while total is None or len(got) < total:
-            msg = self._recv(deadline)
+            msg, tries = self._recv_or_retry(
+                deadline,
+                tries,
+                lambda t, total=total: (
+                    f"parameter list: got {len(got)} of {total or '?'} after {t} tries"
+                ),
+            )
             if msg is None:
-                if tries >= self.timing.attempts:
-                    raise UserError(
-                        f"parameter list: got {len(got)} of {total if total else '?'} "
-                        f"after {tries} tries{self._hint()}"
-                    )
-                tries += 1
                 if total is None:
                     self._send(mavlink.MAVLink_param_request_list_message(ts, tc))
                 else:
