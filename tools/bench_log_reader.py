@@ -21,6 +21,7 @@ from pathlib import Path
 from mcap.reader import NonSeekingReader
 
 from groundstation.logreview import reader
+from groundstation.logreview.columns import merge
 
 DEMO_LOG = Path("out/demo/spiral.mcap")
 
@@ -35,7 +36,7 @@ def read_with_mcap_library(path: Path) -> dict[str, int]:
                 batches.flush()
                 topics[channel.id] = channel.topic
             batches.message(channel.id, message.log_time, message.publish_time, message.data)
-    series = {topics[cid]: reader._merge(topics[cid], [p]) for cid, p in batches.parts().items()}
+    series = {topics[cid]: merge(topics[cid], [p]) for cid, p in batches.parts().items()}
     return {key: len(s) for key, s in series.items()}
 
 

@@ -13,7 +13,8 @@ import json
 import math
 from pathlib import Path
 
-from groundstation.logreview.reader import LogData, Series, schema_kinds
+from groundstation.logreview.columns import schema_kinds
+from groundstation.logreview.reader import LogData, Series
 
 
 def csv_name(key: str) -> str:
