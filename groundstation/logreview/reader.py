@@ -5,39 +5,35 @@ summary; the last chunk cut short) and damaged ones read the same way: every com
 is used, and what could not be read is reported as one-line ``problems``.
 
 Speed (a 1-hour 100 Hz log is two million messages): the walk only notes where chunks are;
-chunks are then decoded a topic at a time with one ``json.loads`` per topic and chunk, on every
-core for big files (``json`` parsing is the cost, and it holds the GIL).
+chunks are then decoded a topic at a time with one JSON parse per topic and chunk (columns.py),
+on every core for big files (JSON parsing is the cost, and it holds the GIL). The walk is
+hand-written: mcap's NonSeekingReader takes 2.6x as long for the same columns
+(tools/bench_log_reader.py).
 """
 
 from __future__ import annotations
 
 import io
-import json
 import multiprocessing
 import os
 import struct
 import zlib
+from collections import Counter
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from functools import cache
-from operator import itemgetter
 from pathlib import Path
+from typing import BinaryIO, TypeVar
 
 import lz4.frame
-import numpy as np
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
-from mcap.records import Channel, Metadata
+from mcap.records import Channel, Message, Metadata
 
-from auvlink.topics import parse_key, record_type_for_key
-
-try:  # optional: parses the float-heavy batches ~4x faster than json
-    from orjson import loads as _fast_loads
-except ImportError:  # pragma: no cover - depends on the environment
-    _fast_loads = json.loads
+from auvlink.topics import parse_key
+from groundstation.logreview.columns import Columns, Part, Series, conform, merge
 
 MAGIC = b"\x89MCAP0\r\n"
 OP_FOOTER, OP_CHANNEL, OP_MESSAGE, OP_CHUNK, OP_METADATA = 0x02, 0x04, 0x05, 0x06, 0x0C
@@ -48,43 +44,12 @@ _CHUNK_HEAD = struct.Struct("<QQQII")
 PARALLEL_MIN_BYTES = 16 << 20
 RECOVER_HINT = "`groundstation log recover` rebuilds it"
 
+T = TypeVar("T")
 Span = tuple[int, int]  # (offset of the chunk record, length of its body)
 
 
 class LogError(Exception):
     """The file cannot be read at all (missing, empty, not MCAP): one clear line."""
-
-
-@dataclass
-class Series:
-    """One topic's messages as columns, sorted by simulation time ``t``.
-
-    A record without ``t`` gets the MCAP publish time; where that is only the receive time
-    (the recorder's stand-in), ``t`` is wall-clock Unix time and ``sim_time`` is False.
-
-    Numbers (and booleans) are float arrays with NaN for null or missing values, arrays of
-    numbers (the thruster commands) are 2-D float arrays, strings are object arrays.
-    """
-
-    key: str
-    t: np.ndarray
-    log_time: np.ndarray
-    columns: dict[str, np.ndarray]
-    sim_time: bool = True
-
-    def __len__(self) -> int:
-        return int(self.t.size)
-
-    def col(self, name: str) -> np.ndarray:
-        """A column, or all-NaN if this topic does not have it (older or other writers)."""
-        c = self.columns.get(name)
-        return c if c is not None else np.full(self.t.size, np.nan)
-
-    @property
-    def topic(self) -> str:
-        """The key without ``auv/<sysid>/`` (e.g. ``sim/truth``), or the key itself."""
-        parsed = parse_key(self.key)
-        return parsed[1] if parsed else self.key
 
 
 @dataclass
@@ -127,229 +92,6 @@ class LogData:
         return None
 
 
-# --- one channel's columns ---------------------------------------------------------------
-
-
-@dataclass
-class _Part:
-    """One channel's messages from a run of records, as arrays (what a worker returns)."""
-
-    log_time: np.ndarray
-    publish_time: np.ndarray
-    columns: dict[str, np.ndarray]
-    bad: int
-
-
-class _Columns:
-    """Accumulates one channel's batches (payload lists) into column arrays."""
-
-    def __init__(self) -> None:
-        self.log_times: list[list[int]] = []
-        self.publish_times: list[list[int]] = []
-        self.numeric: dict[str, list[np.ndarray]] = {}
-        self.other: dict[str, list] = {}
-        self.count = 0
-        self.bad = 0
-        self._numbers: tuple[str, ...] | None = None
-        self._others: tuple[str, ...] = ()
-
-    def add_times(self, log_times: list[int], publish_times: list[int]) -> None:
-        """Count messages without decoding them (t then comes from the publish time)."""
-        self.count += len(log_times)
-        self.log_times.append(log_times)
-        self.publish_times.append(publish_times)
-
-    def add(self, payloads: list[bytes], log_times: list[int], publish_times: list[int]) -> None:
-        objects, keep = _decode(payloads)
-        if len(keep) != len(payloads):
-            self.bad += len(payloads) - len(keep)
-            log_times = [log_times[i] for i in keep]
-            publish_times = [publish_times[i] for i in keep]
-        if not objects:
-            return
-        if self._numbers is None:
-            first = objects[0]
-            self._others = tuple(k for k, v in first.items() if isinstance(v, str | list | dict))
-            self._numbers = tuple(k for k in first if k not in self._others)
-        n_before = self.count
-        self.count += len(objects)
-        self.log_times.append(log_times)
-        self.publish_times.append(publish_times)
-        if self._numbers:
-            block = _number_block(objects, self._numbers)
-            for j, name in enumerate(self._numbers):
-                self.numeric.setdefault(name, []).append(block[:, j])
-        for name in self._others:
-            values = self.other.setdefault(name, [None] * n_before)
-            values.extend(o.get(name) for o in objects)
-
-    def part(self) -> _Part:
-        columns = {k: np.concatenate(v) for k, v in self.numeric.items()}
-        columns |= {k: _other_column(v) for k, v in self.other.items()}
-        return _Part(_ints(self.log_times), _ints(self.publish_times), columns, self.bad)
-
-
-def _ints(batches: list[list[int]]) -> np.ndarray:
-    if not batches:
-        return np.zeros(0, np.int64)
-    return np.concatenate([np.array(b, dtype=np.int64) for b in batches])
-
-
-def _number_block(objects: list[dict], names: tuple[str, ...]) -> np.ndarray:
-    """(n, len(names)) floats; null, missing or non-numeric values are NaN."""
-    try:
-        rows = list(map(itemgetter(*names), objects))
-        return np.array(rows, dtype=float).reshape(len(objects), len(names))
-    except (KeyError, TypeError, ValueError):
-        return np.column_stack([_numbers(o.get(n) for o in objects) for n in names])
-
-
-def _numbers(values: Iterable) -> np.ndarray:
-    return np.array(
-        [float(v) if isinstance(v, int | float) else np.nan for v in values], dtype=float
-    )
-
-
-def _other_column(values: list) -> np.ndarray:
-    """Arrays of numbers become a 2-D float array (NaN-padded), arrays of strings (the failed
-    thrusters' names) one comma-separated string; anything else objects."""
-    lists = [v for v in values if isinstance(v, list)]
-    if lists and all(isinstance(x, str) for v in lists for x in v) and any(lists):
-        values = [",".join(v) if isinstance(v, list) else v for v in values]
-    elif lists:
-        try:
-            out = np.array(values, dtype=float)
-            if out.ndim == 2:
-                return out
-        except (ValueError, TypeError):
-            pass
-        width = max((len(v) for v in values if isinstance(v, list)), default=0)
-        out = np.full((len(values), width), np.nan)
-        for i, v in enumerate(values):
-            if isinstance(v, list):
-                out[i, : len(v)] = _numbers(v)
-        return out
-    arr = np.empty(len(values), dtype=object)
-    arr[:] = values
-    return arr
-
-
-def _decode(payloads: list[bytes]) -> tuple[list[dict], list[int]]:
-    """JSON objects of a batch in one parse; on failure one by one (lenient ``json``, which
-    also takes NaN tokens), skipping the bad ones."""
-    try:
-        objects = _fast_loads(b"[" + b",".join(payloads) + b"]")
-        if len(objects) == len(payloads) and all(isinstance(o, dict) for o in objects):
-            return objects, list(range(len(payloads)))
-    except (ValueError, UnicodeDecodeError):
-        pass
-    objects, keep = [], []
-    for i, p in enumerate(payloads):
-        try:
-            o = json.loads(p)
-        except (ValueError, UnicodeDecodeError):
-            continue
-        if isinstance(o, dict):
-            objects.append(o)
-            keep.append(i)
-    return objects, keep
-
-
-@cache
-def schema_kinds(key: str) -> dict[str, set[str]]:
-    """Field -> JSON types its schema allows, for a topic this version knows (else empty)."""
-    record_type = record_type_for_key(key)
-    if record_type is None:
-        return {}
-    properties = json.loads(record_type.schema_bytes()).get("properties", {})
-    kinds = {}
-    for name, prop in properties.items():
-        kind = prop.get("type")
-        kinds[name] = set(kind) if isinstance(kind, list) else {kind}
-    return kinds
-
-
-def _all_text(col: np.ndarray) -> bool:
-    return all(v is None or isinstance(v, str) for v in col.tolist())
-
-
-def _conform(series: Series) -> list[str]:
-    """Columns of a known topic in the types its schema gives, whatever another writer (or a
-    hand-edited file) put there: a number that came as a string is NaN, a mode that came as a
-    number is None. What had to be changed is reported, not raised downstream."""
-    problems = []
-    for name, kinds in schema_kinds(series.key).items():
-        col = series.columns.get(name)
-        if col is None:
-            continue
-        if kinds & {"number", "integer", "boolean"} and (col.dtype == object or col.ndim != 1):
-            numbers = _numbers(col) if col.ndim == 1 else np.full(col.shape[0], np.nan)
-            wrong = int(np.sum(~np.isfinite(numbers))) - sum(v is None for v in col.tolist())
-            series.columns[name] = numbers
-        elif "string" in kinds and col.dtype != object:
-            wrong = int(np.sum(np.isfinite(col))) if col.ndim == 1 else len(col)
-            series.columns[name] = np.full(col.shape[0], None, dtype=object)
-        elif "array" in kinds and col.ndim != 2 and not _all_text(col):
-            wrong = sum(v is not None for v in col.tolist())
-            series.columns[name] = np.full((col.shape[0], 0), np.nan)
-        else:
-            continue
-        if wrong > 0:
-            problems.append(
-                f"{series.key}: {wrong} values of {name} are not of the schema's type "
-                f"({'/'.join(sorted(k for k in kinds if k != 'null'))}); read as missing"
-            )
-    return problems
-
-
-def _no_names(x: np.ndarray) -> np.ndarray:
-    out = np.empty(x.shape[0], dtype=object)
-    out[:] = [""] * x.shape[0]
-    return out
-
-
-def _merge(key: str, parts: list[_Part]) -> Series:
-    """One Series from a channel's parts in file order, sorted by t."""
-    n = [p.log_time.size for p in parts]
-    names = list(dict.fromkeys(name for p in parts for name in p.columns))
-    columns = {}
-    for name in names:
-        pieces = [p.columns.get(name) for p in parts]
-        if any(x is not None and x.dtype == object for x in pieces):
-            # names in some parts, only empty lists (a 0-wide array) in others: empty names
-            pieces = [_no_names(x) if x is not None and x.ndim == 2 else x for x in pieces]
-        like = next(x for x in pieces if x is not None)
-        if like.ndim == 2:
-            width = max(x.shape[1] for x in pieces if x is not None)
-            pieces = [_pad(x, k, width) for x, k in zip(pieces, n, strict=True)]
-        else:
-            fill = np.nan if like.dtype != object else None
-            pieces = [
-                x if x is not None else np.full(k, fill, like.dtype)
-                for x, k in zip(pieces, n, strict=True)
-            ]
-        columns[name] = np.concatenate(pieces)
-    log_time = np.concatenate([p.log_time for p in parts])
-    publish = np.concatenate([p.publish_time for p in parts])
-    t = columns.pop("t", None)
-    sim_time = True
-    if t is None or t.dtype == object or np.isnan(t).all():
-        t = publish * 1e-9
-        sim_time = not np.array_equal(publish, log_time)  # the recorder's stand-in
-    if t.size > 1 and np.any(np.diff(t) < 0):
-        order = np.argsort(t, kind="stable")
-        t, log_time = t[order], log_time[order]
-        columns = {k: v[order] for k, v in columns.items()}
-    return Series(key, t, log_time * 1e-9, columns, sim_time)
-
-
-def _pad(x: np.ndarray | None, n: int, width: int) -> np.ndarray:
-    out = np.full((n, width), np.nan)
-    if x is not None:
-        out[:, : x.shape[1]] = x
-    return out
-
-
 # --- chunk decoding (runs in worker processes for big files) ----------------------------
 
 
@@ -357,7 +99,7 @@ def _pad(x: np.ndarray | None, n: int, width: int) -> np.ndarray:
 class _Decoded:
     """What a run of chunks held: parts by channel id, the channels declared, damage."""
 
-    parts: dict[int, _Part]
+    parts: dict[int, Part]
     channels: dict[int, Channel]
     problems: list[str]
 
@@ -392,7 +134,7 @@ class _Batches:
 
     def __init__(self, skip: frozenset[int]) -> None:
         self.skip = skip
-        self.columns: dict[int, _Columns] = {}
+        self.columns: dict[int, Columns] = {}
         self.pending: dict[int, tuple[list, list, list]] = {}
 
     def message(self, channel_id: int, log_time: int, publish_time: int, data: bytes) -> None:
@@ -407,11 +149,11 @@ class _Batches:
         for channel_id, (payloads, log_times, publish_times) in self.pending.items():
             cols = self.columns.get(channel_id)
             if cols is None:
-                cols = self.columns[channel_id] = _Columns()
+                cols = self.columns[channel_id] = Columns()
             cols.add(payloads, log_times, publish_times)
         self.pending = {}
 
-    def parts(self) -> dict[int, _Part]:
+    def parts(self) -> dict[int, Part]:
         self.flush()
         return {cid: c.part() for cid, c in self.columns.items() if c.count or c.bad}
 
@@ -461,14 +203,17 @@ def _walk_chunk(
         elif op == OP_CHANNEL:
             batches.flush()
             pending = batches.pending
-            yield _read_record(Channel, data[pos + 9 : end])
+            yield read_record(Channel, data[pos + 9 : end])
         pos = end
 
 
-def _read_record(kind, body: bytes):
+def read_record(kind: type[T], body: bytes) -> T:
+    """One record of mcap's ``kind`` (Channel, Metadata, Chunk, ...) from its whole body;
+    ValueError if it is damaged."""
+    stream = ReadDataStream(io.BytesIO(body))
     try:
-        return kind.read(ReadDataStream(io.BytesIO(body)))
-    except (McapError, struct.error, UnicodeDecodeError) as exc:
+        return kind.read(stream, len(body)) if kind is Message else kind.read(stream)
+    except (McapError, struct.error, UnicodeDecodeError, ValueError) as exc:
         raise ValueError(f"bad {kind.__name__} record: {exc}") from None
 
 
@@ -487,50 +232,79 @@ class _Scan:
     finished: bool = False
 
 
-def _scan(f: io.BufferedReader, size: int) -> _Scan:
+class RecordWalk:
+    """The top-level records of an MCAP file as far as they are whole, in file order.
+
+    Iterating gives (offset, opcode, body length) with the file positioned at the body; it
+    stops after the footer, at the end of the file, or before a record the file cuts short.
+    Then ``finished`` says whether the footer was reached, ``end`` is the byte where the whole
+    records end, and ``problem`` says why the walk stopped early (empty for a finished file).
+    Both the reader and ``recover`` walk files this way: a cut costs only the cut record.
+    """
+
+    def __init__(self, f: BinaryIO, size: int) -> None:
+        self.f = f
+        self.size = size
+        self.end = len(MAGIC)
+        self.finished = False
+        self.problem = ""
+
+    def __iter__(self) -> Iterator[tuple[int, int, int]]:
+        offset = len(MAGIC)
+        while True:
+            self.f.seek(offset)
+            head = self.f.read(9)
+            if not head:
+                self.problem = (
+                    f"file ends at byte {offset} without a footer (a killed recording?); "
+                    + RECOVER_HINT
+                )
+                return
+            if len(head) < 9:
+                break
+            op, length = _RECORD_HEAD.unpack(head)
+            if offset + 9 + length > self.size:
+                break
+            yield offset, op, length
+            offset += 9 + length
+            self.end = offset
+            if op == OP_FOOTER:
+                self.finished = True
+                return
+        self.problem = (
+            f"file is cut short in the record at byte {offset} (a killed recording?); "
+            + RECOVER_HINT
+        )
+
+
+def _scan(f: BinaryIO, size: int) -> _Scan:
     scan = _Scan()
-    offset = 8
-    while True:
-        head = f.read(9)
-        if not head:
-            scan.problems.append(
-                f"file ends at byte {offset} without a footer (a killed recording?); "
-                + RECOVER_HINT
-            )
-            return scan
-        if len(head) < 9:
-            break
-        op, length = _RECORD_HEAD.unpack(head)
-        if offset + 9 + length > size:
-            break
+    walk = RecordWalk(f, size)
+    for offset, op, length in walk:
         if op == OP_CHUNK:
             scan.spans.append((offset, length))
-            f.seek(length, os.SEEK_CUR)
-        else:
-            body = f.read(length)
-            try:
-                _top_record(scan, op, body)
-            except ValueError as exc:
-                scan.problems.append(f"record at byte {offset}: {exc}; skipped")
-            if op == OP_FOOTER:
-                scan.finished = True
-                return scan
-        offset += 9 + length
-    scan.problems.append(
-        f"file is cut short in the record at byte {offset} (a killed recording?); " + RECOVER_HINT
-    )
+            continue
+        try:
+            _top_record(scan, op, f.read(length))
+        except ValueError as exc:
+            scan.problems.append(f"record at byte {offset}: {exc}; skipped")
+    if walk.problem:
+        scan.problems.append(walk.problem)
+    scan.finished = walk.finished
     return scan
 
 
 def _top_record(scan: _Scan, op: int, body: bytes) -> None:
     if op == OP_MESSAGE:
+        if len(body) < _MESSAGE_HEAD.size:
+            raise ValueError("bad Message record: shorter than its fields")
         cid, _, log_time, publish_time = _MESSAGE_HEAD.unpack_from(body, 0)
         scan.loose.message(cid, log_time, publish_time, body[22:])
     elif op == OP_CHANNEL:
-        channel = _read_record(Channel, body)
+        channel = read_record(Channel, body)
         scan.channels.setdefault(channel.id, channel)
     elif op == OP_METADATA:
-        m = _read_record(Metadata, body)
+        m = read_record(Metadata, body)
         scan.metadata[_metadata_name(scan.metadata, m.name, dict(m.metadata))] = dict(m.metadata)
 
 
@@ -595,7 +369,7 @@ def read_log(path: str | Path, topics: Iterable[str] | None = None) -> LogData:
     skip = frozenset(cid for cid, ch in scan.channels.items() if not is_wanted(ch))
     decoded = _decode_all(p, scan.spans, skip)
     channels = dict(scan.channels)
-    parts: dict[int, list[_Part]] = {}
+    parts: dict[int, list[Part]] = {}
     problems = list(scan.problems)
     for d in [*decoded, _Decoded(scan.loose.parts(), {}, [])]:
         for cid, ch in d.channels.items():
@@ -609,12 +383,21 @@ def read_log(path: str | Path, topics: Iterable[str] | None = None) -> LogData:
         if channel is None:
             orphans += sum(pt.log_time.size for pt in plist)
             continue
+        if channel.message_encoding != "json":
+            n = sum(pt.log_time.size + pt.bad for pt in plist)
+            problems.append(
+                f"{n} messages on {channel.topic} are in the encoding "
+                f"{channel.message_encoding!r}, not json; skipped"
+            )
+            continue
         bad = sum(pt.bad for pt in plist)
         if bad:
             problems.append(f"{bad} messages on {channel.topic} are not JSON objects; skipped")
         if any(pt.log_time.size for pt in plist):
-            series[channel.topic] = merged = _merge(channel.topic, plist)
-            problems += _conform(merged)
+            series[channel.topic] = merged = merge(channel.topic, plist)
+            problem = conform(merged, sum((pt.odd for pt in plist), Counter()))
+            if problem:
+                problems.append(problem)
     if orphans:
         problems.append(f"{orphans} messages on undeclared channels; skipped")
     return LogData(p, series, scan.metadata, problems, scan.finished)
