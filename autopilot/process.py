@@ -22,6 +22,7 @@ from autopilot.bus_output import BusOutput
 from autopilot.core.controller import ControlOutput
 from autopilot.core.mission import MissionError
 from autopilot.core.trajectory import ReferenceSample
+from autopilot.ground_inbox import GroundInbox
 from autopilot.mavlink import reports, telemetry
 from autopilot.mavlink.ground_station import GroundStationService
 from autopilot.mavlink.onboard import Onboard
@@ -82,6 +83,8 @@ class AutopilotProcess:
         v = self.onboard
         self._restore()
         self.ground = GroundStationService(v)
+        self.inbox: GroundInbox[mavlink.MAVLink_message] = GroundInbox(self.h)
+        self._reported_backlog = (0, 0)
         self.timer = LoopTimer(self.h)
         self._stats = self.timer.stats()
         host, port = s.sim
@@ -214,7 +217,10 @@ class AutopilotProcess:
     # -- between ticks ------------------------------------------------------------------------
 
     def serve_gcs(self, now: float) -> None:
-        for msg in self.gcs.recv():
+        """The ground stations' messages, within the turn's budget (autopilot/ground_inbox.py)."""
+        inbox = self.inbox
+        inbox.fill(lambda: self.gcs.recv(limit=1))
+        for msg in inbox.due():
             self._send(self.ground.handle(msg, now))
 
     def housekeeping(self, now: float) -> None:
@@ -232,7 +238,19 @@ class AutopilotProcess:
             for problem in self.state.problems():
                 v.log.append(f"warning: {problem}")
                 self._send(statustext(problem))
+            self._report_backlog()
         self._print_log()
+
+    def _report_backlog(self) -> None:
+        """A line when ground-station traffic was deferred or dropped since the last one."""
+        counts = (self.inbox.deferred, self.inbox.dropped)
+        deferred, dropped = (a - b for a, b in zip(counts, self._reported_backlog, strict=True))
+        if deferred or dropped:
+            self.onboard.log.append(
+                f"warning: ground link over its budget: {deferred} messages deferred, "
+                f"{dropped} dropped ({len(self.inbox)} waiting)"
+            )
+        self._reported_backlog = counts
 
     def _check_failsafes(self, wall: float) -> None:
         v = self.onboard
@@ -266,7 +284,8 @@ class AutopilotProcess:
             f"resent {c.resent}, late {c.late}, foreign {c.foreign + self.ground.foreign}, "
             f"bad datagrams sim {self.sim.endpoint.bad_datagrams} gcs "
             f"{self.gcs.bad_datagrams}, refused commands {self.ground.commands.refused}, "
-            f"failed messages {self.ground.failed}; "
+            f"failed messages {self.ground.failed}, "
+            f"ground link deferred {self.inbox.deferred} dropped {self.inbox.dropped}; "
             f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
             f"published {self.output.counts_line()}",
             file=sys.stderr,

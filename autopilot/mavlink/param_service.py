@@ -97,7 +97,9 @@ class ParamService:
         self._index = {spec.name: i for i, spec in enumerate(self._specs)}
         if len(self._index) != len(self._specs):
             raise ValueError("duplicate parameter names")
-        self._values: list[float] = [coerce(spec, spec.default) for spec in self._specs]
+        self._defaults: list[float] = [coerce(spec, spec.default) for spec in self._specs]
+        """Each default as stored (what ``stored_values`` compares with, on every change)."""
+        self._values = list(self._defaults)
         self._callbacks: dict[str, list[ParamCallback]] = {}
         self.system_id = system_id
         self.component_id = component_id
@@ -149,8 +151,8 @@ class ParamService:
         """The values that differ from their defaults: what is worth keeping on disk."""
         return {
             spec.name: v
-            for spec, v in zip(self._specs, self._values, strict=True)
-            if v != coerce(spec, spec.default)
+            for spec, v, default in zip(self._specs, self._values, self._defaults, strict=True)
+            if v != default
         }
 
     def on_change(self, name: str, callback: ParamCallback) -> None:

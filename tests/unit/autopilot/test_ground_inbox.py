@@ -1,0 +1,87 @@
+"""The ground link's budget on a fake clock: how much a turn handles, what waits, what is
+dropped, all counted in fake time."""
+
+from __future__ import annotations
+
+from autopilot.ground_inbox import DATAGRAMS_PER_TURN, GroundInbox
+
+PERIOD = 0.01
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def datagrams(*sizes: int):
+    """A link's datagrams of ``sizes`` messages each, numbered in order; then nothing."""
+    queue, n = [], 0
+    for size in sizes:
+        queue.append(list(range(n, n + size)))
+        n += size
+    return lambda: queue.pop(0) if queue else []
+
+
+def handle_all(inbox: GroundInbox, clock: FakeClock, cost: float) -> list[int]:
+    handled = []
+    for msg in inbox.due():
+        handled.append(msg)
+        clock.t += cost
+    return handled
+
+
+def test_a_turn_handles_a_period_s_share_and_the_rest_waits_in_order():
+    clock = FakeClock()
+    inbox = GroundInbox(PERIOD, share=0.25, clock=clock)
+    inbox.fill(datagrams(10, 10))
+    first = handle_all(inbox, clock, cost=0.0005)  # 2.5 ms of budget: 5 messages
+    assert first == list(range(5))
+    assert inbox.deferred == 15 and len(inbox) == 15
+    # the 2.5 ms those took earned a quarter of that: one message, and a second overdraws
+    assert handle_all(inbox, clock, cost=0.0005) == [5, 6]
+    clock.t += 2 * PERIOD  # 5 ms of share, capped at one period's 2.5 ms
+    assert handle_all(inbox, clock, cost=0.0005) == list(range(7, 12))
+    assert inbox.deferred == 15  # a message waiting again is counted once
+    clock.t += 10.0
+    assert handle_all(inbox, clock, cost=0.0) == list(range(12, 20))
+    assert len(inbox) == 0 and inbox.dropped == 0
+
+
+def test_a_quiet_link_is_handled_in_the_turn_its_messages_come():
+    clock = FakeClock()
+    inbox = GroundInbox(PERIOD, clock=clock)
+    for turn in range(100):
+        inbox.fill(datagrams(1))
+        assert handle_all(inbox, clock, cost=0.0002) == [0], turn
+        clock.t += PERIOD
+    assert inbox.deferred == 0 and inbox.dropped == 0
+
+
+def test_beyond_the_backlog_messages_are_dropped_and_counted():
+    """A 64 KB datagram of 2600 requests into a backlog of 1000: 1600 dropped at once."""
+    clock = FakeClock()
+    inbox = GroundInbox(PERIOD, backlog=1000, clock=clock)
+    inbox.fill(datagrams(2600))
+    assert len(inbox) == 1000 and inbox.dropped == 1600
+    handled = handle_all(inbox, clock, cost=0.001)
+    assert handled == [0, 1, 2]  # 2.5 ms: the third overdraws, the fourth waits
+    assert inbox.deferred == 997
+
+
+def test_a_turn_reads_a_bounded_number_of_datagrams_and_stops_once_reading_took_its_share():
+    clock = FakeClock()
+    inbox = GroundInbox(PERIOD, clock=clock)
+    link = datagrams(*[1] * 100)
+    inbox.fill(link)
+    assert len(inbox) == DATAGRAMS_PER_TURN
+
+    def slow_read():
+        clock.t += 0.002  # parsing a big datagram
+        return link()
+
+    inbox = GroundInbox(PERIOD, clock=clock)
+    inbox.fill(slow_read)
+    assert len(inbox) == 2  # 4 ms of reading is past the 2.5 ms of a turn
