@@ -9,7 +9,10 @@ thruster monitor have to say; then answer the simulator, then publish.
 
 from __future__ import annotations
 
+import math
+import os
 import select
+import socket
 import sys
 import time
 from collections.abc import Iterator
@@ -44,6 +47,10 @@ CRITICAL = mavlink.MAV_SEVERITY_CRITICAL
 SIM_HEARTBEAT_S = 1.0
 """Wall seconds between the autopilot's HEARTBEATs to the simulator (and refreshes of the
 loop's timing statistics)."""
+PARAMS_SAVE_INTERVAL_S = 0.25
+"""Least wall time between two writes of the parameter file: a change is written at once,
+those that follow it within this time together at its end (a PARAM_SET flood otherwise keeps
+the writer thread, and the interpreter lock, busy)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +77,8 @@ class AutopilotProcess:
         self.settings = s
         self.h = 1.0 / s.rate_hz
         self.state = StateDir(s.state_dir, home_item=s.identity == "ardupilot")
+        self._params_unsaved: dict[str, float] | None = None
+        self._params_save_at = -math.inf
         self.onboard = Onboard.build(
             s.vehicle,
             sysid=s.sysid,
@@ -78,12 +87,14 @@ class AutopilotProcess:
             rate_hz=s.rate_hz,
             origin=s.origin,
             on_mission_stored=self.state.save_mission,
-            on_params_stored=self.state.save_params,
+            on_params_stored=self._params_changed,
         )
         v = self.onboard
         self._restore()
         self.ground = GroundStationService(v)
         self.inbox: GroundInbox[mavlink.MAVLink_message] = GroundInbox(self.h)
+        self.gcs_dropped = 0
+        """Ground-link datagrams the system dropped (the socket's buffer full)."""
         self._reported_backlog = (0, 0)
         self.timer = LoopTimer(self.h)
         self._stats = self.timer.stats()
@@ -150,9 +161,15 @@ class AutopilotProcess:
         return Timebase.SIM if sim.sim_clock else Timebase.WALL
 
     def wait(self, timeout: float) -> Ready:
+        """The ground link counts as ready when its waiting messages may be handled; it is
+        not listened to while its backlog is full (autopilot/ground_inbox.py)."""
+        inbox = self.inbox
         sim, gcs = self.sim.endpoint.sock, self.gcs.sock
-        ready, _, _ = select.select([sim, gcs], [], [], timeout)
-        return Ready(sim in ready, gcs in ready)
+        pending = inbox.handle_in()
+        if pending is not None:
+            timeout = min(timeout, pending)
+        ready, _, _ = select.select([sim, gcs] if inbox.has_room else [sim], [], [], timeout)
+        return Ready(sim in ready, gcs in ready or inbox.handle_in() == 0.0)
 
     def receive(self, timeout: float = 0.0, spin: float = 0.0) -> Iterator[float]:
         endpoint = self.sim.endpoint
@@ -192,6 +209,17 @@ class AutopilotProcess:
         v.thruster_commands = v.controller.allocator.normalised(thrust) if thrust else []
         self.sim.answer(v.thruster_commands, armed)
 
+    def _params_changed(self, values: dict[str, float]) -> None:
+        """The values to keep: written now, or with the next ones once the interval is over."""
+        self._params_unsaved = values
+        self._save_params(time.monotonic())
+
+    def _save_params(self, now: float) -> None:
+        if self._params_unsaved is not None and now >= self._params_save_at:
+            self.state.save_params(self._params_unsaved)
+            self._params_unsaved = None
+            self._params_save_at = now + PARAMS_SAVE_INTERVAL_S
+
     def _battery_received(self, reading: BatteryReading) -> None:
         """A reading of the simulator's smart battery: for the telemetry, the failsafe (at the
         next check) and the bus."""
@@ -227,6 +255,7 @@ class AutopilotProcess:
         v = self.onboard
         v.sim_t = self.sim.sim_t
         self._check_failsafes(now)
+        self._save_params(now)
         self.output.flush_due()
         self._send(self.ground.tick(now))
         if now >= self._next_sim_heartbeat:
@@ -238,17 +267,18 @@ class AutopilotProcess:
             for problem in self.state.problems():
                 v.log.append(f"warning: {problem}")
                 self._send(statustext(problem))
+            self.gcs_dropped = udp_drops(self.gcs.sock)
             self._report_backlog()
         self._print_log()
 
     def _report_backlog(self) -> None:
         """A line when ground-station traffic was deferred or dropped since the last one."""
-        counts = (self.inbox.deferred, self.inbox.dropped)
+        counts = (self.inbox.deferred, self.gcs_dropped)
         deferred, dropped = (a - b for a, b in zip(counts, self._reported_backlog, strict=True))
         if deferred or dropped:
             self.onboard.log.append(
                 f"warning: ground link over its budget: {deferred} messages deferred, "
-                f"{dropped} dropped ({len(self.inbox)} waiting)"
+                f"{dropped} datagrams dropped ({len(self.inbox)} messages waiting)"
             )
         self._reported_backlog = counts
 
@@ -277,6 +307,8 @@ class AutopilotProcess:
     def close(self) -> None:
         """Say what happened in one line, send what is held, write what is queued."""
         self._print_log()
+        self._save_params(math.inf)
+        self.gcs_dropped = udp_drops(self.gcs.sock)
         signing = self.gcs.mav.signing
         c = self.sim.counters
         print(
@@ -285,7 +317,7 @@ class AutopilotProcess:
             f"bad datagrams sim {self.sim.endpoint.bad_datagrams} gcs "
             f"{self.gcs.bad_datagrams}, refused commands {self.ground.commands.refused}, "
             f"failed messages {self.ground.failed}, "
-            f"ground link deferred {self.inbox.deferred} dropped {self.inbox.dropped}; "
+            f"ground link deferred {self.inbox.deferred} dropped {self.gcs_dropped}; "
             f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
             f"published {self.output.counts_line()}",
             file=sys.stderr,
@@ -294,3 +326,18 @@ class AutopilotProcess:
         self.sim.endpoint.close()
         self.gcs.close()
         self.state.close()
+
+
+def udp_drops(sock: socket.socket) -> int:
+    """Datagrams the system dropped for this UDP socket, its receive buffer full (Linux's
+    /proc/net/udp ``drops``, found by the socket's inode); 0 where that is not to be read."""
+    inode = str(os.fstat(sock.fileno()).st_ino)
+    try:
+        lines = Path("/proc/net/udp").read_text().splitlines()[1:]
+    except OSError:
+        return 0
+    for line in lines:
+        fields = line.split()
+        if len(fields) >= 13 and fields[9] == inode:
+            return int(fields[12])
+    return 0

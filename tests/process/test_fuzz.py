@@ -43,9 +43,9 @@ def burst_of_requests(sysid: int, datagrams: int = 20) -> list[bytes]:
 
 def test_a_burst_of_valid_requests_does_not_stop_a_flying_mission(stack, tmp_path):
     """The burst lands on the first leg of the survey: the ground link takes it a bounded
-    amount a turn (deferring, then dropping, and counting), so the loop is never stalled into
-    the navigation failsafe; the vehicle tracks its path on through it and completes the
-    mission, judged on the recorded log's simulation time."""
+    amount a turn (deferring, and leaving the rest in the socket's buffer), so the loop is
+    never stalled into the navigation failsafe; the vehicle tracks its path on through it and
+    completes the mission, judged on the recorded log's simulation time."""
     stack.sitl("--lockstep")
     autopilot = stack.autopilot()
     mission, log = tmp_path / "survey.plan", tmp_path / "flight.mcap"
@@ -82,11 +82,14 @@ def test_a_burst_of_valid_requests_does_not_stop_a_flying_mission(stack, tmp_pat
     assert autopilot.stop() == 0
     said = autopilot.output()
     assert "navigation fix lost" not in said and "navigation fix lost" not in err
-    assert number(said, "ground link deferred") > 0 and number(said, "dropped") > 0
+    assert number(said, "ground link deferred") > 0
     topics = read_topics(log)
     after = [r for r in topics["status"] if r["t"] >= burst_t]
     assert after[-1]["t"] - burst_t > 30.0  # the mission went on for half a minute and more
-    assert {r["failsafe"] for r in after} == {"none"}
+    # no navigation failsafe; the flying ground station's own messages wait behind the burst
+    # (first come, first served), so its GCS failsafe, a warning by default, may come and go
+    assert not any("nav" in r["failsafe"] for r in after)
+    assert all(r["mode"] == "AUTO" and r["armed"] for r in after if r["t"] < after[-1]["t"] - 5)
     truth = by_time(topics["sim/truth"], "x", "y", "z")
     setpoint = by_time([r for r in topics["control/setpoint"] if r["x"] is not None], "x", "y", "z")
     legs = {round(r["t"], 3) for r in after if 1 <= r["mission_seq"] <= 2}

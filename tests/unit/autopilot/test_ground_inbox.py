@@ -3,6 +3,8 @@ dropped, all counted in fake time."""
 
 from __future__ import annotations
 
+import pytest
+
 from autopilot.ground_inbox import DATAGRAMS_PER_TURN, GroundInbox
 
 PERIOD = 0.01
@@ -16,13 +18,24 @@ class FakeClock:
         return self.t
 
 
-def datagrams(*sizes: int):
+class Link:
     """A link's datagrams of ``sizes`` messages each, numbered in order; then nothing."""
-    queue, n = [], 0
-    for size in sizes:
-        queue.append(list(range(n, n + size)))
-        n += size
-    return lambda: queue.pop(0) if queue else []
+
+    def __init__(self, *sizes: int) -> None:
+        self.queue, n = [], 0
+        for size in sizes:
+            self.queue.append(list(range(n, n + size)))
+            n += size
+        self.parsed = 0
+
+    def read(self) -> list[int]:
+        if not self.queue:
+            return []
+        self.parsed += 1
+        return self.queue.pop(0)
+
+    def fill(self, inbox: GroundInbox, read=None) -> None:
+        inbox.fill(read or self.read)
 
 
 def handle_all(inbox: GroundInbox, clock: FakeClock, cost: float) -> list[int]:
@@ -36,7 +49,7 @@ def handle_all(inbox: GroundInbox, clock: FakeClock, cost: float) -> list[int]:
 def test_a_turn_handles_a_period_s_share_and_the_rest_waits_in_order():
     clock = FakeClock()
     inbox = GroundInbox(PERIOD, share=0.25, clock=clock)
-    inbox.fill(datagrams(10, 10))
+    Link(10, 10).fill(inbox)
     first = handle_all(inbox, clock, cost=0.0005)  # 2.5 ms of budget: 5 messages
     assert first == list(range(5))
     assert inbox.deferred == 15 and len(inbox) == 15
@@ -47,41 +60,50 @@ def test_a_turn_handles_a_period_s_share_and_the_rest_waits_in_order():
     assert inbox.deferred == 15  # a message waiting again is counted once
     clock.t += 10.0
     assert handle_all(inbox, clock, cost=0.0) == list(range(12, 20))
-    assert len(inbox) == 0 and inbox.dropped == 0
+    assert len(inbox) == 0 and inbox.handle_in() is None
 
 
 def test_a_quiet_link_is_handled_in_the_turn_its_messages_come():
     clock = FakeClock()
     inbox = GroundInbox(PERIOD, clock=clock)
     for turn in range(100):
-        inbox.fill(datagrams(1))
+        Link(1).fill(inbox)
         assert handle_all(inbox, clock, cost=0.0002) == [0], turn
         clock.t += PERIOD
-    assert inbox.deferred == 0 and inbox.dropped == 0
+    assert inbox.deferred == 0
 
 
-def test_beyond_the_backlog_messages_are_dropped_and_counted():
-    """A 64 KB datagram of 2600 requests into a backlog of 1000: 1600 dropped at once."""
+def test_while_the_backlog_is_full_the_link_is_not_read():
+    """64 KB datagrams of 2600 requests each into a backlog of 1000: the first is kept whole,
+    the others stay unread (in the socket's buffer) until the backlog has room again."""
     clock = FakeClock()
     inbox = GroundInbox(PERIOD, backlog=1000, clock=clock)
-    inbox.fill(datagrams(2600))
-    assert len(inbox) == 1000 and inbox.dropped == 1600
+    link = Link(*[2600] * 5)
+    link.fill(inbox)
+    assert len(inbox) == 2600 and link.parsed == 1 and not inbox.has_room
     handled = handle_all(inbox, clock, cost=0.001)
     assert handled == [0, 1, 2]  # 2.5 ms: the third overdraws, the fourth waits
-    assert inbox.deferred == 997
+    assert inbox.deferred == 2597
+    # the 3 ms those took earned 0.75 ms: one more message, then 0.5 ms to earn back
+    assert handle_all(inbox, clock, cost=0.001) == [3]
+    assert inbox.handle_in() == pytest.approx(0.0005 / 0.25)
+    link.fill(inbox)
+    assert link.parsed == 1  # still full: nothing read
+    clock.t += 0.002
+    assert inbox.handle_in() == 0.0
 
 
 def test_a_turn_reads_a_bounded_number_of_datagrams_and_stops_once_reading_took_its_share():
     clock = FakeClock()
     inbox = GroundInbox(PERIOD, clock=clock)
-    link = datagrams(*[1] * 100)
-    inbox.fill(link)
+    link = Link(*[1] * 100)
+    link.fill(inbox)
     assert len(inbox) == DATAGRAMS_PER_TURN
 
     def slow_read():
         clock.t += 0.002  # parsing a big datagram
-        return link()
+        return link.read()
 
     inbox = GroundInbox(PERIOD, clock=clock)
-    inbox.fill(slow_read)
+    link.fill(inbox, slow_read)
     assert len(inbox) == 2  # 4 ms of reading is past the 2.5 ms of a turn
