@@ -1,21 +1,14 @@
-"""The ground link's budget on a fake clock: how much a turn handles, what waits, what is
-dropped, all counted in fake time."""
+"""The ground link's budget on a fake clock: how much a turn reads and handles, what waits
+for later turns and what stays unread, all counted in fake time."""
 
 from __future__ import annotations
 
 import pytest
 
 from autopilot.ground_inbox import DATAGRAMS_PER_TURN, GroundInbox
+from tests.support.fake_clock import FakeClock
 
 PERIOD = 0.01
-
-
-class FakeClock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        return self.t
 
 
 class Link:
@@ -48,7 +41,7 @@ def handle_all(inbox: GroundInbox, clock: FakeClock, cost: float) -> list[int]:
 
 def test_a_turn_handles_a_period_s_share_and_the_rest_waits_in_order():
     clock = FakeClock()
-    inbox = GroundInbox(PERIOD, share=0.25, clock=clock)
+    inbox = GroundInbox(PERIOD, share=0.25, clock=clock.now)
     Link(10, 10).fill(inbox)
     first = handle_all(inbox, clock, cost=0.0005)  # 2.5 ms of budget: 5 messages
     assert first == list(range(5))
@@ -65,7 +58,7 @@ def test_a_turn_handles_a_period_s_share_and_the_rest_waits_in_order():
 
 def test_a_quiet_link_is_handled_in_the_turn_its_messages_come():
     clock = FakeClock()
-    inbox = GroundInbox(PERIOD, clock=clock)
+    inbox = GroundInbox(PERIOD, share=0.25, clock=clock.now)
     for turn in range(100):
         Link(1).fill(inbox)
         assert handle_all(inbox, clock, cost=0.0002) == [0], turn
@@ -77,7 +70,7 @@ def test_while_the_backlog_is_full_the_link_is_not_read():
     """64 KB datagrams of 2600 requests each into a backlog of 1000: the first is kept whole,
     the others stay unread (in the socket's buffer) until the backlog has room again."""
     clock = FakeClock()
-    inbox = GroundInbox(PERIOD, backlog=1000, clock=clock)
+    inbox = GroundInbox(PERIOD, share=0.25, backlog=1000, clock=clock.now)
     link = Link(*[2600] * 5)
     link.fill(inbox)
     assert len(inbox) == 2600 and link.parsed == 1 and not inbox.has_room
@@ -95,7 +88,7 @@ def test_while_the_backlog_is_full_the_link_is_not_read():
 
 def test_a_turn_reads_a_bounded_number_of_datagrams_and_stops_once_reading_took_its_share():
     clock = FakeClock()
-    inbox = GroundInbox(PERIOD, clock=clock)
+    inbox = GroundInbox(PERIOD, share=0.25, clock=clock.now)
     link = Link(*[1] * 100)
     link.fill(inbox)
     assert len(inbox) == DATAGRAMS_PER_TURN
@@ -104,6 +97,6 @@ def test_a_turn_reads_a_bounded_number_of_datagrams_and_stops_once_reading_took_
         clock.t += 0.002  # parsing a big datagram
         return link.read()
 
-    inbox = GroundInbox(PERIOD, clock=clock)
+    inbox = GroundInbox(PERIOD, share=0.25, clock=clock.now)
     link.fill(inbox, slow_read)
     assert len(inbox) == 2  # 4 ms of reading is past the 2.5 ms of a turn

@@ -22,19 +22,9 @@ from autopilot.scheduler import (
 )
 from auvlink.cli import Stop
 from auvlink.mavlink.simlink import LOCKSTEP_SPIN
+from tests.support.fake_clock import FakeClock
 
 PERIOD = 0.01
-
-
-class FakeClock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
-
-    def spin_until(self, deadline: float) -> None:
-        self.t = max(self.t, deadline)
 
 
 class StopAt:
