@@ -117,7 +117,7 @@ class Onboard:
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
         params = ParamService.for_owners(
-            (motion, failsafes, failsafes.battery, commander, pilot, depth_sensor),
+            (motion, failsafes, failsafes.battery, commander, pilot, pilot.buttons, depth_sensor),
             system_id=sysid,
             on_stored_change=on_params_stored,
         )

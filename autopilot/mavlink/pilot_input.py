@@ -5,7 +5,10 @@ input addressed to this vehicle counts; input from another system is ignored, sa
 sender (MAVSDK, for one, speaks as system 245 where ArduSub expects 255). RC channels follow
 ArduSub's map (3 throttle, 4 yaw, 5 forward, 6 lateral); 0 and 65535 release a channel (there
 is no radio behind it: neutral), and a PWM outside 1100-1900 us is clamped and said.
-Decoding is here; what the sticks mean is ``autopilot/core/pilot.py`` and the modes.
+MANUAL_CONTROL's buttons (and the 16 of its buttons2 extension, as QGroundControl packs them)
+act as BTNn_FUNCTION / BTNn_SFUNCTION say, before the sticks of the same frame, as ArduSub's
+joystick.cpp; what they did is said in STATUSTEXT. Decoding is here; what the sticks and
+buttons mean is ``autopilot/core/pilot.py``, ``autopilot/core/buttons.py`` and the modes.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.core.button_actions import pilot_buttons
 from autopilot.core.pilot import PWM_NEUTRAL, PWM_SPAN, pwm_to_stick
 from auvlink.mavlink.statustext import statustext
 
@@ -51,9 +55,18 @@ class PilotInputService:
         refusal = self._from_my_gcs(msg)
         if refusal is not None:
             return refusal
-        self.onboard.commander.pilot.manual_control(msg.x, msg.y, msg.z, msg.r, now)
+        commander = self.onboard.commander
+        said = pilot_buttons(commander, msg.buttons | (getattr(msg, "buttons2", 0) or 0) << 16)
+        commander.pilot.manual_control(msg.x, msg.y, msg.z, msg.r, now)
         self.onboard.failsafes.pilot_heard(now)
-        return []
+        return [
+            m
+            for outcome in said
+            for m in statustext(
+                outcome.text,
+                mavlink.MAV_SEVERITY_INFO if outcome.accepted else mavlink.MAV_SEVERITY_WARNING,
+            )
+        ]
 
     def rc_override(self, msg: mavlink.MAVLink_message, now: float) -> list:
         if msg.target_system != self.onboard.sysid:
