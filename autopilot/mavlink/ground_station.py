@@ -93,7 +93,7 @@ class GroundStationService:
         """Timers of the mission and parameter protocols, and the telemetry that is due."""
         v = self.onboard
         out = [*v.missions.tick(now), *v.params.tick(now)]
-        for name in v.streams.due(v.sim_t, now):
+        for name in v.streams.due(v.sim_t, now, v):
             msg = telemetry.build(name, v)
             if msg is not None:
                 out.append(msg)

@@ -4,12 +4,20 @@ Rates are in simulation time and capped in wall-clock time: at 100x in lockstep 
 stream would otherwise be 1000 messages a second, and MAVProxy, flooded, silently stops
 answering mission requests. Each message's default stream is declared beside its builder
 (``autopilot/mavlink/telemetry/``).
+
+A stream may also name the state its message reports that a ground station must hear at once
+(``changes_with``): when that state changes, the message goes out at the next ``due`` between
+the periodic ones, whose schedule it leaves as it was. ArduPilot does so for the HEARTBEAT
+(``gcs().send_message(MSG_HEARTBEAT)`` on a mode change queues one message, apart from the
+stream), and QGroundControl's Start Mission waits for the armed HEARTBEAT.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
+from typing import Any
 
 WALL_CAP_HZ = 20.0
 """Most messages a second of one stream, whatever the speedup (tens of Hz)."""
@@ -22,6 +30,9 @@ class Stream:
     name: str
     rate: float
     wall_cap: float = WALL_CAP_HZ
+    changes_with: Callable[[Any], Hashable] | None = None
+    """The state whose change sends the message at once, read from the vehicle (the
+    ``Onboard`` its builder reads); None: on its schedule only."""
 
 
 class StreamScheduler:
@@ -38,6 +49,9 @@ class StreamScheduler:
         self._next_sim = {s.name: -math.inf for s in streams}
         self._next_nominal = {s.name: -math.inf for s in streams}
         self._next_cap = {s.name: -math.inf for s in streams}
+        self._watched = {s.name: s.changes_with for s in streams if s.changes_with is not None}
+        self._reported: dict[str, Hashable] = {}
+        """The state each watched message last reported."""
 
     def set_rate(self, name: str, rate: float | None) -> None:
         """Stream ``name`` at ``rate`` Hz of simulation time, 0 to stop it, None for its
@@ -63,7 +77,9 @@ class StreamScheduler:
         rate = next((s.rate for s in self.streams if s.name == name), 0.0)
         return round(1e6 / rate) if rate > 0 else -1
 
-    def due(self, sim_t: float, wall: float) -> list[str]:
+    def due(self, sim_t: float, wall: float, onboard: Any = None) -> list[str]:
+        """The messages to send now: those whose period has passed, and (given the vehicle)
+        those whose watched state changed since they were last due, whatever their rate."""
         names = []
         for s in self.streams:
             n = s.name
@@ -74,4 +90,10 @@ class StreamScheduler:
                 self._next_sim[n] = sim_t + 1.0 / s.rate
                 self._next_nominal[n] = wall + 1.0 / s.rate
                 self._next_cap[n] = wall + 1.0 / s.wall_cap
+        if onboard is not None:
+            for n, state_of in self._watched.items():
+                state = state_of(onboard)
+                if n not in names and state != self._reported.get(n, state):
+                    names.append(n)
+                self._reported[n] = state
         return names

@@ -2,7 +2,9 @@
 
 system_status is CRITICAL while a failsafe is in force (the vehicle will not go on by
 itself, or its battery is low: ArduSub's any_failsafe_triggered); a failed thruster is not
-one: the mission flies on without it, and STATUSTEXT and the bus say so.
+one: the mission flies on without it, and STATUSTEXT and the bus say so. A change of mode or
+of the armed state sends one at once, whatever changed it (a command, a button, a failsafe),
+as ArduSub does on a mode change; the 1 Hz schedule stays as it was.
 """
 
 from __future__ import annotations
@@ -19,7 +21,14 @@ if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
 
 MESSAGE = "HEARTBEAT"
-STREAM = Stream(MESSAGE, 1.0, 1.0)
+
+
+def mode_and_arming(v: Onboard) -> tuple[int, bool]:
+    """What a ground station must hear at once: the mode and whether the vehicle is armed."""
+    return int(v.commander.mode), v.commander.armed
+
+
+STREAM = Stream(MESSAGE, 1.0, 1.0, changes_with=mode_and_arming)
 """1 Hz in wall time too: ground stations time the link out on it."""
 
 

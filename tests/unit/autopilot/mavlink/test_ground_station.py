@@ -197,3 +197,69 @@ def test_a_request_message_whose_param1_is_no_message_id_is_denied_with_why(para
     out = Station().send(request)
     assert texts(out) == [f"param1 {param1:g} is not a message id"]
     assert out[-1].result == M.MAV_RESULT_DENIED
+
+
+def buttons_frame(low: int = 0, high: int = 0):
+    """MANUAL_CONTROL as QGroundControl packs it: sticks neutral, buttons 0-15 in ``buttons``,
+    16-31 in the ``buttons2`` extension."""
+    return M.MAVLink_manual_control_message(1, 0, 0, 500, 0, low, high)
+
+
+def heartbeats(out):
+    return [m for m in out if m.get_type() == "HEARTBEAT"]
+
+
+@pytest.mark.timeout(10)
+def test_the_gamepads_buttons_arm_change_mode_and_disarm_with_a_text_each():
+    s = Station()
+    s.v.output = s.v.controller.observe(FIX)
+    assert texts(s.send(buttons_frame(1 << 6))) == ["Armed"]  # ArduSub's default: arm
+    assert s.v.commander.armed
+    assert texts(s.send(buttons_frame(1 << 2))) == ["Mode ALT_HOLD"]
+    assert s.v.commander.mode is Mode.ALT_HOLD
+    assert texts(s.send(buttons_frame(1 << 4))) == ["Disarmed"]
+    assert not s.v.commander.armed
+
+
+@pytest.mark.timeout(10)
+def test_a_button_in_buttons2_acts_and_the_gain_reaches_pilotgain():
+    s = Station()
+    s.v.params.set("BTN17_FUNCTION", 42)  # gain_inc on button 17
+    assert texts(s.send(buttons_frame(high=1 << 1))) == ["#Gain is 75%"]
+    gain = build("NAMED_VALUE_FLOAT", s.v)
+    assert (gain.name, gain.value) == ("PilotGain", 0.75)
+    assert s.v.params.get("JS_GAIN_DEFAULT") == 0.5  # the parameter is where it was
+
+
+@pytest.mark.timeout(10)
+def test_setting_a_button_to_a_function_the_vehicle_lacks_is_refused_naming_it():
+    s = Station()
+    ask = M.MAVLink_param_set_message(1, 1, b"BTN9_SFUNCTION", 45, M.MAV_PARAM_TYPE_INT8)
+    out = s.send(ask)
+    said = texts(out)
+    assert len(said) == 1 and "trim_roll_dec (45)" in said[0] and said[0].startswith("Refused")
+    value = [m for m in out if m.get_type() == "PARAM_VALUE"][0]
+    assert value.param_value == 0  # the old value, kept
+    assert s.v.params.get("BTN9_SFUNCTION") == 0
+    relay = M.MAVLink_param_set_message(1, 1, b"BTN9_SFUNCTION", 53, M.MAV_PARAM_TYPE_INT8)
+    assert texts(s.send(relay)) == ["Refused BTN9_SFUNCTION: 53 is out of range [0, 48]"]
+    assert s.v.params.get("BTN9_SFUNCTION") == 0
+
+
+@pytest.mark.timeout(10)
+def test_a_mode_or_arming_change_is_heard_in_a_heartbeat_at_the_next_tick():
+    s = Station()
+    s.v.output = s.v.controller.observe(FIX)
+    assert len(heartbeats(s.gs.tick(0.0))) == 1  # the 1 Hz stream's first
+    assert heartbeats(s.gs.tick(0.1)) == []
+    ask = M.MAVLink_command_long_message(
+        1, 1, M.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0
+    )
+    s.send(ask, now=0.2)
+    (hb,) = heartbeats(s.gs.tick(0.2))  # at once, not at 1.0
+    assert hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
+    s.send(buttons_frame(1 << 2), now=0.3)  # the depth-hold button
+    (hb,) = heartbeats(s.gs.tick(0.3))
+    assert hb.custom_mode == Mode.ALT_HOLD
+    assert heartbeats(s.gs.tick(0.5)) == []
+    assert len(heartbeats(s.gs.tick(1.0))) == 1  # the schedule, as it was

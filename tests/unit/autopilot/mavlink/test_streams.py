@@ -3,6 +3,8 @@ sets (SET_MESSAGE_INTERVAL)."""
 
 from __future__ import annotations
 
+import pytest
+
 from autopilot.mavlink.streams import Stream, StreamScheduler
 
 _clock: dict[int, float] = {}
@@ -44,3 +46,38 @@ def test_a_message_not_streamed_by_default_can_be_asked_for():
     assert s.interval_us("AUTOPILOT_VERSION") == -1
     s.set_rate("AUTOPILOT_VERSION", 1.0)
     assert _count(s, "AUTOPILOT_VERSION", 10.0, 1.0) == 10
+
+
+class _Vehicle:
+    """What a watched stream reads: a state that changes."""
+
+    def __init__(self) -> None:
+        self.state = ("MANUAL", False)
+
+
+@pytest.mark.timeout(10)
+def test_a_change_of_the_watched_state_sends_the_message_at_once_and_keeps_the_schedule():
+    v = _Vehicle()
+    s = StreamScheduler((Stream("HEARTBEAT", 1.0, 1.0, changes_with=lambda v: v.state),))
+    sent = [round(t, 2) for t in (k * 0.01 for k in range(250)) if "HEARTBEAT" in s.due(t, t, v)]
+    assert sent == [0.0, 1.0, 2.0]
+    times = []
+    for k in range(250, 600):
+        t = k * 0.01
+        if k == 255:
+            v.state = ("ALT_HOLD", False)
+        if k == 312:
+            v.state = ("ALT_HOLD", True)
+        if "HEARTBEAT" in s.due(t, t, v):
+            times.append(round(t, 2))
+    # 2.55 and 3.12: at once, under the 1 Hz wall cap; 3, 4, 5: the schedule as it was
+    assert times == [2.55, 3.0, 3.12, 4.0, 5.0]
+
+
+@pytest.mark.timeout(10)
+def test_without_the_vehicle_or_with_no_change_only_the_schedule_sends():
+    v = _Vehicle()
+    s = StreamScheduler((Stream("HEARTBEAT", 1.0, 1.0, changes_with=lambda v: v.state),))
+    assert sum("HEARTBEAT" in s.due(k * 0.01, k * 0.01, v) for k in range(500)) == 5
+    v.state = ("SURFACE", True)
+    assert sum("HEARTBEAT" in s.due(k * 0.01, k * 0.01) for k in range(500, 1000)) == 5
