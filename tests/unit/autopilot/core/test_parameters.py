@@ -37,10 +37,22 @@ def owners_by_name():
     return params, params.owners
 
 
+def takes(spec, value) -> bool:
+    try:
+        spec.field_value(value)
+    except ValueError:
+        return False
+    return True
+
+
 def other_valid_value(spec):
-    """A value within the declared range that is not the default."""
+    """A value within the declared range that is not the default, and that its converter takes
+    (an enum may have holes: ArduSub's button functions the vehicle lacks)."""
     if spec.integer:
-        return spec.default + 1 if spec.default < spec.max else spec.default - 1
+        others = sorted(
+            range(int(spec.min), int(spec.max) + 1), key=lambda v: abs(v - spec.default)
+        )
+        return next(v for v in others if v != spec.default and takes(spec, v))
     if spec.default < spec.max:
         return spec.default + 0.1 * (spec.max - spec.default)
     return spec.default - 0.1 * (spec.default - spec.min)
