@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
+from autopilot.core.failsafe import FailsafeChange
 from autopilot.core.pilot import Sticks
 from autopilot.mavlink.ground_station import GroundStationService
 from autopilot.mavlink.onboard import Onboard
@@ -263,3 +264,14 @@ def test_a_mode_or_arming_change_is_heard_in_a_heartbeat_at_the_next_tick():
     assert hb.custom_mode == Mode.ALT_HOLD
     assert heartbeats(s.gs.tick(0.5)) == []
     assert len(heartbeats(s.gs.tick(1.0))) == 1  # the schedule, as it was
+
+
+@pytest.mark.timeout(10)
+def test_a_failsafes_disarm_is_heard_at_the_next_tick_too():
+    s = Station()
+    s.v.output = s.v.controller.observe(FIX)
+    s.v.commander.arm()
+    s.gs.tick(0.0)
+    s.v.commander.failsafe(FailsafeChange("pilot", True, "Lost manual control"))  # FS_PILOT_INPUT 2
+    (hb,) = heartbeats(s.gs.tick(0.4))
+    assert not hb.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
