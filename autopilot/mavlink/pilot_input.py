@@ -56,7 +56,7 @@ class PilotInputService:
         if refusal is not None:
             return refusal
         commander = self.onboard.commander
-        said = pilot_buttons(commander, msg.buttons | (getattr(msg, "buttons2", 0) or 0) << 16)
+        said = pilot_buttons(commander, msg.buttons | msg.buttons2 << 16)
         commander.pilot.manual_control(msg.x, msg.y, msg.z, msg.r, now)
         self.onboard.failsafes.pilot_heard(now)
         return [
