@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from auvlink.files import read_user_text
-from auvlink.mavlink.motor_frames import FRAMES, motor_direction
+from auvlink.mavlink.motor_frames import FRAME_CONFIG, FRAME_CONFIG_CUSTOM, FRAMES, motor_direction
 from auvlink.toml_lines import TomlLines
 
 
@@ -149,6 +149,11 @@ class VehicleParams:
             raise VehicleFileError("net_buoyancy must be a finite number of newtons")
         _require_positive("physics_rate", self.physics_rate)
         _require_positive("max_depth", self.max_depth)
+
+    @property
+    def frame_config(self) -> int:
+        """ArduSub's FRAME_CONFIG for the thrusters: their frame's, or 7 (custom) without one."""
+        return FRAME_CONFIG.get(self.frame or "", FRAME_CONFIG_CUSTOM)
 
     def scaled(self, **factors: float) -> VehicleParams:
         """A copy with parameters multiplied, e.g. ``scaled(m11=1.2, d11=1.2)`` (eqs. 37-38)."""

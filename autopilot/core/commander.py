@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from autopilot.core.enclosure_failsafe import LeakAction
 from autopilot.core.failsafe import (
     BatteryAction,
     FailsafeChange,
@@ -243,8 +244,14 @@ class Commander:
     def failsafe(self, change: FailsafeChange) -> None:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
         act as their parameters say; a low or critical battery disarms or surfaces as
-        BATT_FS_*_ACT say (ArduSub's handle_battery_failsafe; warn and none only announce)."""
+        BATT_FS_*_ACT say (ArduSub's handle_battery_failsafe; warn and none only announce); a
+        leak surfaces with FS_LEAK_ENABLE 2 (failsafe_leak_check). The internal pressure and
+        temperature only warn."""
         if not change.tripped:
+            return
+        if change.kind == "leak":
+            if self.failsafes.enclosure.leak.action is LeakAction.SURFACE and self.armed:
+                self.set_mode(Mode.SURFACE)
             return
         if change.kind == "battery" and self.armed:
             if self.failsafes.battery_action is BatteryAction.DISARM:

@@ -19,15 +19,18 @@ time, simulation time.
   ArduSub trips it even when no pilot ever spoke; here it needs a stream that stopped, so a
   vehicle flown by missions alone is never disarmed for want of a joystick.
 - Battery (``BatteryMonitor``): AP_BattMonitor's failsafe as ArduSub uses it.
+- The enclosure (``autopilot.core.enclosure_failsafe``): a leak, the internal pressure and
+  temperature, judged on their readings' simulation time.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from enum import IntEnum
 from typing import TYPE_CHECKING
 
+from autopilot.core.enclosure_failsafe import EnclosureFailsafes
+from autopilot.core.failsafe_change import FailsafeChange
 from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 from auvlink.mavlink.statustext import NAV_FAILSAFE_TEXT
 from auvlink.records import BatteryReading
@@ -100,15 +103,43 @@ at least as high as the one taken before (a critical 'warn' after a low 'surface
 undo the surfacing)."""
 
 
+MONITOR_NONE = 0
+MONITOR_SMART = 7
+"""BATT_MONITOR of the simulated pack: it reports its own voltage, current and charge used, as a
+smart battery does; of AP_BattMonitor's types that is SMBus-Generic (7)."""
+CAPACITY_MAX_MAH = 10_000_000
+
+
+def _monitor_type(has_battery: bool):
+    """BATT_MONITOR's converter: the vehicle's one monitor type, or 0 (off); True when on."""
+
+    def monitor_on(value: float) -> bool:
+        if value == MONITOR_NONE:
+            return False
+        if not has_battery:
+            raise ValueError("the vehicle has no battery to monitor (only 0)")
+        if value != MONITOR_SMART:
+            raise ValueError(
+                f"the vehicle's battery is a smart battery ({MONITOR_SMART}, SMBus-Generic); "
+                "0 turns the monitor off"
+            )
+        return True
+
+    return monitor_on
+
+
 def battery_parameters(spec: BatterySpec | None) -> tuple[ParamSpec, ...]:
     """AP_BattMonitor's failsafe parameters, with defaults for the vehicle's pack.
 
     ArduSub ships every threshold at 0 (off) and both actions at 0, for a pack it does not
     know. The vehicle file describes this one, so the defaults are set for it: low at 20 %
     of the capacity left or the resting voltage of 10 % charge, critical at 10 % or the
-    voltage of 5 %; low warns, critical surfaces. Without a battery every threshold is 0 and
-    nothing trips.
+    voltage of 5 %; low warns, critical surfaces. BATT_MONITOR is the pack's type (or 0: no
+    monitor, no failsafe, no battery in SYS_STATUS and BATTERY_STATUS) and BATT_CAPACITY its
+    capacity from the vehicle file. Without a battery every threshold is 0 and nothing trips.
     """
+    monitor = MONITOR_NONE if spec is None else MONITOR_SMART
+    capacity = 0.0 if spec is None else round(spec.capacity_mah)
     if spec is None:
         low_v = crt_v = low_mah = crt_mah = 0.0
     else:
@@ -117,6 +148,12 @@ def battery_parameters(spec: BatterySpec | None) -> tuple[ParamSpec, ...]:
         low_mah, crt_mah = round(0.2 * spec.capacity_mah), round(0.1 * spec.capacity_mah)
     actions = "0 none, 1 warn, 2 disarm, 3 surface"
     return (
+        declare("BATT_MONITOR", monitor, 0, MONITOR_SMART if spec else 0, "",
+                f"battery monitor: {MONITOR_SMART} the vehicle's smart battery, 0 off",
+                integer=True, field="enabled", convert=_monitor_type(spec is not None)),
+        declare("BATT_CAPACITY", capacity, 0, CAPACITY_MAX_MAH, "mAh",
+                "capacity of the pack when full, for BATT_LOW_MAH and BATT_CRT_MAH (0 unknown)",
+                integer=True, field="capacity_mah"),
         declare("BATT_LOW_VOLT", low_v, 0.0, 1000.0, "V",
                 "low battery once the voltage stays below this for BATT_LOW_TIMER (0 off)",
                 field="low_voltage"),
@@ -145,19 +182,20 @@ class BatteryMonitor:
     Judged on each new reading, while armed only: critical before low; a voltage below
     BATT_CRT_VOLT or BATT_LOW_VOLT counts once it has stayed there longer than
     BATT_LOW_TIMER (the sag of a hard manoeuvre does not trip it; the timer runs on the
-    readings' simulation time), less left than BATT_CRT_MAH or BATT_LOW_MAH (capacity from
-    the vehicle file less what the battery says it used) at once. Each level trips once and
-    stays, as in ArduPilot until a reboot; it announces ``Battery 1 is low 44.10V used 48000
-    mAh`` and calls for its action (``action``), subject to ``ACTION_PRIORITY``.
+    readings' simulation time), less left than BATT_CRT_MAH or BATT_LOW_MAH (BATT_CAPACITY
+    less what the battery says it used) at once; BATT_MONITOR 0 turns it off. Each level trips
+    once and stays, as in ArduPilot until a reboot; it announces ``Battery 1 is low 44.10V used
+    48000 mAh`` and calls for its action (``action``), subject to ``ACTION_PRIORITY``.
     """
 
     def __init__(self, spec: BatterySpec | None = None) -> None:
         self.specs = battery_parameters(spec)
-        self.capacity_mah = spec.capacity_mah if spec is not None else math.nan
-        apply_defaults(self)
         self.level = BatteryLevel.NONE
         self.action = BatteryAction.NONE
         """What the last trip calls for (NONE when outranked by an earlier action)."""
+        self._enabled = spec is not None
+        self.capacity_mah = 0.0
+        apply_defaults(self)
         self.reading: BatteryReading | None = None
         self._fresh = False
         self._low_since: float | None = None
@@ -166,6 +204,18 @@ class BatteryMonitor:
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return self.specs
+
+    @property
+    def enabled(self) -> bool:
+        """BATT_MONITOR is not 0: readings are judged, and reported to ground stations."""
+        return self._enabled
+
+    @enabled.setter
+    def enabled(self, on: bool) -> None:
+        if not on:  # no monitor, nothing known: what tripped is forgotten
+            self.level, self.action = BatteryLevel.NONE, BatteryAction.NONE
+            self._acted = len(ACTION_PRIORITY)
+        self._enabled = on
 
     def received(self, reading: BatteryReading) -> None:
         self.reading = reading
@@ -178,10 +228,10 @@ class BatteryMonitor:
         self._fresh = False
         r = self.reading
         assert r is not None
-        if not armed:
+        if not armed or not self.enabled:
             self._low_since = self._critical_since = None
             return None
-        left = self.capacity_mah - r.consumed_mah  # NaN when either is unknown: no trip
+        left = self._left(r)
         self._critical_since = self._since(self._critical_since, r, self.critical_voltage)
         self._low_since = self._since(self._low_since, r, self.low_voltage)
         if self._held(self._critical_since, r) or _short(left, self.critical_mah):
@@ -208,9 +258,9 @@ class BatteryMonitor:
         ``Battery 1 low voltage failsafe`` and its like). A fresh pack arms again, whatever
         tripped before."""
         r = self.reading
-        if r is None:
+        if r is None or not self.enabled:
             return None
-        left = self.capacity_mah - r.consumed_mah
+        left = self._left(r)
         for word, volts, mah in (
             ("critical", self.critical_voltage, self.critical_mah),
             ("low", self.low_voltage, self.low_mah),
@@ -220,6 +270,12 @@ class BatteryMonitor:
             if _short(left, mah):
                 return f"Battery 1 {word} capacity failsafe"
         return None
+
+    def _left(self, r: BatteryReading) -> float:
+        """mAh left by BATT_CAPACITY (NaN when it or the charge used is unknown: no trip)."""
+        if self.capacity_mah <= 0.0:
+            return math.nan
+        return self.capacity_mah - r.consumed_mah
 
     @staticmethod
     def _since(since: float | None, r: BatteryReading, threshold: float) -> float | None:
@@ -238,15 +294,6 @@ def _short(left_mah: float, threshold: float) -> bool:
     return threshold > 0.0 and left_mah < threshold
 
 
-@dataclass(frozen=True)
-class FailsafeChange:
-    """A failsafe tripped or cleared, for the commander to act on and announce."""
-
-    kind: str
-    tripped: bool
-    text: str
-
-
 class Failsafes:
     """The failsafe timers and latches, and their parameters."""
 
@@ -261,6 +308,7 @@ class Failsafes:
         self.gcs_timeout = gcs_timeout
         self.gcs_action = GcsAction(gcs_action)
         self.battery = BatteryMonitor(battery)
+        self.enclosure = EnclosureFailsafes()
         self.pilot_timeout = _DEFAULT["FS_PILOT_TIMEOUT"]
         self.pilot_action = PilotAction(int(_DEFAULT["FS_PILOT_INPUT"]))
         self.last_pilot = -math.inf
@@ -287,6 +335,14 @@ class Failsafes:
     def battery_received(self, reading: BatteryReading) -> None:
         self.battery.received(reading)
 
+    def leak_received(self, t: float, wet: bool) -> None:
+        """The leak detector's reading at simulation time ``t``."""
+        self.enclosure.leak_received(t, wet)
+
+    def baro_received(self, t: float, pressure_pa: float, temperature_c: float) -> None:
+        """The internal barometer's reading (the enclosure's air) at simulation time ``t``."""
+        self.enclosure.baro_received(t, pressure_pa, temperature_c)
+
     @property
     def battery_action(self) -> BatteryAction:
         """What the latest battery trip calls for."""
@@ -310,18 +366,19 @@ class Failsafes:
             ("pilot", self.pilot_lost),
             (battery, self.battery.level),
         )
-        parts = [name for name, on in flags if on]
+        parts = [name for name, on in flags if on] + self.enclosure.state
         return "+".join(parts) if parts else "none"
 
     @property
     def in_force(self) -> bool:
-        """A failsafe holds the vehicle, or its battery is low (HEARTBEAT system_status
-        CRITICAL, as ArduSub's any_failsafe_triggered)."""
+        """A failsafe holds the vehicle, its battery is low or its enclosure leaks or is over
+        a limit (HEARTBEAT system_status CRITICAL, as ArduSub's any_failsafe_triggered)."""
         return (
             self.nav_latched
             or self.gcs_lost
             or self.pilot_lost
             or self.battery.level > BatteryLevel.NONE
+            or self.enclosure.in_force
         )
 
     def check(self, now: float, armed: bool, fix_age: float | None = None) -> list[FailsafeChange]:
@@ -357,4 +414,4 @@ class Failsafes:
         battery = self.battery.check(armed)
         if battery is not None:
             events.append(battery)
-        return events
+        return events + self.enclosure.check()

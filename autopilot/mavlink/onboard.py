@@ -29,6 +29,7 @@ from autopilot.core.controller import (
 )
 from autopilot.core.depth_sensor import DepthSensor
 from autopilot.core.failsafe import Failsafes
+from autopilot.core.frame import Frame
 from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.parameters import ParamSpec
 from autopilot.core.pilot import PilotInput
@@ -116,8 +117,10 @@ class Onboard:
                 on_mission_stored(items)
 
         missions = MissionService(validate, system_id=sysid, on_change=stored)
+        frame = Frame(vehicle.frame_config)
+        owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, frame, commander)
         params = ParamService.for_owners(
-            (motion, failsafes, failsafes.battery, commander, pilot, depth_sensor),
+            (*owners, pilot, depth_sensor),
             system_id=sysid,
             on_stored_change=on_params_stored,
         )

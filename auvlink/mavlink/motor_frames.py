@@ -54,6 +54,12 @@ FRAMES: dict[str, dict[int, MotorFactors]] = {
     },
 }
 
+FRAME_CONFIG = {"vectored-6dof": 2}
+"""ArduSub's FRAME_CONFIG value of each frame (ArduSub/Parameters.cpp: 0 BlueROV1, 1 Vectored,
+2 Vectored_6DOF, 3 Vectored_6DOF_90, 4-6 SimpleROV-3/4/5, 7 Custom)."""
+FRAME_CONFIG_CUSTOM = 7
+"""FRAME_CONFIG of thrusters that follow none of ArduSub's frames."""
+
 
 def motor_direction(
     frame: str, motor: int, x: float, y: float, angle: float, vertical: bool

@@ -37,8 +37,14 @@ def owners_by_name():
     return params, params.owners
 
 
+OTHER_VALUE = {"BATT_MONITOR": 0}
+"""Parameters whose one other valid value is not next to the default."""
+
+
 def other_valid_value(spec):
     """A value within the declared range that is not the default."""
+    if spec.name in OTHER_VALUE:
+        return OTHER_VALUE[spec.name]
     if spec.integer:
         return spec.default + 1 if spec.default < spec.max else spec.default - 1
     if spec.default < spec.max:
@@ -50,6 +56,8 @@ def test_every_parameter_sets_the_field_its_declaration_names():
     """A value set through the service lands in its own field, and in no other field."""
     params, owners = owners_by_name()
     for spec in params.specs:
+        if spec.min == spec.max:
+            continue  # what the vehicle is: one value, any other refused (their own tests)
         owner = owners[spec.name]
         siblings = [s for s in owner.parameters() if s.name != spec.name]
         before = {s.name: field_of(owner, s.name) for s in siblings}
