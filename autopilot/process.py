@@ -96,6 +96,8 @@ class AutopilotProcess:
             on_fix=v.failsafes.fix_received,
             on_lockstep=self.output.set_lockstep,
             on_battery=self._battery_received,
+            on_leak=v.failsafes.leak_received,
+            on_baro=v.failsafes.baro_received,
         )
         self.scheduler = Scheduler(self, self.h)
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
@@ -238,10 +240,7 @@ class AutopilotProcess:
         v = self.onboard
         for change in v.failsafes.check(wall, v.commander.armed, self.sim.fix_age(wall)):
             v.commander.failsafe(change)
-            severity = (
-                mavlink.MAV_SEVERITY_CRITICAL if change.tripped else mavlink.MAV_SEVERITY_INFO
-            )
-            self._send(statustext(change.text, severity))
+            self._send(statustext(change.text, change.severity))
 
     def _send(self, messages: list[mavlink.MAVLink_message]) -> None:
         for msg in messages:

@@ -3,7 +3,8 @@
 The simulator sends what a real vehicle's sensors give: ODOMETRY (the fix, stamped with
 simulation time), SYSTEM_TIME (its clock alone, during a navigation dropout), a HEARTBEAT
 whose flags say whether it runs in lockstep and whether its clock is the wall's, and the
-battery's BATTERY_STATUS (no sample: it is taken at the newest sample's time and handed on).
+battery's BATTERY_STATUS, the enclosure's internal SCALED_PRESSURE and leak SYS_STATUS (no
+samples: they are taken at the newest sample's time and handed on).
 Each sample is answered with HIL_ACTUATOR_CONTROLS carrying the sample's stamp.
 
 Rules for samples the link delivers out of turn:
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from auvlink.mavlink import battery_status
+from auvlink.mavlink import battery_status, enclosure
 from auvlink.mavlink.endpoint import MavEndpoint
 from auvlink.mavlink.simlink import LOCKSTEP_FLAG, SIM_CLOCK_FLAG, SIM_COMPONENT, quaternion_yaw
 from auvlink.records import BatteryReading, NavFix
@@ -60,6 +61,8 @@ class SimulatorLink:
         on_fix: Callable[[float], None],
         on_lockstep: Callable[[bool], None],
         on_battery: Callable[[BatteryReading], None] | None = None,
+        on_leak: Callable[[float, bool], None] | None = None,
+        on_baro: Callable[[float, float, float], None] | None = None,
     ) -> None:
         self.endpoint = endpoint
         self.source = (sysid, SIM_COMPONENT)
@@ -69,6 +72,10 @@ class SimulatorLink:
         """Called with the lockstep flag of each simulator HEARTBEAT."""
         self.on_battery = on_battery
         """Called with each battery reading."""
+        self.on_leak = on_leak
+        """Called with (time, wet) of each leak detector reading."""
+        self.on_baro = on_baro
+        """Called with (time, Pa, degC) of each internal barometer reading."""
         self.counters = SimLinkCounters()
         self.lockstep = False
         self.sim_clock = False
@@ -106,6 +113,14 @@ class SimulatorLink:
         if kind == "BATTERY_STATUS" and self.on_battery is not None:
             self.on_battery(battery_status.decode(msg, self.sim_t))
             return False
+        if kind == "SCALED_PRESSURE" and self.on_baro is not None:
+            self.on_baro(self.sim_t, *enclosure.decode_baro(msg))
+            return False
+        if kind == "SYS_STATUS" and self.on_leak is not None:
+            wet = enclosure.decode_leak(msg)
+            if wet is not None:
+                self.on_leak(self.sim_t, wet)
+                return False
         self.counters.foreign += 1
         return False
 

@@ -1,5 +1,5 @@
 """Timed events that change the simulated world: currents, parameters, faults of sensors,
-thrusters, the battery and the link.
+thrusters, the battery, the link and the electronics enclosure.
 
 Events are frozen data; an ``EventPlayer`` makes them happen. Two kinds:
 - instant events act once on the world the player drives (``apply``): a parameter change, a
@@ -8,9 +8,10 @@ Events are frozen data; an ``EventPlayer`` makes them happen. Two kinds:
   rest of the run) and end by themselves. The player composes what the lasting events in force
   add up to (``contribute``) whenever that set changes, or at every update while a current
   varies in time: currents add up (the latest constant ``OceanCurrent`` is the base, sinusoids
-  and gusts add to it), while for a thruster's efficiency, the navigation bias, a battery
-  fault and each direction of the link the latest event in force wins, and when it ends the
-  one before it (if still in force) is back.
+  and gusts add to it), and so does an enclosure's heat, while for a thruster's efficiency,
+  the navigation bias, a battery fault and each direction of the link the latest event in
+  force wins, and when it ends the one before it (if still in force) is back. A leak wets the
+  detector while any is in force.
 
 The same player drives the in-process runner (sitl/closed_loop.py) and the ``sitl`` process
 (scenarios load into it, sitl/scenario.py): each step, ``update(t, armed)`` with the simulation
@@ -30,6 +31,7 @@ from auvlink.geo import wrap_angle
 from auvlink.records import NavFix
 from sitl.battery import Battery
 from sitl.dynamics import VehicleModel, VehicleState
+from sitl.enclosure import Enclosure
 from sitl.link_impairment import PERFECT, LinkImpairment, LinkSettings
 from sitl.sensors import NavSensor
 
@@ -244,10 +246,40 @@ class BatteryFault:
         effects.battery_fault = (self.voltage_drop, self.extra_current)
 
 
+@dataclass(frozen=True)
+class Leak:
+    """Water in the electronics enclosure: its leak detector is wet for ``duration`` seconds
+    (``None``: for the rest of the run)."""
+
+    t: float
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.leak = True
+
+
+@dataclass(frozen=True)
+class EnclosureOverheat:
+    """Heat in the electronics enclosure: its air warms by ``rise`` degC over ``ramp`` seconds
+    (0: at once) and stays so for ``duration`` seconds (``None``: for the rest of the run)."""
+
+    t: float
+    rise: float
+    ramp: float = 0.0
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        share = 1.0 if elapsed >= self.ramp else elapsed / self.ramp
+        effects.enclosure_heat += self.rise * share
+
+    def ramping(self, elapsed: float) -> bool:
+        return elapsed < self.ramp
+
+
 InstantEvent = ParameterScale | Displacement | PositionNoise | BatteryDrain
 LastingEvent = (
     OceanCurrent | CurrentSinusoid | CurrentGust | NavBias | NavDropout | ThrusterFault
-    | LinkFault | BatteryFault
+    | LinkFault | BatteryFault | Leak | EnclosureOverheat
 )  # fmt: skip
 Event = InstantEvent | LastingEvent
 _INSTANT = (ParameterScale, Displacement, PositionNoise, BatteryDrain)
@@ -285,6 +317,9 @@ class Effects:
     link_from_autopilot: LinkSettings = PERFECT
     battery_fault: tuple[float, float] = (0.0, 0.0)
     """Volts dropped and extra amps drawn (BatteryFault)."""
+    leak: bool = False
+    enclosure_heat: float = 0.0
+    """degC over ambient in the electronics enclosure (EnclosureOverheat)."""
 
     def __post_init__(self) -> None:
         if not self.efficiency:
@@ -335,6 +370,8 @@ class EventPlayer:
         self.model = model
         self.sensor = sensor
         self.battery = battery
+        self.enclosure = Enclosure()
+        """The electronics enclosure the leak and overheat events act on."""
         self.time_base = time_base
         self.armed_at: float | None = None
         self.faults = SensorFaults()
@@ -411,7 +448,13 @@ class EventPlayer:
         self.link_from_autopilot.settings = fx.link_from_autopilot
         if self.battery is not None:
             self.battery.set_fault(*fx.battery_fault)
-        self._varying = any(isinstance(e, CurrentSinusoid) for e in self._active)
+        self.enclosure.wet = fx.leak
+        self.enclosure.heat = fx.enclosure_heat
+        self._varying = any(
+            isinstance(e, CurrentSinusoid)
+            or (isinstance(e, EnclosureOverheat) and e.ramping(now - e.t))
+            for e in self._active
+        )
 
 
 def _ended(e: LastingEvent, now: float) -> bool:

@@ -7,7 +7,9 @@ custom_mode carries the lockstep and simulation-clock flags. It applies the
 HIL_ACTUATOR_CONTROLS it receives (normalised thrust per thruster, -1..1) through the thruster
 model. A vehicle with a ``[battery]`` draws on it (sitl/battery.py) and sends BATTERY_STATUS
 every ``BATTERY_PERIOD_S`` of simulation time, after the sample of that instant, as a smart
-battery would; once the pack is empty its thrusters get nothing.
+battery would; once the pack is empty its thrusters get nothing. Its electronics enclosure
+(sitl/enclosure.py) reports every ``ENCLOSURE_PERIOD_S`` the internal barometer's
+SCALED_PRESSURE and the leak detector's SYS_STATUS (auvlink/mavlink/enclosure.py).
 
 Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
 sensor message the simulator waits for the autopilot's answer before integrating on, sends the
@@ -46,10 +48,11 @@ from auvlink.cli import (
     run_main,
 )
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
-from auvlink.mavlink import battery_status
+from auvlink.mavlink import battery_status, enclosure
 from auvlink.mavlink.endpoint import LinkAddress, LinkError, MavEndpoint
 from auvlink.mavlink.simlink import (
     BATTERY_PERIOD_S,
+    ENCLOSURE_PERIOD_S,
     LOCKSTEP_FLAG,
     LOCKSTEP_SPIN,
     NAN21,
@@ -121,6 +124,7 @@ class Simulator:
         limits = [t.max_thrust for t in vehicle.thrusters]
         self.battery = Battery(vehicle.battery, limits) if vehicle.battery else None
         self._next_battery_t = 0.0
+        self._next_enclosure_t = 0.0
         self._next_load_t = 0.0
         self._powered = True
         self.sensor = NavSensor(seed, (noise, noise, noise, 0.0))
@@ -286,6 +290,11 @@ class Simulator:
             self._next_battery_t = state.t + BATTERY_PERIOD_S
             reading = self.battery.reading(state.t)
             self._transmit(battery_status.encode(reading, reading.charge_state))
+        if state.t >= self._next_enclosure_t:
+            self._next_enclosure_t = state.t + ENCLOSURE_PERIOD_S
+            box = self.player.enclosure
+            self._transmit(enclosure.encode_baro(state.t, box.pressure_pa, box.temperature_c))
+            self._transmit(enclosure.encode_leak(box.wet))
         if self.publisher is not None:  # after the fix has gone: off the critical path
             self.publisher.publish(
                 SimTruth(

@@ -38,10 +38,13 @@ for the rest of the run:
 - ``battery-drain``: ``remaining`` (0..1, required): the share of the capacity left, at once.
 - ``battery-fault``: ``voltage_drop`` (V) and ``extra_current`` (A), both >= 0, at least one
   above 0; ``duration``. Battery events need a vehicle with a ``[battery]`` section.
+- ``leak``: ``duration``. Water in the electronics enclosure: its leak detector reads wet.
+- ``enclosure-overheat``: ``rise`` (degC, > 0, required), ``ramp`` (s, >= 0: how long the rise
+  takes, 0 a step); ``duration``. The enclosure's air warms, and its sealed pressure with it.
 
-When lasting events overlap, currents add up; for a thruster, the navigation bias, the battery
-and each direction of the link the latest in force wins. The bundled sitl/scenarios/example.toml
-shows every type with comments.
+When lasting events overlap, currents and enclosure heat add up; for a thruster, the navigation
+bias, the battery and each direction of the link the latest in force wins. The bundled
+sitl/scenarios/example.toml shows every type with comments.
 """
 
 from __future__ import annotations
@@ -64,7 +67,9 @@ from sitl.events import (
     CurrentGust,
     CurrentSinusoid,
     Displacement,
+    EnclosureOverheat,
     Event,
+    Leak,
     LinkDirection,
     LinkFault,
     NavBias,
@@ -386,6 +391,20 @@ def _battery_fault(e: _Table, t: float, names) -> BatteryFault:
     return BatteryFault(t, drop, extra, e.duration())
 
 
+def _leak(e: _Table, t: float, names) -> Leak:
+    return Leak(t, e.duration())
+
+
+def _overheat(e: _Table, t: float, names) -> EnclosureOverheat:
+    rise = e.required("rise", low=0.0, above_low=True)
+    if rise > HEAT_RISE_MAX_C:
+        raise _FieldError("rise", f"must be at most {HEAT_RISE_MAX_C:g} degC, got {rise:g}")
+    return EnclosureOverheat(t, rise, e.number("ramp", low=0.0), e.duration())
+
+
+HEAT_RISE_MAX_C = 500.0
+"""More heat than this in an enclosure is a typo (its electronics are long gone)."""
+
 _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = {
     "current": _current,
     "current-sinusoid": _sinusoid,
@@ -399,6 +418,8 @@ _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = 
     "link": _link,
     "battery-drain": _battery_drain,
     "battery-fault": _battery_fault,
+    "leak": _leak,
+    "enclosure-overheat": _overheat,
 }
 EVENT_TYPES = tuple(_PARSERS)
 """The ``type`` names a scenario file may use."""

@@ -1,11 +1,12 @@
 """The simulator link's conventions: who is who, the HEARTBEAT flags, the pose in ODOMETRY,
-the battery's BATTERY_STATUS.
+the battery's BATTERY_STATUS, the enclosure's SCALED_PRESSURE and leak SYS_STATUS.
 
 The simulator speaks as component ``SIM_COMPONENT`` of the vehicle's system; the autopilot is
 component 1. The simulator's HEARTBEAT custom_mode carries two flags the autopilot schedules
 by, its ODOMETRY carries the fix as a real navigation sensor gives it, and a vehicle with a
 battery sends BATTERY_STATUS as a smart battery on the vehicle's bus would
-(``auvlink/mavlink/battery_status.py`` encodes it).
+(``auvlink/mavlink/battery_status.py`` encodes it); its enclosure's internal barometer and
+leak detector report as ArduSub's do (``auvlink/mavlink/enclosure.py``).
 """
 
 from __future__ import annotations
@@ -33,6 +34,11 @@ BATTERY_PERIOD_S = 1.0
 rate, and at 100x in lockstep a hundred small datagrams a second beside ten thousand fixes."""
 BATTERY_STALE_S = 5.0 * BATTERY_PERIOD_S
 """A battery reading older than this (simulation time) is no longer the battery's state."""
+
+ENCLOSURE_PERIOD_S = 0.25
+"""Seconds of simulation time between the enclosure's SCALED_PRESSURE and leak SYS_STATUS:
+above the 3.3 Hz of ArduSub's three_hz_loop, which checks the leak, pressure and temperature
+failsafes, and far below the fixes' rate."""
 
 NAN21 = [math.nan] * 21
 """An ODOMETRY covariance that is not measured."""

@@ -3,7 +3,7 @@
 The smart battery's figures as they came (auvlink/mavlink/battery_status.py encodes them); the
 charge state is the battery failsafe's, as ArduPilot's: OK, LOW or CRITICAL, unless the
 battery itself says it failed or is unhealthy. None until a reading came (and always for a
-vehicle without a battery).
+vehicle without a battery, or with BATT_MONITOR 0).
 """
 
 from __future__ import annotations
@@ -39,6 +39,6 @@ def charge_state(v: Onboard) -> int:
 
 
 def build(v: Onboard) -> mavlink.MAVLink_battery_status_message | None:
-    if v.battery is None:
+    if v.battery is None or not v.failsafes.battery.enabled:
         return None
     return encode(v.battery, charge_state(v))

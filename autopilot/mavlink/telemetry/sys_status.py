@@ -3,10 +3,13 @@ the battery.
 
 The simulated vehicle gives position and heading only, so no gyro or accelerometer is
 claimed. The fix's sensors and the pre-arm check are healthy while fixes arrive, which is
-what MAVSDK's ``is_armable`` waits for. A vehicle with a battery has the battery sensor,
+what MAVSDK's ``is_armable`` waits for. A vehicle with a monitored battery (BATT_MONITOR not 0)
+has the battery sensor,
 healthy as in ArduPilot while readings come and no battery failsafe has tripped (nor the
 battery says it failed); voltage, current and charge left are its newest reading's, and
-UINT16_MAX, -1, -1 (not known) without one.
+UINT16_MAX, -1, -1 (not known) without one. The leak detector and the internal barometer have
+no bits, as in ArduSub (GCS_Sub::update_vehicle_sensor_status_flags gives ABSOLUTE_PRESSURE to
+the depth sensor and reports no leak).
 """
 
 from __future__ import annotations
@@ -54,7 +57,7 @@ def battery_healthy(v: Onboard) -> bool:
 def battery_fields(v: Onboard) -> tuple[int, int, int]:
     """voltage_battery (mV), current_battery (cA), battery_remaining (%); unknown if none."""
     r = v.battery
-    if r is None:
+    if r is None or not v.failsafes.battery.enabled:
         return UNKNOWN_VOLTAGE, -1, -1
     mv = round(r.voltage * 1000.0) if math.isfinite(r.voltage) else UNKNOWN_VOLTAGE
     ca = round(r.current * 100.0) if math.isfinite(r.current) else -1
@@ -65,7 +68,7 @@ def build(v: Onboard) -> mavlink.MAVLink_sys_status_message:
     fix = SENSORS_OF_THE_FIX if v.failsafes.fix_fresh else 0
     healthy = SENSORS_ALWAYS_HEALTHY | NO_FENCE_BREACH | fix
     present = SENSORS_PRESENT
-    if v.vehicle.battery is not None:
+    if v.vehicle.battery is not None and v.failsafes.battery.enabled:
         present |= BATTERY
         healthy |= BATTERY if battery_healthy(v) else 0
     return mavlink.MAVLink_sys_status_message(
