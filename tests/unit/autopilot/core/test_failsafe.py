@@ -170,3 +170,36 @@ def test_arming_is_refused_on_a_battery_below_a_threshold_unless_forced():
     c.disarm()
     fs.battery_received(reading(3.0))  # a fresh pack
     assert c.arm().accepted
+
+
+def test_batt_monitor_is_the_smart_batterys_type_or_0_which_turns_the_monitor_off():
+    v = Onboard.build(load_vehicle("auv"))
+    assert (v.params.get("BATT_MONITOR"), v.params.get("BATT_CAPACITY")) == (7, 60_000)
+    for other in (3, 4, 5):
+        with pytest.raises(ValueError, match="smart battery"):
+            v.params.set("BATT_MONITOR", other)
+    assert v.failsafes.battery.enabled
+    drained = reading(1.0, 40.0, 0.95 * SPEC.capacity_mah)
+    v.params.set("BATT_MONITOR", 0)
+    assert not feed(v.failsafes, [drained]) and v.failsafes.battery.arming_problem() is None
+    v.params.set("BATT_MONITOR", 7)
+    assert [c.tripped for c in feed(v.failsafes, [drained])] == [True]
+
+
+def test_a_vehicle_without_a_battery_has_no_monitor_to_turn_on():
+    v = Onboard.build(replace(load_vehicle("auv"), battery=None))
+    assert (v.params.get("BATT_MONITOR"), v.params.get("BATT_CAPACITY")) == (0, 0)
+    with pytest.raises(ValueError, match="out of range"):
+        v.params.set("BATT_MONITOR", 7)
+
+
+def test_batt_capacity_is_what_the_mah_thresholds_count_from_and_0_is_unknown():
+    v = Onboard.build(load_vehicle("auv"))
+    half = reading(1.0, 50.0, 30_000.0)
+    v.params.set("BATT_CAPACITY", 35_000)  # a smaller pack: 5000 mAh left, below BATT_CRT_MAH
+    assert [c.text for c in feed(v.failsafes, [half])] == [
+        "Battery 1 is critical 50.00V used 30000 mAh"
+    ]
+    w = Onboard.build(load_vehicle("auv"))
+    w.params.set("BATT_CAPACITY", 0)
+    assert not feed(w.failsafes, [reading(1.0, 50.0, 1e6)])
