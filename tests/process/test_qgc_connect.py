@@ -32,6 +32,37 @@ from tools.qgc_connect import (
 )
 
 mav = mavutil.mavlink
+QGC_SUB_PAGE_PARAMETERS = {
+    # src/AutoPilotPlugins/APM/APMPowerComponent.qml and APMPowerComponentSummary.qml read
+    # BATT_MONITOR (a missing one is reported); with the monitor on and no BATT_CAPACITY the
+    # page asks for a reboot, and the older APMPowerComponent.cc reads BATT_CAPACITY for
+    # setupComplete (it must not be 0).
+    "BATT_MONITOR": 7,
+    "BATT_CAPACITY": 60_000,
+    # APMSafetyComponentSub.qml / APMSafetyComponentSummarySub.qml (QGC 4.x, 5.0) and
+    # APMFlightSafetyComponentSub.qml / APMFailsafesComponentSummarySub.qml (5.x master)
+    # read these with reportMissing; BATT_FS_LOW_ACT, BATT_LOW_VOLT, BATT_LOW_MAH without it.
+    # FS_EKF_ACTION and FS_EKF_THRESH come with the navigation work; ARMING_CHECK (reported
+    # missing by the 4.x/5.0 page, not by master's) belongs to the arming checks.
+    "FS_GCS_ENABLE": None,
+    "FS_LEAK_ENABLE": 1,
+    "LEAK1_PIN": -1,
+    "LEAK1_LOGIC": 0,
+    "FS_PILOT_INPUT": None,
+    "FS_PILOT_TIMEOUT": None,
+    "FS_PRESS_ENABLE": 0,
+    "FS_PRESS_MAX": 105_000,
+    "FS_TEMP_ENABLE": 0,
+    "FS_TEMP_MAX": 62,
+    "BATT_FS_LOW_ACT": None,
+    "BATT_LOW_VOLT": None,
+    "BATT_LOW_MAH": None,
+    # APMSubFrameComponent.qml and APMSubFrameComponentSummary.qml: FRAME_CONFIG, 2 is
+    # "Vectored-6DOF", the bundled vehicle's frame.
+    "FRAME_CONFIG": 2,
+}
+"""What QGroundControl's ArduSub pages read (its sources, files named), with the bundled
+vehicle's value where this vehicle fixes or defaults it to ArduSub's (None: any)."""
 PARAM_KINDS = {mav.MAV_PARAM_TYPE_INT32: 3, mav.MAV_PARAM_TYPE_REAL32: 4}
 """PARAM_VALUE's type and the AP_Param type param.pck gives the same parameter."""
 
@@ -73,3 +104,17 @@ def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_tr
 
     assert not [t for t in texts if t[0] <= mav.MAV_SEVERITY_NOTICE], texts
     assert ap.alive()
+
+
+def test_every_parameter_qgroundcontrols_sub_pages_read_is_there_with_ardusubs_meaning(stack):
+    stack.sitl("--lockstep")
+    stack.autopilot()
+    link = stack.gcs()
+    stack.wait_heartbeat()
+    listed = param_request_list(link, stack.sysid)
+    missing = sorted(set(QGC_SUB_PAGE_PARAMETERS) - set(listed))
+    assert not missing, missing
+    for name, expected in QGC_SUB_PAGE_PARAMETERS.items():
+        if expected is not None:
+            assert listed[name][0] == expected, (name, listed[name])
+            assert listed[name][1] == mav.MAV_PARAM_TYPE_INT32, name  # ArduSub's are integers

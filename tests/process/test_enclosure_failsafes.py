@@ -1,0 +1,44 @@
+"""The enclosure's failsafes on the real processes: the simulator's leak detector reports over
+the simulator link, and the autopilot acts as ArduSub does."""
+
+from pymavlink import mavutil
+
+from auvlink.mavlink.modes import Mode
+from tests.support.gcs import param_set
+
+M = mavutil.mavlink
+
+
+def test_a_scenario_leak_under_fs_leak_enable_2_surfaces_the_vehicle_with_leak_detected(
+    stack, tmp_path
+):
+    scenario = tmp_path / "leak.toml"
+    scenario.write_text('name = "leak"\n[[event]]\nat = 2.0\ntype = "leak"\n')
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    ap = stack.autopilot()
+    stack.wait_heartbeat()
+    assert param_set(stack, "FS_LEAK_ENABLE", 2).param_value == 2
+    assert stack.set_mode(Mode.POSHOLD).result == 0
+    assert stack.arm().result == 0
+    leak = stack.recv("STATUSTEXT", 30.0, lambda m: m.text == "Leak Detected")
+    assert leak is not None and leak.severity == M.MAV_SEVERITY_CRITICAL
+    surfacing = stack.recv(
+        "HEARTBEAT",
+        10.0,
+        lambda m: m.custom_mode == Mode.SURFACE and m.system_status == M.MAV_STATE_CRITICAL,
+    )
+    assert surfacing is not None and surfacing.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
+    assert ap.alive()
+
+
+def test_a_leak_under_the_default_fs_leak_enable_only_warns(stack, tmp_path):
+    scenario = tmp_path / "leak.toml"
+    scenario.write_text('name = "leak"\n[[event]]\nat = 1.0\ntype = "leak"\nduration = 2.0\n')
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    stack.autopilot()
+    stack.wait_heartbeat()
+    assert stack.set_mode(Mode.POSHOLD).result == 0
+    assert stack.arm().result == 0
+    assert stack.recv("STATUSTEXT", 30.0, lambda m: m.text == "Leak Detected") is not None
+    dry = stack.recv("HEARTBEAT", 30.0, lambda m: m.system_status == M.MAV_STATE_ACTIVE)
+    assert dry is not None and dry.custom_mode == Mode.POSHOLD  # 3 s after the leak stopped
