@@ -237,6 +237,27 @@ def test_sys_status_battery_unhealthy_once_the_failsafe_tripped_and_absent_witho
     assert not sent(plain, "SYS_STATUS").onboard_control_sensors_present & BATTERY_BIT
 
 
+def test_batt_monitor_0_takes_the_battery_out_of_sys_status_and_battery_status():
+    v = flying()
+    v.battery = READING
+    v.params.set("BATT_MONITOR", 0)
+    s = sent(v, "SYS_STATUS")
+    assert not s.onboard_control_sensors_present & BATTERY_BIT
+    assert (s.voltage_battery, s.current_battery, s.battery_remaining) == (0xFFFF, -1, -1)
+    assert telemetry.build("BATTERY_STATUS", v) is None
+    v.params.set("BATT_MONITOR", 7)
+    assert sent(v, "SYS_STATUS").onboard_control_sensors_health & BATTERY_BIT
+
+
+def test_sys_status_has_no_leak_or_enclosure_bits_as_ardusubs_has_none():
+    v = flying()
+    v.failsafes.leak_received(1.0, True)
+    v.failsafes.check(0.0, armed=True)
+    s = sent(v, "SYS_STATUS")
+    assert not s.onboard_control_sensors_present & mavlink.MAV_SYS_STATUS_EXTENSION_USED
+    assert s.onboard_control_sensors_present_extended == 0
+    assert not s.onboard_control_sensors_present & mavlink.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+
 def test_every_new_message_is_streamed_by_default():
     names = {s.name for s in telemetry.DEFAULT_STREAMS}
     assert {"VFR_HUD", "SCALED_PRESSURE2", "SERVO_OUTPUT_RAW", "BATTERY_STATUS"} <= names
