@@ -42,3 +42,25 @@ def test_a_leak_under_the_default_fs_leak_enable_only_warns(stack, tmp_path):
     assert stack.recv("STATUSTEXT", 30.0, lambda m: m.text == "Leak Detected") is not None
     dry = stack.recv("HEARTBEAT", 30.0, lambda m: m.system_status == M.MAV_STATE_ACTIVE)
     assert dry is not None and dry.custom_mode == Mode.POSHOLD  # 3 s after the leak stopped
+
+
+def test_an_enclosure_overheat_warns_internal_temperature_critical_with_fs_temp_enable_1(
+    stack, tmp_path
+):
+    """The simulator's internal barometer carries the heat (SCALED_PRESSURE); the warning comes
+    30 s of simulation time after the last reading under FS_TEMP_MAX, as ArduSub's."""
+    scenario = tmp_path / "hot.toml"
+    scenario.write_text(
+        'name = "hot"\ntime_base = "simulation"\n'
+        '[[event]]\nat = 1.0\ntype = "enclosure-overheat"\nrise = 50.0\n'
+    )
+    stack.sitl("--lockstep", "--scenario", str(scenario))
+    stack.autopilot()
+    stack.wait_heartbeat()
+    assert param_set(stack, "FS_TEMP_ENABLE", 1).param_value == 1
+    hot = stack.recv("STATUSTEXT", 60.0, lambda m: m.text == "Internal temperature critical!")
+    assert hot is not None and hot.severity == M.MAV_SEVERITY_WARNING
+    critical = stack.recv("HEARTBEAT", 5.0, lambda m: m.system_status == M.MAV_STATE_CRITICAL)
+    assert critical is not None
+    status = stack.recv("SYS_STATUS", 5.0)  # no enclosure bits toward ground stations
+    assert status is not None and status.onboard_control_sensors_present_extended == 0
