@@ -258,6 +258,7 @@ def test_sys_status_has_no_leak_or_enclosure_bits_as_ardusubs_has_none():
     assert s.onboard_control_sensors_present_extended == 0
     assert not s.onboard_control_sensors_present & mavlink.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
 
+
 def test_every_new_message_is_streamed_by_default():
     names = {s.name for s in telemetry.DEFAULT_STREAMS}
     assert {"VFR_HUD", "SCALED_PRESSURE2", "SERVO_OUTPUT_RAW", "BATTERY_STATUS"} <= names
