@@ -63,7 +63,7 @@ def _copy_of_the_tree(tmp_path: Path) -> Path:
         ("autopilot/mavlink/streams.py", "import autopilot.state_dir", "in the vehicle, the shell"),
         ("autopilot/process.py", "import sitl.dynamics", "the vehicle imports auvlink only"),
         ("auvlink/geo.py", "import campaign.metrics", "auvlink is the shared layer"),
-        ("groundstation/link.py", "import autopilot.core.ladrc", "groundstation is a client"),
+        ("groundstation/link/core.py", "import autopilot.core.ladrc", "groundstation is a client"),
         ("sitl/dynamics.py", "import autopilot.mavlink.streams", "the simulator imports"),
         ("campaign/metrics.py", "import groundstation.link", "campaigns import"),
         ("auvlink/files.py", "import auvlink.vehicle", "no import cycle"),

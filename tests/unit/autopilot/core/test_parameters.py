@@ -62,6 +62,8 @@ def test_every_parameter_sets_the_field_its_declaration_names():
     """A value set through the service lands in its own field, and in no other field."""
     params, owners = owners_by_name()
     for spec in params.specs:
+        if spec.min == spec.max:
+            continue  # what the vehicle is: one value, any other refused (their own tests)
         owner = owners[spec.name]
         siblings = [s for s in owner.parameters() if s.name != spec.name]
         before = {s.name: field_of(owner, s.name) for s in siblings}
