@@ -1,0 +1,72 @@
+"""The sensor readings the navigation filter takes, each stamped with its measurement time t (s).
+
+Local NED (x north, y east, z down, m), heading psi from north (rad), body axes u forward,
+v right, w down; 4 DOF (roll = pitch = 0). These are the shapes the simulator's sensor records
+will have; any field a sensor did not measure is NaN, and such a reading is refused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(slots=True, frozen=True)
+class ImuSample:
+    """Yaw rate r (rad/s) and the body-frame accelerations (m/s^2, gravity removed), each the
+    mean over the interval that ends at t, as a delta-angle / delta-velocity IMU gives them."""
+
+    t: float
+    r: float
+    ax: float
+    ay: float
+    az: float
+
+
+@dataclass(slots=True, frozen=True)
+class HeadingReading:
+    """Compass / AHRS heading (rad): the true heading plus a slowly varying hard-iron offset."""
+
+    t: float
+    psi: float
+
+
+@dataclass(slots=True, frozen=True)
+class DepthReading:
+    """Pressure depth z (m, positive down)."""
+
+    t: float
+    z: float
+
+
+@dataclass(slots=True, frozen=True)
+class DvlReading:
+    """Body-frame velocity over the bottom (m/s); ``valid`` is False without bottom lock (above
+    the DVL's range or below its minimum altitude)."""
+
+    t: float
+    u: float
+    v: float
+    w: float
+    valid: bool = True
+
+
+@dataclass(slots=True, frozen=True)
+class GpsFix:
+    """Horizontal position (m, local NED), near the surface only."""
+
+    t: float
+    x: float
+    y: float
+
+
+@dataclass(slots=True, frozen=True)
+class UsblFix:
+    """Acoustic position fix (m, local NED) measured at ``t`` and delivered later, after the
+    acoustic travel time; ``slant_range`` (m) is the transceiver's range to the vehicle, which
+    the fix's noise grows with."""
+
+    t: float
+    x: float
+    y: float
+    z: float
+    slant_range: float

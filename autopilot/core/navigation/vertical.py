@@ -1,0 +1,75 @@
+"""Vertical filter: depth z, vertical velocity w and the heave accelerometer's bias b.
+
+With roll = pitch = 0 the body's w is the earth's vertical velocity, so this axis is exactly
+decoupled from the others.
+
+    z' = w,  w' = a_m - b + n_a,  b' = n_b
+
+F(dt) = [[1, dt, -dt^2/2], [0, 1, -dt], [0, 0, 1]]; Q(dt) is the exact discretisation of the
+white acceleration noise (q_a) and of the bias random walk (q_b), so steps of any length compose.
+Measurements: pressure depth and the USBL's z (H = [1, 0, 0]), the DVL's w (H = [0, 1, 0]).
+"""
+
+from __future__ import annotations
+
+
+class VerticalFilter:
+    """The 3-state depth filter; covariance as its six distinct entries."""
+
+    __slots__ = ("z", "w", "bias", "p00", "p01", "p02", "p11", "p12", "p22")
+
+    def __init__(self) -> None:
+        self.reset(0.0, 0.0, 0.0, 1.0, 1.0, 1.0)
+
+    def reset(
+        self, z: float, w: float, bias: float, var_z: float, var_w: float, var_b: float
+    ) -> None:
+        self.z, self.w, self.bias = z, w, bias
+        self.p00, self.p11, self.p22 = var_z, var_w, var_b
+        self.p01 = self.p02 = self.p12 = 0.0
+
+    def predict(self, a: float, dt: float, q_a: float, q_b: float) -> None:
+        """Propagate over dt with the heave acceleration a held over the step."""
+        dt2 = dt * dt
+        acc = a - self.bias
+        self.z += self.w * dt + 0.5 * acc * dt2
+        self.w += acc * dt
+        c = -0.5 * dt2
+        p00, p01, p02 = self.p00, self.p01, self.p02
+        p11, p12, p22 = self.p11, self.p12, self.p22
+        r00 = p00 + dt * p01 + c * p02
+        r01 = p01 + dt * p11 + c * p12
+        r02 = p02 + dt * p12 + c * p22
+        r11 = p11 - dt * p12
+        r12 = p12 - dt * p22
+        qa, qb = q_a * dt, q_b * dt
+        self.p00 = r00 + dt * r01 + c * r02 + qa * dt2 / 3.0 + qb * dt2 * dt2 / 20.0
+        self.p01 = r01 - dt * r02 + 0.5 * qa * dt + qb * dt2 * dt / 8.0
+        self.p02 = r02 - qb * dt2 / 6.0
+        self.p11 = r11 - dt * r12 + qa + qb * dt2 / 3.0
+        self.p12 = r12 - 0.5 * qb * dt
+        self.p22 = p22 + qb
+
+    def apply_depth(self, e: float, s: float) -> None:
+        """Fold in a depth innovation e of variance s = p00 + R."""
+        h0, h1, h2 = self.p00, self.p01, self.p02
+        k0, k1, k2 = h0 / s, h1 / s, h2 / s
+        self._apply(e, k0, k1, k2, h0, h1, h2)
+
+    def apply_velocity(self, e: float, s: float) -> None:
+        """Fold in a vertical-velocity innovation e of variance s = p11 + R."""
+        h0, h1, h2 = self.p01, self.p11, self.p12
+        self._apply(e, h0 / s, h1 / s, h2 / s, h0, h1, h2)
+
+    def _apply(
+        self, e: float, k0: float, k1: float, k2: float, h0: float, h1: float, h2: float
+    ) -> None:
+        self.z += k0 * e
+        self.w += k1 * e
+        self.bias += k2 * e
+        self.p00 -= k0 * h0
+        self.p01 -= k0 * h1
+        self.p02 -= k0 * h2
+        self.p11 -= k1 * h1
+        self.p12 -= k1 * h2
+        self.p22 -= k2 * h2
