@@ -125,6 +125,7 @@ class History:
         h: HorizontalFilter, v: VerticalFilter,
     ) -> None:  # fmt: skip
         self.events.append(Event(t, kind, m, before, state_of(h, v), covariance_of(h, v)))
+        self._prune(t)
 
     def oldest(self) -> float:
         return self.events[0].t

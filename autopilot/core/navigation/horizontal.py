@@ -36,7 +36,7 @@ class HorizontalFilter:
         p01, p11 = self.p01, self.p11
         q_dt = q_a * dt
         self.p00 += dt * (2.0 * p01 + dt * p11) + q_dt * dt * dt / 3.0
-        self.p01 = p01 + dt * p11 + q_dt * half
+        self.p01 = p01 + dt * p11 + 0.5 * q_dt * dt
         self.p11 = p11 + q_dt
 
     def apply_position(self, en: float, ee: float, s: float) -> None:
