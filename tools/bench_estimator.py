@@ -16,7 +16,13 @@ from collections.abc import Callable
 
 from autopilot.core.ladrc import AxisGains, LadrcAxis
 from autopilot.core.navigation import (
-    DepthReading, DvlReading, GpsFix, HeadingReading, ImuSample, Navigator, UsblFix,
+    DepthReading,
+    DvlReading,
+    GpsFix,
+    HeadingReading,
+    ImuSample,
+    Navigator,
+    UsblFix,
 )  # fmt: skip
 
 H = 0.01
