@@ -1,9 +1,13 @@
 """Benchmark: the navigation estimator's cost per predict step and per update of each kind.
 
-Medians over many repetitions of one call (us), each against one call of the LADRC axis step
-(``LadrcAxis.compute`` then ``applied``) measured in the same run: the ratio carries over
-between machines, the microseconds do not. The control step this must fit beside costs about
-30-40 us; the budget is 30 % of it.
+A 100 Hz loop runs the estimator on a vehicle moving at 1 m/s in a straight line with every
+sensor at its rate (compass 10 Hz, depth 5 Hz, DVL 6 Hz, GPS 5 Hz, USBL 1 Hz delivered 1 s
+late), and times each call on its own. Each tick also times, the same way, one control step of
+today's autopilot (``MotionController.update`` of the bundled vehicle on the paper's spiral) and one
+LADRC axis step (``LadrcAxis.compute`` then ``applied``), so load that comes and goes on a
+shared machine weighs on all three alike. It prints the median of each kind (us, the timer's
+own cost taken off) and its ratios to those two: the ratios carry over between machines, the
+microseconds do not. The budget: the estimator may add 30 % to the control step.
 """
 
 from __future__ import annotations
@@ -12,8 +16,8 @@ import argparse
 import math
 import statistics
 import time
-from collections.abc import Callable
 
+from autopilot.core.controller import make_controller
 from autopilot.core.ladrc import AxisGains, LadrcAxis
 from autopilot.core.navigation import (
     DepthReading,
@@ -23,91 +27,91 @@ from autopilot.core.navigation import (
     ImuSample,
     Navigator,
     UsblFix,
-)  # fmt: skip
+)
+from autopilot.core.trajectory import PaperSpiral
+from auvlink.records import NavFix
+from auvlink.vehicle import load_vehicle
 
 H = 0.01
+RATES_HZ = {"compass": 10, "depth": 5, "dvl": 6, "gps": 5, "usbl": 1}
+"""The sensors' rates in the loop, and in the per-tick figure."""
 
 
-def _median_us(call: Callable[[int], object], batches: int, per_batch: int) -> float:
-    """Median over ``batches`` of the mean cost of ``per_batch`` calls of call(i), in us."""
-    costs = []
-    i = 0
-    for _ in range(batches):
-        start = time.perf_counter_ns()
-        for _ in range(per_batch):
-            call(i)
-            i += 1
-        costs.append((time.perf_counter_ns() - start) / per_batch / 1000.0)
-    return statistics.median(costs)
+def _timer_cost_ns() -> float:
+    clock = time.perf_counter_ns
+    samples = []
+    for _ in range(10000):
+        start = clock()
+        samples.append(clock() - start)
+    return statistics.median(samples)
 
 
-class _Feed:
-    """A navigator moving at 1 m/s, and readings consistent with it at any tick index i."""
-
-    def __init__(self) -> None:
-        self.nav = Navigator(0.0, 0.0, 0.0, 30.0, 0.0)
-        self.k = 0
-
-    def imu(self, _: int) -> None:
-        self.k += 1
-        self.nav.predict(ImuSample(self.k * H, 0.001, 0.01, 0.0, 0.0))
-
-    def t(self) -> float:
-        return self.nav.t
+def _run_us(seconds: float, overhead: float) -> tuple[dict[str, float], Navigator]:
+    axis = LadrcAxis(AxisGains(1.0, 10.0, 1 / 215), H)
+    controller = make_controller(load_vehicle("auv"), "ladrc", 1.0 / H)
+    spiral = PaperSpiral()
+    p0 = spiral.sample(0.0).pos
+    controller.reset(NavFix(0.0, p0[0], p0[1], p0[2], 0.0))
+    nav = Navigator(0.0, 0.0, 0.0, 30.0, 0.3)
+    nav.horizontal.vn, nav.horizontal.ve = math.cos(0.3), math.sin(0.3)
+    kinds = ("control step", "ladrc axis step", "predict", *RATES_HZ, "estimate")
+    times: dict[str, list[float]] = {k: [] for k in kinds}
+    clock = time.perf_counter_ns
+    pending: list[UsblFix] = []
+    for k in range(1, round(seconds / H) + 1):
+        t = k * H
+        ref = spiral.sample(t)
+        fix = NavFix(t, ref.pos[0], ref.pos[1], ref.pos[2], ref.pos[3])
+        y = math.sin(k * 1e-3)
+        u, psi = 1.0, 0.3
+        x, y = t * math.cos(psi), t * math.sin(psi)
+        imu = ImuSample(t, 0.0, 0.0, 0.0, 0.0)
+        calls = [
+            ("control step", lambda fix=fix, ref=ref: controller.update(fix, ref)),
+            ("ladrc axis step", lambda y=y: axis.applied(axis.compute(y, 0.0, 0.0, 0.0))),
+            ("predict", lambda imu=imu: nav.predict(imu)),
+        ]
+        if k % 10 == 0:
+            calls.append(("compass", lambda t=t, psi=psi: nav.fuse_compass(HeadingReading(t, psi))))
+        if k % 20 == 5:
+            calls.append(("depth", lambda t=t: nav.fuse_depth(DepthReading(t, 30.0))))
+        if k % 16 == 3:
+            calls.append(("dvl", lambda t=t, u=u: nav.fuse_dvl(DvlReading(t, u, 0.0, 0.0))))
+        if k % 20 == 7:
+            calls.append(("gps", lambda t=t, x=x, y=y: nav.fuse_gps(GpsFix(t, x, y))))
+        if k % 100 == 0:
+            pending.append(UsblFix(t, x, y, 30.0, 300.0))
+        if pending and pending[0].t <= t - 1.0:
+            acoustic = pending.pop(0)
+            calls.append(("usbl", lambda acoustic=acoustic: nav.fuse_usbl(acoustic)))
+        calls.append(("estimate", nav.estimate))
+        for kind, call in calls:
+            start = clock()
+            call()
+            times[kind].append(clock() - start - overhead)
+    return {k: statistics.median(v) / 1000.0 for k, v in times.items() if v}, nav
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--batches", type=int, default=41)
-    ap.add_argument("--per-batch", type=int, default=2000)
+    ap.add_argument("--seconds", type=float, default=600.0, help="simulated seconds of the loop")
     args = ap.parse_args()
-    b, n = args.batches, args.per_batch
+    costs, nav = _run_us(args.seconds, _timer_cost_ns())
+    control, ladrc = costs.pop("control step"), costs.pop("ladrc axis step")
+    print(f"{'call (median)':30s} {'us':>7s} {'x ladrc':>8s} {'/ control':>9s}")
 
-    axis = LadrcAxis(AxisGains(1.0, 10.0, 1 / 215), H)
+    def row(name: str, us: float) -> None:
+        print(f"{name:30s} {us:7.2f} {us / ladrc:8.2f} {us / control:9.2f}")
 
-    def ladrc(i: int) -> None:
-        axis.applied(axis.compute(math.sin(i * 1e-3), 0.0, 0.0, 0.0))
-
-    feed = _Feed()
-    nav = feed.nav
-
-    def with_tick(fuse: Callable[[float], object]) -> Callable[[int], None]:
-        def call(i: int) -> None:
-            feed.imu(i)
-            fuse(nav.t)
-
-        return call
-
-    def usbl(t: float) -> None:
-        nav.fuse_usbl(UsblFix(t - 1.0, nav.horizontal.xn, nav.horizontal.xe, nav.vertical.z, 200.0))
-
-    rows = [
-        ("ladrc axis step (compute + applied)", _median_us(ladrc, b, n)),
-        ("predict (IMU tick)", _median_us(feed.imu, b, n)),
-    ]
-    tick = rows[1][1]
-    updates = [
-        ("compass", lambda t: nav.fuse_compass(HeadingReading(t, nav.heading.psi))),
-        ("depth", lambda t: nav.fuse_depth(DepthReading(t, nav.vertical.z))),
-        ("dvl", lambda t: nav.fuse_dvl(DvlReading(t, 0.0, 0.0, 0.0))),
-        ("gps", lambda t: nav.fuse_gps(GpsFix(t, nav.horizontal.xn, nav.horizontal.xe))),
-        ("usbl, 1 s delayed", usbl),
-    ]
-    for name, fuse in updates:
-        per_call = b if name.startswith("usbl") else n
-        total = _median_us(with_tick(fuse), b, per_call // (100 if per_call == b else 1) or 1)
-        rows.append((f"{name} update", total - tick))
-    base = rows[0][1]
-    print(f"{'call':40s} {'us':>8s} {'x ladrc':>8s}")
-    for name, us in rows:
-        print(f"{name:40s} {us:8.2f} {us / base:8.2f}")
-    typical = tick + sum(
-        us * rate / 100.0 for (name, us), rate in zip(rows[2:], (10, 5, 6, 0, 1), strict=True)
-    )
-    print(f"{'per 100 Hz tick, typical rates':40s} {typical:8.2f} {typical / base:8.2f}")
-    print(
-        "  (compass 10 Hz, depth 5 Hz, DVL 6 Hz, USBL 1 Hz, no GPS: predict + the updates' share)"
-    )
+    row("control step (4 axes + rest)", control)
+    row("ladrc axis step", ladrc)
+    for kind, us in costs.items():
+        row(kind, us)
+    tick = costs["predict"] + sum(costs[k] * hz * H for k, hz in RATES_HZ.items())
+    row("per tick: predict + updates", tick)
+    row("  + estimate() every tick", tick + costs["estimate"])
+    counts = {k: (s.fused, s.gated, s.refused) for k, s in nav.stats.items()}
+    print(f"fused, gated, refused: {counts}")
 
 
 if __name__ == "__main__":

@@ -108,7 +108,7 @@ INITIAL_SD = {
 as well as a surface GPS fix and a calibrated compass give it, the vehicle at rest."""
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class NavEstimate:
     """The estimate at time t: pose, earth and body velocity, yaw rate, sensor biases, and the
     variance of each (the covariance diagonal; u and v take the earth velocity's, isotropic)."""
@@ -139,7 +139,7 @@ class NavEstimate:
     var_accel_bias: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class NavHealth:
     """What ArduPilot's EKF_STATUS_REPORT carries: test ratios (innovation / gate) of the last
     update of each kind, flags, and one uncertainty figure for a failsafe threshold (as
@@ -285,19 +285,25 @@ class Navigator:
         heading = self.heading
         c, s = math.cos(heading.psi), math.sin(heading.psi)
         an, ae = c * ax - s * ay, s * ax + c * ay
-        q_a = self.accel_noise * self.accel_noise
-        heading.predict(r, dt, self.gyro_noise * self.gyro_noise,
-                        self.gyro_bias_walk * self.gyro_bias_walk,
-                        self.compass_offset_walk * self.compass_offset_walk)  # fmt: skip
-        self.horizontal.predict(an, ae, dt, q_a)
-        self.vertical.predict(az, dt, q_a, self.accel_bias_walk * self.accel_bias_walk)
+        heading.predict(r, dt)
+        self.horizontal.predict(an, ae, dt)
+        self.vertical.predict(az, dt)
         self.t = t
         self.r = r
         history = self.history
         history.inputs.append((t, dt, an, ae, az))
         if t - history.events[-1].t >= CHECKPOINT_S:
+            self._sync_translation()
             history.checkpoint(t, self.horizontal, self.vertical)
         return True
+
+    def _sync_heading(self) -> None:
+        self.heading.sync(self.gyro_noise**2, self.gyro_bias_walk**2, self.compass_offset_walk**2)
+
+    def _sync_translation(self) -> None:
+        q_a = self.accel_noise**2
+        self.horizontal.sync(q_a)
+        self.vertical.sync(q_a, self.accel_bias_walk**2)
 
     def _admit(self, stats: SensorStats, t: float, *values: float) -> bool:
         """The checks every reading passes first: finite, after the last fused, not future."""
@@ -314,6 +320,7 @@ class Navigator:
         stats = self.stats[COMPASS]
         if not self._admit(stats, reading.t, reading.psi):
             return False
+        self._sync_heading()
         e, s = self.heading.innovation(reading.psi, self.compass_noise**2)
         if not stats.judge((e,), e * e / s, self._thresholds[COMPASS]):
             return False
@@ -344,6 +351,7 @@ class Navigator:
             return stats.refuse("invalid")
         if u * u + v * v + w * w > self.speed_bound**2:
             return stats.refuse("jump")
+        self._sync_heading()
         psi = self.heading.psi
         c, s = math.cos(psi), math.sin(psi)
         r = self.dvl_noise**2
@@ -359,6 +367,7 @@ class Navigator:
         return self._fuse_now(GPS, stats, fix.t, (fix.x, fix.y, self.gps_noise**2))
 
     def _fuse_now(self, kind: str, stats: SensorStats, t: float, m: tuple[float, ...]) -> bool:
+        self._sync_translation()
         h, v = self.horizontal, self.vertical
         e, nis, sh, sv = innovate(kind, m, h, v)
         if not stats.judge(e, nis, self._thresholds[kind]):
@@ -397,6 +406,9 @@ class Navigator:
 
     # The outputs.
     def estimate(self) -> NavEstimate:
+        """The estimate now, with the covariance brought up to date."""
+        self._sync_heading()
+        self._sync_translation()
         hd, h, vt = self.heading, self.horizontal, self.vertical
         c, s = math.cos(hd.psi), math.sin(hd.psi)
         return NavEstimate(
@@ -407,6 +419,8 @@ class Navigator:
         )  # fmt: skip
 
     def health(self) -> NavHealth:
+        self._sync_heading()
+        self._sync_translation()
         st = self.stats
         heading_sd = math.sqrt(self.heading.p00)
         velocity_sd = math.sqrt(2.0 * self.horizontal.p11 + self.vertical.p11)

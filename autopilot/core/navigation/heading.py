@@ -5,9 +5,10 @@
 
 The error-state transition is F = [[1, -dt, 0], [0, 1, 0], [0, 0, 1]]; Q is the exact
 discretisation of gyro white noise (density q_g) and the two random walks (q_b, q_c), so that
-steps of any length compose (Van Loan 1978). The compass sees psi + c only: its offset is told
-apart from the heading by the gyro, which says the vehicle did not turn when the compass jumps,
-and by the offset's prior (its calibration). Covariance is kept as its six distinct entries.
+steps of any length compose (Van Loan 1978): the state is propagated every tick, the
+covariance only when it is needed (``sync``), over the time since. The compass sees psi + c
+only: the two are told apart by their process models and priors alone (docs/navigation.md).
+Covariance is kept as its six distinct entries.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ class HeadingFilter:
     """The 3-state heading Kalman filter; ``predict`` each tick, ``innovation`` then ``apply``
     for a compass reading (the caller gates between the two)."""
 
-    __slots__ = ("psi", "bias", "offset", "p00", "p01", "p02", "p11", "p12", "p22")
+    __slots__ = ("psi", "bias", "offset", "p00", "p01", "p02", "p11", "p12", "p22", "tau")
 
     def __init__(self) -> None:
         self.reset(0.0, 0.0, 0.0, 1.0, 1.0, 1.0)
@@ -34,15 +35,25 @@ class HeadingFilter:
         self.psi, self.bias, self.offset = wrap_angle(psi), bias, offset
         self.p00, self.p11, self.p22 = var_psi, var_b, var_c
         self.p01 = self.p02 = self.p12 = 0.0
+        self.tau = 0.0
 
-    def predict(self, r: float, dt: float, q_g: float, q_b: float, q_c: float) -> None:
-        """Integrate the gyro rate r over dt; q_* are noise densities squared (per second)."""
+    def predict(self, r: float, dt: float) -> None:
+        """Integrate the gyro rate r over dt (the state only)."""
         psi = self.psi + (r - self.bias) * dt
         if psi > math.pi:
             psi -= _TWO_PI
         elif psi <= -math.pi:
             psi += _TWO_PI
         self.psi = psi
+        self.tau += dt
+
+    def sync(self, q_g: float, q_b: float, q_c: float) -> None:
+        """Propagate the covariance over the time since the last sync; q_* are the gyro noise,
+        bias walk and offset walk densities squared (per second)."""
+        dt = self.tau
+        if dt == 0.0:
+            return
+        self.tau = 0.0
         p01, p11, p12 = self.p01, self.p11, self.p12
         qb_dt = q_b * dt
         self.p00 += dt * (dt * p11 - 2.0 * p01) + q_g * dt + qb_dt * dt * dt / 3.0
@@ -52,7 +63,8 @@ class HeadingFilter:
         self.p22 += q_c * dt
 
     def innovation(self, m: float, var_m: float) -> tuple[float, float]:
-        """(innovation, its variance) of a compass reading m with noise variance var_m."""
+        """(innovation, its variance) of a compass reading m with noise variance var_m; the
+        covariance must be in sync."""
         e = wrap_angle(m - self.psi - self.offset)
         return e, self.p00 + 2.0 * self.p02 + self.p22 + var_m
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from operator import add, sub
 
 from autopilot.core.navigation.horizontal import HorizontalFilter
 from autopilot.core.navigation.vertical import VerticalFilter
@@ -58,6 +59,7 @@ def covariance_of(h: HorizontalFilter, v: VerticalFilter) -> Covariance:
 def load(h: HorizontalFilter, v: VerticalFilter, x: State, p: Covariance) -> None:
     h.xn, h.vn, h.xe, h.ve, v.z, v.w, v.bias = x
     h.p00, h.p01, h.p11, v.p00, v.p01, v.p02, v.p11, v.p12, v.p22 = p
+    h.tau = v.tau = 0.0
 
 
 def innovate(
@@ -116,6 +118,7 @@ class History:
         self.checkpoint(t, h, v)
 
     def checkpoint(self, t: float, h: HorizontalFilter, v: VerticalFilter) -> None:
+        """Store the state and covariance (in sync) at t."""
         x = state_of(h, v)
         self.events.append(Event(t, CHECKPOINT, (), x, x, covariance_of(h, v)))
         self._prune(t)
@@ -155,10 +158,12 @@ class History:
                 continue
             step = dt if t_end <= t else t - (t_end - dt)
             if step > 0.0:
-                h.predict(an, ae, step, q_a)
-                v.predict(az, step, q_a, q_b)
+                h.predict(an, ae, step)
+                v.predict(az, step)
             if t_end >= t:
                 break
+        h.sync(q_a)
+        v.sync(q_a, q_b)
         return h, v, j + 1
 
     def insert_and_replay(
@@ -172,22 +177,22 @@ class History:
         h, v = self._scratch_h, self._scratch_v
         q_a, q_b = self.q_a, self.q_b
         before_fix = event.before
-        d = tuple(a - b for a, b in zip(event.after, before_fix, strict=True))
+        d = tuple(map(sub, event.after, before_fix))
         t_prev = event.t
         for k in range(index + 1, len(events)):
             ev = events[k]
             _propagate_correction(h, v, d, ev.t - t_prev, q_a, q_b)
             x_old = ev.after
-            before = tuple(a + b for a, b in zip(ev.before, state_of(h, v), strict=True))
+            before = tuple(map(add, ev.before, state_of(h, v)))
             load(h, v, before, covariance_of(h, v))
             if ev.kind != CHECKPOINT:
                 e, _, sh, sv = innovate(ev.kind, ev.measurement, h, v)
                 fold(ev.kind, e, sh, sv, h, v)
             ev.before, ev.after, ev.covariance = before, state_of(h, v), covariance_of(h, v)
-            d = tuple(a - b for a, b in zip(ev.after, x_old, strict=True))
+            d = tuple(map(sub, ev.after, x_old))
             t_prev = ev.t
         _propagate_correction(h, v, d, now - t_prev, q_a, q_b)
-        live = tuple(a + b for a, b in zip(state_of(h_live, v_live), state_of(h, v), strict=True))
+        live = tuple(map(add, state_of(h_live, v_live), state_of(h, v)))
         load(h_live, v_live, live, covariance_of(h, v))
 
 
@@ -198,5 +203,7 @@ def _propagate_correction(
     propagated over dt (F d is the free response: no input)."""
     h.xn, h.vn, h.xe, h.ve, v.z, v.w, v.bias = d
     if dt > 0.0:
-        h.predict(0.0, 0.0, dt, q_a)
-        v.predict(0.0, dt, q_a, q_b)
+        h.predict(0.0, 0.0, dt)
+        v.predict(0.0, dt)
+        h.sync(q_a)
+        v.sync(q_a, q_b)

@@ -8,7 +8,9 @@ and stay equal, so one 2x2 covariance (three floats) and one gain serve both axe
 
     F(dt) = [[1, dt], [0, 1]],  Q(dt) = q_a [[dt^3/3, dt^2/2], [dt^2/2, dt]]
 
-is the exact discretisation of white acceleration noise, so steps of any length compose.
+is the exact discretisation of white acceleration noise, so steps of any length compose:
+the state is propagated every tick and the covariance only when it is needed (``sync``),
+over the time since, for the same result at a fraction of the cost.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from __future__ import annotations
 class HorizontalFilter:
     """States xn, vn, xe, ve; covariance p00 (position), p01, p11 (velocity) of either axis."""
 
-    __slots__ = ("xn", "vn", "xe", "ve", "p00", "p01", "p11")
+    __slots__ = ("xn", "vn", "xe", "ve", "p00", "p01", "p11", "tau")
 
     def __init__(self) -> None:
         self.reset(0.0, 0.0, 0.0, 0.0, 1.0, 1.0)
@@ -25,14 +27,23 @@ class HorizontalFilter:
     def reset(self, xn: float, xe: float, vn: float, ve: float, var_p: float, var_v: float) -> None:
         self.xn, self.xe, self.vn, self.ve = xn, xe, vn, ve
         self.p00, self.p01, self.p11 = var_p, 0.0, var_v
+        self.tau = 0.0
 
-    def predict(self, an: float, ae: float, dt: float, q_a: float) -> None:
-        """Propagate over dt with earth-frame accelerations (an, ae) held over the step."""
+    def predict(self, an: float, ae: float, dt: float) -> None:
+        """Propagate the state over dt with earth-frame accelerations (an, ae) held over it."""
         half = 0.5 * dt * dt
         self.xn += self.vn * dt + an * half
         self.xe += self.ve * dt + ae * half
         self.vn += an * dt
         self.ve += ae * dt
+        self.tau += dt
+
+    def sync(self, q_a: float) -> None:
+        """Propagate the covariance over the time the state was propagated since the last sync."""
+        dt = self.tau
+        if dt == 0.0:
+            return
+        self.tau = 0.0
         p01, p11 = self.p01, self.p11
         q_dt = q_a * dt
         self.p00 += dt * (2.0 * p01 + dt * p11) + q_dt * dt * dt / 3.0
