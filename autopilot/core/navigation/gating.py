@@ -3,8 +3,8 @@
 A measurement is fused only if its normalised innovation squared, NIS = nu' S^-1 nu, is
 within a chi-square gate. The gate is given as ArduPilot's EK3_*_I_GATE are, in standard
 deviations g of a one-dimensional innovation; for k dimensions the threshold is the
-chi-square quantile of the same tail probability, 2 (1 - Phi(g)): exactly g^2 for k = 1, and
-the Wilson-Hilferty cube (Wilson and Hilferty 1931, accurate to about 1 % here) for k > 1.
+chi-square quantile of the same tail probability, 2 (1 - Phi(g)): g^2 for k = 1, and for the
+2 and 3 dimensions of the position and velocity fixes the root of the closed-form tail.
 The test ratio reported, sqrt(NIS / threshold), is ArduPilot's innovation / gate: above 1 the
 measurement was gated.
 """
@@ -20,26 +20,32 @@ stamp not after the last fused one of its sensor, a stamp after now, a value bey
 bound, a DVL without bottom lock, a delayed fix older than the history kept."""
 
 
-def _upper_normal_quantile(p: float) -> float:
-    """z with 1 - Phi(z) = p, by bisection on erfc (called when a gate is set, not per step)."""
-    lo, hi = -40.0, 40.0
+def chi2_survival(x: float, dof: int) -> float:
+    """P(chi-square of ``dof`` degrees > x), in closed form for the 1, 2 and 3 dimensions here."""
+    if dof == 1:
+        return math.erfc(math.sqrt(x / 2.0))
+    if dof == 2:
+        return math.exp(-x / 2.0)
+    if dof == 3:
+        return math.erfc(math.sqrt(x / 2.0)) + math.sqrt(2.0 * x / math.pi) * math.exp(-x / 2.0)
+    raise ValueError(f"no measurement here has {dof} dimensions")
+
+
+def chi2_gate(sigmas: float, dof: int) -> float:
+    """The NIS threshold of a k-dimensional innovation for a gate of ``sigmas`` in 1-D terms:
+    the x whose tail equals a two-sided g-sigma tail, by bisection (when a gate is set, not per
+    step)."""
+    if dof == 1:
+        return sigmas * sigmas
+    tail = math.erfc(sigmas / math.sqrt(2.0))
+    lo, hi = 0.0, sigmas * sigmas + 20.0 * dof
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        if 0.5 * math.erfc(mid / math.sqrt(2.0)) > p:
+        if chi2_survival(mid, dof) > tail:
             lo = mid
         else:
             hi = mid
     return 0.5 * (lo + hi)
-
-
-def chi2_gate(sigmas: float, dof: int) -> float:
-    """The NIS threshold of a k-dimensional innovation for a gate of ``sigmas`` in 1-D terms."""
-    if dof == 1:
-        return sigmas * sigmas
-    tail = math.erfc(sigmas / math.sqrt(2.0))
-    z = _upper_normal_quantile(tail)
-    a = 2.0 / (9.0 * dof)
-    return dof * (1.0 - a + z * math.sqrt(a)) ** 3
 
 
 @dataclass(slots=True)
