@@ -7,7 +7,8 @@ today's autopilot (``MotionController.update`` of the bundled vehicle on the pap
 LADRC axis step (``LadrcAxis.compute`` then ``applied``), so load that comes and goes on a
 shared machine weighs on all three alike. It prints the median of each kind (us, the timer's
 own cost taken off) and its ratios to those two: the ratios carry over between machines, the
-microseconds do not. The budget: the estimator may add 30 % to the control step.
+microseconds do not. Before the loop it measures today's whole in-process closed loop (physics,
+sensor, control; CPU time per tick): the budget is 30 % of that per tick.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ from autopilot.core.navigation import (
 from autopilot.core.trajectory import PaperSpiral
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
+from sitl.closed_loop import run_closed_loop
+from sitl.dynamics import VehicleState
 
 H = 0.01
 RATES_HZ = {"compass": 10, "depth": 5, "dvl": 6, "gps": 5, "usbl": 1}
@@ -92,16 +95,30 @@ def _run_us(seconds: float, overhead: float) -> tuple[dict[str, float], Navigato
     return {k: statistics.median(v) / 1000.0 for k, v in times.items() if v}, nav
 
 
+def _closed_loop_tick_us(seconds: float) -> float:
+    """CPU time per control tick of today's in-process closed loop (physics, sensor, control)."""
+    vehicle = load_vehicle("auv")
+    spiral = PaperSpiral()
+    p0 = spiral.sample(0.0).pos
+    start = VehicleState(0.0, p0[0], p0[1], p0[2], 0.0, 0.0, 0.0, 0.0, 0.0)
+    controller = make_controller(vehicle, "ladrc", 1.0 / H)
+    cpu = time.process_time()
+    run_closed_loop(vehicle, controller, spiral, seconds, start)
+    return (time.process_time() - cpu) / (seconds / H) * 1e6
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seconds", type=float, default=600.0, help="simulated seconds of the loop")
     args = ap.parse_args()
+    loop = _closed_loop_tick_us(min(args.seconds, 200.0))
     costs, nav = _run_us(args.seconds, _timer_cost_ns())
     control, ladrc = costs.pop("control step"), costs.pop("ladrc axis step")
-    print(f"{'call (median)':30s} {'us':>7s} {'x ladrc':>8s} {'/ control':>9s}")
+    print(f"in-process closed loop (spiral, CPU time): {loop:.2f} us per control tick")
+    print(f"{'call (median)':30s} {'us':>7s} {'x ladrc':>8s} {'/ control':>9s} {'/ loop':>7s}")
 
     def row(name: str, us: float) -> None:
-        print(f"{name:30s} {us:7.2f} {us / ladrc:8.2f} {us / control:9.2f}")
+        print(f"{name:30s} {us:7.2f} {us / ladrc:8.2f} {us / control:9.2f} {us / loop:7.2f}")
 
     row("control step (4 axes + rest)", control)
     row("ladrc axis step", ladrc)
