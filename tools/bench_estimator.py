@@ -20,15 +20,8 @@ import time
 
 from autopilot.core.controller import make_controller
 from autopilot.core.ladrc import AxisGains, LadrcAxis
-from autopilot.core.navigation import (
-    DepthReading,
-    DvlReading,
-    GpsFix,
-    HeadingReading,
-    ImuSample,
-    Navigator,
-    UsblFix,
-)
+from autopilot.core.navigation import Navigator
+from autopilot.core.navigation import measurements as sensors
 from autopilot.core.trajectory import PaperSpiral
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
@@ -60,7 +53,7 @@ def _run_us(seconds: float, overhead: float) -> tuple[dict[str, float], Navigato
     kinds = ("control step", "ladrc axis step", "predict", *RATES_HZ, "estimate")
     times: dict[str, list[float]] = {k: [] for k in kinds}
     clock = time.perf_counter_ns
-    pending: list[UsblFix] = []
+    pending: list[sensors.UsblFix] = []
     for k in range(1, round(seconds / H) + 1):
         t = k * H
         ref = spiral.sample(t)
@@ -68,22 +61,24 @@ def _run_us(seconds: float, overhead: float) -> tuple[dict[str, float], Navigato
         y = math.sin(k * 1e-3)
         u, psi = 1.0, 0.3
         x, y = t * math.cos(psi), t * math.sin(psi)
-        imu = ImuSample(t, 0.0, 0.0, 0.0, 0.0)
+        imu = sensors.ImuSample(t, 0.0, 0.0, 0.0, 0.0)
         calls = [
             ("control step", lambda fix=fix, ref=ref: controller.update(fix, ref)),
             ("ladrc axis step", lambda y=y: axis.applied(axis.compute(y, 0.0, 0.0, 0.0))),
             ("predict", lambda imu=imu: nav.predict(imu)),
         ]
         if k % 10 == 0:
-            calls.append(("compass", lambda t=t, psi=psi: nav.fuse_compass(HeadingReading(t, psi))))
+            calls.append(
+                ("compass", lambda t=t, psi=psi: nav.fuse_compass(sensors.HeadingReading(t, psi)))
+            )
         if k % 20 == 5:
-            calls.append(("depth", lambda t=t: nav.fuse_depth(DepthReading(t, 30.0))))
+            calls.append(("depth", lambda t=t: nav.fuse_depth(sensors.DepthReading(t, 30.0))))
         if k % 16 == 3:
-            calls.append(("dvl", lambda t=t, u=u: nav.fuse_dvl(DvlReading(t, u, 0.0, 0.0))))
+            calls.append(("dvl", lambda t=t, u=u: nav.fuse_dvl(sensors.DvlReading(t, u, 0.0, 0.0))))
         if k % 20 == 7:
-            calls.append(("gps", lambda t=t, x=x, y=y: nav.fuse_gps(GpsFix(t, x, y))))
+            calls.append(("gps", lambda t=t, x=x, y=y: nav.fuse_gps(sensors.GpsFix(t, x, y))))
         if k % 100 == 0:
-            pending.append(UsblFix(t, x, y, 30.0, 300.0))
+            pending.append(sensors.UsblFix(t, x, y, 30.0, 300.0))
         if pending and pending[0].t <= t - 1.0:
             acoustic = pending.pop(0)
             calls.append(("usbl", lambda acoustic=acoustic: nav.fuse_usbl(acoustic)))

@@ -4,29 +4,11 @@ Pure and in plain floats, as the observer is: ``Navigator`` (``estimator``) owns
 decoupled Kalman filters (``heading``, ``horizontal``, ``vertical``), the checks and gates of
 every measurement (``gating``) and the short history that fuses a delayed acoustic fix at the
 time it was measured (``history``). docs/navigation.md gives the design, its equations and its
-justification against a full error-state filter.
+justification against a full error-state filter. The readings it takes are in
+``measurements``.
 """
 
 from autopilot.core.navigation.estimator import NavEstimate, NavHealth, Navigator
 from autopilot.core.navigation.gating import SensorStats
-from autopilot.core.navigation.measurements import (
-    DepthReading,
-    DvlReading,
-    GpsFix,
-    HeadingReading,
-    ImuSample,
-    UsblFix,
-)
 
-__all__ = [
-    "DepthReading",
-    "DvlReading",
-    "GpsFix",
-    "HeadingReading",
-    "ImuSample",
-    "NavEstimate",
-    "NavHealth",
-    "Navigator",
-    "SensorStats",
-    "UsblFix",
-]
+__all__ = ["NavEstimate", "NavHealth", "Navigator", "SensorStats"]

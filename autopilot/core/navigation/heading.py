@@ -15,16 +15,17 @@ from __future__ import annotations
 
 import math
 
+from autopilot.core.navigation.covariance import Covariance3
 from auvlink.geo import wrap_angle
 
 _TWO_PI = 2.0 * math.pi
 
 
-class HeadingFilter:
+class HeadingFilter(Covariance3):
     """The 3-state heading Kalman filter; ``predict`` each tick, ``innovation`` then ``apply``
     for a compass reading (the caller gates between the two)."""
 
-    __slots__ = ("psi", "bias", "offset", "p00", "p01", "p02", "p11", "p12", "p22", "tau")
+    __slots__ = ("psi", "bias", "offset", "tau")
 
     def __init__(self) -> None:
         self.reset(0.0, 0.0, 0.0, 1.0, 1.0, 1.0)
@@ -33,8 +34,7 @@ class HeadingFilter:
         self, psi: float, bias: float, offset: float, var_psi: float, var_b: float, var_c: float
     ) -> None:
         self.psi, self.bias, self.offset = wrap_angle(psi), bias, offset
-        self.p00, self.p11, self.p22 = var_psi, var_b, var_c
-        self.p01 = self.p02 = self.p12 = 0.0
+        self.set_diagonal(var_psi, var_b, var_c)
         self.tau = 0.0
 
     def predict(self, r: float, dt: float) -> None:
@@ -70,16 +70,8 @@ class HeadingFilter:
 
     def apply(self, e: float, s: float) -> None:
         """Fold in the innovation e of variance s (Joseph-free form; P stays symmetric)."""
-        h0 = self.p00 + self.p02
-        h1 = self.p01 + self.p12
-        h2 = self.p02 + self.p22
-        k0, k1, k2 = h0 / s, h1 / s, h2 / s
+        p02 = self.p02
+        k0, k1, k2 = self.shrink(s, self.p00 + p02, self.p01 + self.p12, p02 + self.p22)
         self.psi = wrap_angle(self.psi + k0 * e)
         self.bias += k1 * e
         self.offset += k2 * e
-        self.p00 -= k0 * h0
-        self.p01 -= k0 * h1
-        self.p02 -= k0 * h2
-        self.p11 -= k1 * h1
-        self.p12 -= k1 * h2
-        self.p22 -= k2 * h2

@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import math
 
+from autopilot.core.navigation.covariance import Covariance3
 
-class VerticalFilter:
+
+class VerticalFilter(Covariance3):
     """The 3-state depth filter; covariance as its six distinct entries."""
 
-    __slots__ = ("z", "w", "bias", "p00", "p01", "p02", "p11", "p12", "p22", "tau", "_q", "_q_key")
+    __slots__ = ("z", "w", "bias", "tau", "_q", "_q_key")
 
     def __init__(self) -> None:
         self._q_key = (math.nan, math.nan, math.nan)
@@ -31,8 +33,7 @@ class VerticalFilter:
         self, z: float, w: float, bias: float, var_z: float, var_w: float, var_b: float
     ) -> None:
         self.z, self.w, self.bias = z, w, bias
-        self.p00, self.p11, self.p22 = var_z, var_w, var_b
-        self.p01 = self.p02 = self.p12 = 0.0
+        self.set_diagonal(var_z, var_w, var_b)
         self.tau = 0.0
 
     def predict(self, a: float, dt: float) -> None:
@@ -82,24 +83,14 @@ class VerticalFilter:
 
     def apply_depth(self, e: float, s: float) -> None:
         """Fold in a depth innovation e of variance s = p00 + R."""
-        h0, h1, h2 = self.p00, self.p01, self.p02
-        k0, k1, k2 = h0 / s, h1 / s, h2 / s
-        self._apply(e, k0, k1, k2, h0, h1, h2)
+        self._fold(e, self.shrink(s, self.p00, self.p01, self.p02))
 
     def apply_velocity(self, e: float, s: float) -> None:
         """Fold in a vertical-velocity innovation e of variance s = p11 + R."""
-        h0, h1, h2 = self.p01, self.p11, self.p12
-        self._apply(e, h0 / s, h1 / s, h2 / s, h0, h1, h2)
+        self._fold(e, self.shrink(s, self.p01, self.p11, self.p12))
 
-    def _apply(
-        self, e: float, k0: float, k1: float, k2: float, h0: float, h1: float, h2: float
-    ) -> None:
+    def _fold(self, e: float, gain: tuple[float, float, float]) -> None:
+        k0, k1, k2 = gain
         self.z += k0 * e
         self.w += k1 * e
         self.bias += k2 * e
-        self.p00 -= k0 * h0
-        self.p01 -= k0 * h1
-        self.p02 -= k0 * h2
-        self.p11 -= k1 * h1
-        self.p12 -= k1 * h2
-        self.p22 -= k2 * h2

@@ -7,15 +7,8 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from autopilot.core.navigation import (
-    DepthReading,
-    DvlReading,
-    GpsFix,
-    HeadingReading,
-    ImuSample,
-    Navigator,
-    UsblFix,
-)
+from autopilot.core.navigation import Navigator
+from autopilot.core.navigation import measurements as sensors
 from autopilot.core.parameters import apply_parameter, field_of
 from tests.unit.autopilot.core.navigation.truth import Run
 
@@ -95,14 +88,14 @@ def test_dvl_loss_grows_the_position_covariance_and_a_usbl_fix_bounds_it():
     assert variances[-1] > 3.0 * fix_var
     assert run.nav.stats["dvl"].rejected["invalid"] >= 6 * 5 * 6 - 6
     tr = run.truth
-    assert run.nav.fuse_usbl(UsblFix(tr.t, tr.x + 0.3, tr.y - 0.2, tr.z, 100.0))
+    assert run.nav.fuse_usbl(sensors.UsblFix(tr.t, tr.x + 0.3, tr.y - 0.2, tr.z, 100.0))
     sd = run.nav.usbl_noise + run.nav.usbl_range_noise * 100.0
     assert run.nav.estimate().var_x < sd * sd
 
 
-def _fix_at(run: Run) -> UsblFix:
+def _fix_at(run: Run) -> sensors.UsblFix:
     tr = run.truth
-    return UsblFix(tr.t, tr.x + 1.2, tr.y - 0.8, tr.z + 0.3, 150.0)
+    return sensors.UsblFix(tr.t, tr.x + 1.2, tr.y - 0.8, tr.z + 0.3, 150.0)
 
 
 @pytest.mark.parametrize("delay", [0.5, 1.5, 2.4])
@@ -140,37 +133,41 @@ def test_a_50_m_outlier_is_gated_and_counted():
     run.fly(30.0)
     tr = run.truth
     before = run.nav.estimate()
-    assert not run.nav.fuse_usbl(UsblFix(tr.t - 0.5, tr.x + 50.0, tr.y, tr.z, 150.0))
+    assert not run.nav.fuse_usbl(sensors.UsblFix(tr.t - 0.5, tr.x + 50.0, tr.y, tr.z, 150.0))
     usbl = run.nav.stats["usbl"]
     assert (usbl.gated, usbl.fused) == (1, 0)
     assert usbl.test_ratio > 1.0 and usbl.nis > 100.0
     assert run.nav.estimate() == before
-    assert run.nav.fuse_usbl(UsblFix(tr.t, tr.x + 0.5, tr.y, tr.z, 150.0))
+    assert run.nav.fuse_usbl(sensors.UsblFix(tr.t, tr.x + 0.5, tr.y, tr.z, 150.0))
 
 
 def _bad_readings(nav: Navigator):
     t = nav.t
     nan = math.nan
     return [
-        ("compass", "nonfinite", lambda: nav.fuse_compass(HeadingReading(t, nan))),
-        ("compass", "future", lambda: nav.fuse_compass(HeadingReading(t + 0.5, 0.3))),
-        ("compass", "backwards", lambda: nav.fuse_compass(HeadingReading(t - 1.0, 0.3))),
-        ("depth", "nonfinite", lambda: nav.fuse_depth(DepthReading(t, math.inf))),
-        ("depth", "backwards", lambda: nav.fuse_depth(DepthReading(t - 1.0, 30.0))),
-        ("depth", "jump", lambda: nav.fuse_depth(DepthReading(t, 300.0))),
-        ("dvl", "nonfinite", lambda: nav.fuse_dvl(DvlReading(t, nan, 0.0, 0.0))),
-        ("dvl", "jump", lambda: nav.fuse_dvl(DvlReading(t, 30.0, 0.0, 0.0))),
-        ("dvl", "future", lambda: nav.fuse_dvl(DvlReading(t + 1.0, 0.1, 0.0, 0.0))),
-        ("dvl", "backwards", lambda: nav.fuse_dvl(DvlReading(t - 1.0, 0.1, 0.0, 0.0))),
-        ("dvl", "invalid", lambda: nav.fuse_dvl(DvlReading(t, 0.1, 0.0, 0.0, valid=False))),
-        ("gps", "nonfinite", lambda: nav.fuse_gps(GpsFix(t, nan, 0.0))),
-        ("gps", "future", lambda: nav.fuse_gps(GpsFix(t + 0.1, 0.0, 0.0))),
-        ("usbl", "nonfinite", lambda: nav.fuse_usbl(UsblFix(t, 0.0, 0.0, nan, 100.0))),
-        ("usbl", "future", lambda: nav.fuse_usbl(UsblFix(t + 0.2, 0.0, 0.0, 0.0, 100.0))),
-        ("usbl", "backwards", lambda: nav.fuse_usbl(UsblFix(t - 0.6, 0.0, 0.0, 0.0, 100.0))),
-        ("imu", "nonfinite", lambda: nav.predict(ImuSample(t + 0.01, nan, 0.0, 0.0, 0.0))),
-        ("imu", "backwards", lambda: nav.predict(ImuSample(t - 0.01, 0.0, 0.0, 0.0, 0.0))),
-        ("imu", "jump", lambda: nav.predict(ImuSample(t + 0.01, 0.0, 500.0, 0.0, 0.0))),
+        ("compass", "nonfinite", lambda: nav.fuse_compass(sensors.HeadingReading(t, nan))),
+        ("compass", "future", lambda: nav.fuse_compass(sensors.HeadingReading(t + 0.5, 0.3))),
+        ("compass", "backwards", lambda: nav.fuse_compass(sensors.HeadingReading(t - 1.0, 0.3))),
+        ("depth", "nonfinite", lambda: nav.fuse_depth(sensors.DepthReading(t, math.inf))),
+        ("depth", "backwards", lambda: nav.fuse_depth(sensors.DepthReading(t - 1.0, 30.0))),
+        ("depth", "jump", lambda: nav.fuse_depth(sensors.DepthReading(t, 300.0))),
+        ("dvl", "nonfinite", lambda: nav.fuse_dvl(sensors.DvlReading(t, nan, 0.0, 0.0))),
+        ("dvl", "jump", lambda: nav.fuse_dvl(sensors.DvlReading(t, 30.0, 0.0, 0.0))),
+        ("dvl", "future", lambda: nav.fuse_dvl(sensors.DvlReading(t + 1.0, 0.1, 0.0, 0.0))),
+        ("dvl", "backwards", lambda: nav.fuse_dvl(sensors.DvlReading(t - 1.0, 0.1, 0.0, 0.0))),
+        ("dvl", "invalid", lambda: nav.fuse_dvl(sensors.DvlReading(t, 0.1, 0.0, 0.0, valid=False))),
+        ("gps", "nonfinite", lambda: nav.fuse_gps(sensors.GpsFix(t, nan, 0.0))),
+        ("gps", "future", lambda: nav.fuse_gps(sensors.GpsFix(t + 0.1, 0.0, 0.0))),
+        ("usbl", "nonfinite", lambda: nav.fuse_usbl(sensors.UsblFix(t, 0.0, 0.0, nan, 100.0))),
+        ("usbl", "future", lambda: nav.fuse_usbl(sensors.UsblFix(t + 0.2, 0.0, 0.0, 0.0, 100.0))),
+        (
+            "usbl",
+            "backwards",
+            lambda: nav.fuse_usbl(sensors.UsblFix(t - 0.6, 0.0, 0.0, 0.0, 100.0)),
+        ),
+        ("imu", "nonfinite", lambda: nav.predict(sensors.ImuSample(t + 0.01, nan, 0.0, 0.0, 0.0))),
+        ("imu", "backwards", lambda: nav.predict(sensors.ImuSample(t - 0.01, 0.0, 0.0, 0.0, 0.0))),
+        ("imu", "jump", lambda: nav.predict(sensors.ImuSample(t + 0.01, 0.0, 500.0, 0.0, 0.0))),
     ]
 
 

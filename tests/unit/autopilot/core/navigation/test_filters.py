@@ -18,26 +18,25 @@ steps = st.floats(1e-3, 2.0)
 noises = st.floats(1e-8, 1.0)
 
 
-def _vertical(P: np.ndarray) -> VerticalFilter:
-    f = VerticalFilter()
-    f.reset(1.0, 0.5, 0.1, P[0, 0], P[1, 1], P[2, 2])
-    f.p01, f.p02, f.p12 = P[0, 1], P[0, 2], P[1, 2]
+def _with_covariance(f, P: np.ndarray):
+    f.p00, f.p01, f.p02, f.p11, f.p12, f.p22 = P[0, 0], P[0, 1], P[0, 2], P[1, 1], P[1, 2], P[2, 2]
     return f
 
 
-def _vertical_cov(f: VerticalFilter) -> np.ndarray:
+def _covariance(f) -> np.ndarray:
     return np.array([[f.p00, f.p01, f.p02], [f.p01, f.p11, f.p12], [f.p02, f.p12, f.p22]])
+
+
+def _vertical(P: np.ndarray) -> VerticalFilter:
+    f = VerticalFilter()
+    f.reset(1.0, 0.5, 0.1, 1.0, 1.0, 1.0)
+    return _with_covariance(f, P)
 
 
 def _heading(P: np.ndarray) -> HeadingFilter:
     f = HeadingFilter()
-    f.reset(0.2, 0.01, 0.03, P[0, 0], P[1, 1], P[2, 2])
-    f.p01, f.p02, f.p12 = P[0, 1], P[0, 2], P[1, 2]
-    return f
-
-
-def _heading_cov(f: HeadingFilter) -> np.ndarray:
-    return np.array([[f.p00, f.p01, f.p02], [f.p01, f.p11, f.p12], [f.p02, f.p12, f.p22]])
+    f.reset(0.2, 0.01, 0.03, 1.0, 1.0, 1.0)
+    return _with_covariance(f, P)
 
 
 def _van_loan(F_c: np.ndarray, G_Q_G: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -61,7 +60,7 @@ def test_vertical_sync_is_the_exact_discretisation(values, dt, q_a, q_b):
     f.sync(q_a, q_b)
     F_c = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [0.0, 0.0, 0.0]])
     F, Q = _van_loan(F_c, np.diag([0.0, q_a, q_b]), dt)
-    assert np.allclose(_vertical_cov(f), propagate(P, F, Q), rtol=1e-5, atol=1e-9)
+    assert np.allclose(_covariance(f), propagate(P, F, Q), rtol=1e-5, atol=1e-9)
 
 
 @settings(max_examples=40, deadline=None)
@@ -73,7 +72,7 @@ def test_heading_sync_is_the_exact_discretisation(values, dt, q_g, q_b, q_c):
     f.sync(q_g, q_b, q_c)
     F_c = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     F, Q = _van_loan(F_c, np.diag([q_g, q_b, q_c]), dt)
-    assert np.allclose(_heading_cov(f), propagate(P, F, Q), rtol=1e-5, atol=1e-9)
+    assert np.allclose(_covariance(f), propagate(P, F, Q), rtol=1e-5, atol=1e-9)
 
 
 @settings(max_examples=40, deadline=None)
@@ -101,7 +100,7 @@ def test_many_short_syncs_equal_one_long_one(values, n, dt, q_a, q_b):
         ticks.sync(q_a, q_b)
         once.predict(0.02, dt)
     once.sync(q_a, q_b)
-    assert np.allclose(_vertical_cov(ticks), _vertical_cov(once), rtol=1e-9, atol=1e-12)
+    assert np.allclose(_covariance(ticks), _covariance(once), rtol=1e-9, atol=1e-12)
     assert (ticks.z, ticks.w) == pytest.approx((once.z, once.w), rel=1e-12)
 
 
@@ -117,7 +116,7 @@ def test_the_scalar_updates_are_the_kalman_update(values, z, r):
         getattr(f, apply)(e, (H @ P @ H.T).item() + r)
         x_ref, P_ref = update(P, x, H, r, z)
         assert np.allclose([f.z, f.w, f.bias], x_ref, rtol=1e-9, atol=1e-12)
-        assert np.allclose(_vertical_cov(f), P_ref, rtol=1e-7, atol=1e-12)
+        assert np.allclose(_covariance(f), P_ref, rtol=1e-7, atol=1e-12)
     f = _heading(P)
     H = np.array([[1.0, 0.0, 1.0]])
     m = 0.2 + 0.03 + 0.1 * z
@@ -125,4 +124,4 @@ def test_the_scalar_updates_are_the_kalman_update(values, z, r):
     f.apply(e, s)
     x_ref, P_ref = update(P, np.array([0.2, 0.01, 0.03]), H, r, m)
     assert np.allclose([f.psi, f.bias, f.offset], x_ref, rtol=1e-9, atol=1e-12)
-    assert np.allclose(_heading_cov(f), P_ref, rtol=1e-7, atol=1e-12)
+    assert np.allclose(_covariance(f), P_ref, rtol=1e-7, atol=1e-12)

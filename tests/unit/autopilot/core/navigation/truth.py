@@ -13,14 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.core.navigation import (
-    DepthReading,
-    DvlReading,
-    HeadingReading,
-    ImuSample,
-    Navigator,
-    UsblFix,
-)
+from autopilot.core.navigation import Navigator
+from autopilot.core.navigation import measurements as sensors
 from auvlink.geo import wrap_angle
 
 H = 0.01
@@ -61,7 +55,7 @@ class Run:
         self.rng = np.random.default_rng(self.seed)
         tr = self.truth
         self.nav.reset(tr.t, tr.x, tr.y, tr.z, tr.psi, self.initial_sd)
-        self.pending: list[tuple[float, UsblFix]] = []
+        self.pending: list[tuple[float, sensors.UsblFix]] = []
 
     def _noise(self, sd: float) -> float:
         return float(self.rng.normal(0.0, sd))
@@ -86,7 +80,7 @@ class Run:
         tr.t = t = self.k * H
         acc_sd = nav.accel_noise / math.sqrt(H)
         nav.predict(
-            ImuSample(
+            sensors.ImuSample(
                 t,
                 r + tr.gyro_bias + self._noise(nav.gyro_noise / math.sqrt(H)),
                 ax + self._noise(acc_sd),
@@ -97,17 +91,17 @@ class Run:
         k = self.k
         if k % 10 == 0:
             nav.fuse_compass(
-                HeadingReading(
+                sensors.HeadingReading(
                     t, wrap_angle(tr.psi + tr.compass_offset + self._noise(nav.compass_noise))
                 )
             )
         if k % 20 == 5:
-            nav.fuse_depth(DepthReading(t, tr.z + self._noise(nav.depth_noise)))
+            nav.fuse_depth(sensors.DepthReading(t, tr.z + self._noise(nav.depth_noise)))
         if k % 16 == 3:
             c, s = math.cos(tr.psi), math.sin(tr.psi)
             sd = nav.dvl_noise
             nav.fuse_dvl(
-                DvlReading(
+                sensors.DvlReading(
                     t,
                     c * tr.vn + s * tr.ve + self._noise(sd),
                     -s * tr.vn + c * tr.ve + self._noise(sd),
@@ -118,7 +112,7 @@ class Run:
         if k % round(self.usbl_period / H) == 0:
             rng = math.sqrt(tr.x**2 + tr.y**2 + tr.z**2)
             sd = nav.usbl_noise + nav.usbl_range_noise * rng
-            fix = UsblFix(
+            fix = sensors.UsblFix(
                 t, tr.x + self._noise(sd), tr.y + self._noise(sd), tr.z + self._noise(sd), rng
             )
             arrival = t + (2.0 * rng / SOUND_SPEED if self.usbl_delayed else 0.0)
