@@ -5,9 +5,7 @@
 ``health``). Heading (psi, gyro bias, compass offset), horizontal (north and east position and
 velocity, one shared covariance) and vertical (depth, vertical velocity, heave accelerometer
 bias) are separate filters: docs/navigation.md says what cross-correlations that gives up and
-why they are small in 4 DOF. The heading's uncertainty reaches the horizontal filter as a
-consider term: a DVL velocity rotated by a heading of variance P_psi gets P_psi |v|^2 more
-noise. USBL fixes are fused at their measurement time (``history``).
+why they are small in 4 DOF. USBL fixes are fused at their measurement time (``history``).
 
 Every reading is checked before its innovation is looked at: non-finite fields, a stamp not
 after the last fused one of its sensor, a stamp after now, a value beyond a physical bound,
@@ -337,13 +335,10 @@ class Navigator:
             return stats.refuse("invalid")
         if u * u + v * v + w * w > self.speed_bound**2:
             return stats.refuse("jump")
-        self._sync_heading()
         psi = self.heading.psi
         c, s = math.cos(psi), math.sin(psi)
         r = self.dvl_noise**2
-        consider = self.heading.p00 * (u * u + v * v)
-        return self._fuse_now(DVL, stats, reading.t, (c * u - s * v, s * u + c * v, w,
-                                                      r + consider, r))  # fmt: skip
+        return self._fuse_now(DVL, stats, reading.t, (c * u - s * v, s * u + c * v, w, r, r))
 
     def fuse_gps(self, fix: GpsFix) -> bool:
         """Fold in a GPS horizontal position; True if fused."""

@@ -34,7 +34,7 @@ def test_converges_with_every_sensors_nis_inside_its_chi_square_bounds():
     for kind, values in nis.items():
         n, k = len(values), DOF[kind]
         assert n > 200, kind
-        lo, hi = scipy_stats.chi2.ppf([0.005, 0.995], n * k) / n
+        lo, hi = scipy_stats.chi2.ppf([0.025, 0.975], n * k) / n
         assert lo < np.mean(values) < hi, (kind, np.mean(values), lo, hi)
     est, tr = run.nav.estimate(), run.truth
     for err, var in ((est.x - tr.x, est.var_x), (est.y - tr.y, est.var_y),

@@ -1,9 +1,10 @@
 """A synthetic 4-DOF run for the navigation tests: a kinematic truth and its sensors, seeded.
 
 The truth moves with piecewise-constant earth-frame accelerations and yaw rate over each 10 ms
-tick, the discretisation the filter assumes, and every sensor adds white noise of the size the
-filter's default parameters declare: on such a run the filter's model is right, so its
-innovations must be consistent with their covariances.
+tick, the discretisation the filter assumes; its gyro bias, compass offset and heave
+accelerometer bias random-walk, and every sensor adds white noise, each of the size the
+filter's parameters declare: on such a run the filter's model is right, so its innovations
+must be consistent with their covariances.
 """
 
 from __future__ import annotations
@@ -76,6 +77,10 @@ class Run:
         tr.ve += ae * H
         tr.w += az * H
         tr.psi = wrap_angle(tr.psi + r * H)
+        root_h = math.sqrt(H)
+        tr.gyro_bias += self._noise(nav.gyro_bias_walk * root_h)
+        tr.compass_offset += self._noise(nav.compass_offset_walk * root_h)
+        tr.accel_bias += self._noise(nav.accel_bias_walk * root_h)
         self.k += 1
         tr.t = t = self.k * H
         acc_sd = nav.accel_noise / math.sqrt(H)
