@@ -146,12 +146,10 @@ def test_the_default_streams_arrive_stamped_with_simulation_time(stack):
             got[msg.get_type()] = msg
     assert wanted <= set(got), wanted - set(got)
     assert got["MISSION_CURRENT"].mission_state == M.MISSION_STATE_NO_MISSION
-    status, fix_bits = (
-        got["SYS_STATUS"],
-        (M.MAV_SYS_STATUS_SENSOR_GPS | M.MAV_SYS_STATUS_PREARM_CHECK),
-    )
+    status, fix_bits = got["SYS_STATUS"], M.MAV_SYS_STATUS_PREARM_CHECK
     assert status.onboard_control_sensors_present & fix_bits == fix_bits
     assert status.onboard_control_sensors_health & fix_bits == fix_bits  # fixes arrive: armable
+    assert not status.onboard_control_sensors_present & M.MAV_SYS_STATUS_SENSOR_GPS  # no GPS
     sim_s = stack.sim_time() + 0.001  # its time_boot_ms is whole ms; time_usec finer
     for name, stamp in (
         ("GPS_GLOBAL_ORIGIN", got["GPS_GLOBAL_ORIGIN"].time_usec / 1e6),

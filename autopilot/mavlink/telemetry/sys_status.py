@@ -3,11 +3,13 @@
 errors_comm the datagrams that did not parse on both links.
 
 The simulated vehicle gives position and heading only, so no gyro or accelerometer is
-claimed. The fix's sensors and the pre-arm check are healthy while fixes arrive, which is
-what MAVSDK's ``is_armable`` waits for. A vehicle with a battery has the battery sensor,
-healthy as in ArduPilot while readings come and no battery failsafe has tripped (nor the
-battery says it failed); voltage, current and charge left are its newest reading's, and
-UINT16_MAX, -1, -1 (not known) without one.
+claimed. Its position is the simulator's navigation fix, not a GPS: the GPS bit is present
+and healthy only when a GPS receiver is (``gps_raw_int.has_gps``), as ArduSub sets it from
+``gps.status() > NO_GPS``. The heading sensor and the pre-arm check are healthy while fixes
+arrive, which is what MAVSDK's ``is_armable`` waits for. A vehicle with a battery has the
+battery sensor, healthy as in ArduPilot while readings come and no battery failsafe has
+tripped (nor the battery says it failed); voltage, current and charge left are its newest
+reading's, and UINT16_MAX, -1, -1 (not known) without one.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from autopilot.core.failsafe import BatteryLevel
 from autopilot.mavlink.streams import Stream
 from autopilot.mavlink.telemetry.battery_status import BATTERY_SAYS_WORSE
+from autopilot.mavlink.telemetry.gps_raw_int import has_gps
 from auvlink.mavlink.simlink import BATTERY_STALE_S
 
 if TYPE_CHECKING:
@@ -29,10 +32,10 @@ MESSAGE = "SYS_STATUS"
 STREAM = Stream(MESSAGE, 1.0, 2.0)
 
 SENSORS_OF_THE_FIX = (
-    mavlink.MAV_SYS_STATUS_SENSOR_GPS  # the position fix
-    | mavlink.MAV_SYS_STATUS_SENSOR_3D_MAG  # its heading
+    mavlink.MAV_SYS_STATUS_SENSOR_3D_MAG  # its heading
     | mavlink.MAV_SYS_STATUS_PREARM_CHECK  # arming needs a fresh fix
 )
+GPS = mavlink.MAV_SYS_STATUS_SENSOR_GPS
 SENSORS_ALWAYS_HEALTHY = mavlink.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
 SENSORS_PRESENT = SENSORS_OF_THE_FIX | SENSORS_ALWAYS_HEALTHY
 NO_FENCE_BREACH = mavlink.MAV_SYS_STATUS_GEOFENCE
@@ -66,6 +69,9 @@ def build(v: Onboard) -> mavlink.MAVLink_sys_status_message:
     fix = SENSORS_OF_THE_FIX if v.failsafes.fix_fresh else 0
     healthy = SENSORS_ALWAYS_HEALTHY | NO_FENCE_BREACH | fix
     present = SENSORS_PRESENT
+    if has_gps(v):
+        present |= GPS
+        healthy |= GPS
     if v.vehicle.battery is not None:
         present |= BATTERY
         healthy |= BATTERY if battery_healthy(v) else 0

@@ -258,3 +258,28 @@ def test_position_target_is_not_sent_while_the_navigation_failsafe_holds():
         v.commander.failsafe(change)
     assert v.failsafes.nav_latched and v.commander.reference(v.sim_t, v.fix) is None
     assert sent(v, "POSITION_TARGET_LOCAL_NED") is None
+
+
+# --- GPS_RAW_INT and SYS_STATUS's GPS bit -----------------------------------------------------
+
+
+def test_gps_raw_int_is_streamed_and_says_no_gps():
+    """The position is the simulator's navigation fix, not a GPS: fix_type NO_GPS, no
+    satellites, as ArduPilot streams it without a GPS (DroneKit's wait_ready needs it)."""
+    v = flying()
+    assert "GPS_RAW_INT" in {s.name for s in v.streams.streams}
+    gps = sent(v, "GPS_RAW_INT")
+    assert gps.fix_type == mavlink.GPS_FIX_TYPE_NO_GPS
+    assert gps.satellites_visible == 0
+    assert gps.eph == gps.epv == 0xFFFF
+    assert gps.time_usec == int(v.sim_t * 1e6)
+
+
+def test_sys_status_claims_no_gps_without_one():
+    v = flying()
+    v.failsafes.last_fix = 12.0  # a fix has arrived
+    status = sent(v, "SYS_STATUS")
+    gps = mavlink.MAV_SYS_STATUS_SENSOR_GPS
+    assert not status.onboard_control_sensors_present & gps
+    assert not status.onboard_control_sensors_health & gps
+    assert status.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_PREARM_CHECK
