@@ -9,7 +9,9 @@ is ignored when any of its bits is set. Flown, as ArduSub flies them:
   which ArduSub's documented depth script sends (type_mask 0xdfe, "x, y not used"); outside
   GUIDED this is the depth target of ALT_HOLD and POSHOLD;
 - a heading alone (every group ignored, yaw kept).
-Refused: accelerations or forces (ArduSub does not fly them either), a group given in part,
+The FORCE bit is ignored, as ArduSub ignores it (DroneKit's guide sends type_mask 0x0FF8, FORCE
+set with the accelerations ignored); an acceleration group not ignored is refused, with the bit
+or without it. Refused: accelerations (ArduSub does not fly them either), a group given in part,
 a frame other than LOCAL_NED, LOCAL_OFFSET_NED, BODY_NED, BODY_OFFSET_NED (local) and GLOBAL,
 GLOBAL_RELATIVE_ALT (+ _INT) (global; terrain frames need terrain data), non-finite values.
 In BODY_NED and BODY_OFFSET_NED the position is an offset and the velocity is rotated by the
@@ -51,7 +53,6 @@ ACCELERATION = (
     | M.POSITION_TARGET_TYPEMASK_AY_IGNORE
     | M.POSITION_TARGET_TYPEMASK_AZ_IGNORE
 )
-FORCE = M.POSITION_TARGET_TYPEMASK_FORCE_SET
 YAW = M.POSITION_TARGET_TYPEMASK_YAW_IGNORE
 YAW_RATE = M.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
 LOCAL_FRAMES = {
@@ -78,8 +79,8 @@ class Refused(ValueError):  # noqa: N818 - reads as what happened to the target
 
 def _groups(mask: int) -> tuple[bool, bool, bool]:
     """(position given, z alone, velocity given) of a type_mask; Refused if not flown."""
-    if (mask & ACCELERATION) != ACCELERATION or mask & FORCE:
-        raise Refused("acceleration and force targets are not flown")
+    if (mask & ACCELERATION) != ACCELERATION:
+        raise Refused("acceleration targets are not flown")
     ignored_pos, ignored_vel = mask & POSITION, mask & VELOCITY
     if ignored_pos not in (0, POSITION, X | Y):
         raise Refused("give x, y, z together (or z alone)")
@@ -141,7 +142,7 @@ def global_int(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     mask = msg.type_mask
     unused_latlon = msg.lat_int == 0 and msg.lon_int == 0
     rest = VELOCITY | ACCELERATION | YAW | YAW_RATE
-    if unused_latlon and mask & rest == rest and not mask & FORCE:
+    if unused_latlon and mask & rest == rest:
         return _say(v.commander.depth_target(-msg.alt))  # ArduSub's depth script
     try:
         has_pos, z_only, has_vel = _groups(mask)

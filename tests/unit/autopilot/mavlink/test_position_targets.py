@@ -136,7 +136,7 @@ def test_a_depth_alone_moves_only_the_depth():
         (M.MAV_FRAME_LOCAL_ENU, ONLY_POS, "frame"),
         (M.MAV_FRAME_GLOBAL_INT, ONLY_POS, "frame"),
         (M.MAV_FRAME_LOCAL_NED, POS | VEL | YAW | YAW_RATE, "acceleration"),
-        (M.MAV_FRAME_LOCAL_NED, ONLY_POS | FORCE, "force"),
+        (M.MAV_FRAME_LOCAL_NED, POS | VEL | YAW | YAW_RATE | FORCE, "acceleration"),
         (M.MAV_FRAME_LOCAL_NED, (POS & ~0b001) | VEL | ACC | YAW | YAW_RATE, "together"),
         (M.MAV_FRAME_LOCAL_NED, POS | (VEL & ~0b001000) | ACC | YAW | YAW_RATE, "together"),
         (M.MAV_FRAME_LOCAL_NED, POS | VEL | ACC | YAW | YAW_RATE, "sets nothing"),
@@ -149,6 +149,21 @@ def test_what_is_not_flown_is_refused_out_loud_and_changes_nothing(frame, mask, 
     assert len(texts) == 1 and "refused" in texts[0] and why in texts[0]
     after = vehicle.fly(10.0)
     assert after.pos == pytest.approx(before.pos)
+
+
+def test_the_force_bit_is_ignored_as_ardusub_ignores_it():
+    """DroneKit's guide (goto_position_target_global_int) sends type_mask 0x0FF8: the FORCE bit
+    set, accelerations, velocity, yaw and yaw rate ignored. It is a position target."""
+    vehicle = Vehicle()
+    goal = GeoOrigin().to_geodetic(30.0, -40.0, 6.0)
+    msg = global_int(
+        M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 0x0FF8, round(goal.lat * 1e7), round(goal.lon * 1e7),
+        goal.alt,
+    )  # fmt: skip
+    assert vehicle.send(msg) == []
+    assert vehicle.fly(400.0).pos[:3] == pytest.approx((30.0, -40.0, 6.0), abs=0.02)
+    assert vehicle.send(local(M.MAV_FRAME_LOCAL_NED, ONLY_POS | FORCE, 1.0, 2.0, 3.0)) == []
+    assert vehicle.fly(400.0).pos[:3] == pytest.approx((1.0, 2.0, 3.0), abs=0.02)
 
 
 def test_a_target_outside_guided_is_refused():
