@@ -66,6 +66,7 @@ class GroundStationService:
             self._routes[name] = v.params.handle
         for name in v.missions.messages:
             self._routes[name] = self._mission
+        v.missions.on_guided = lambda item: position_targets.guided_item(v, item)
 
     def handle(self, msg: mavlink.MAVLink_message, now: float) -> list[mavlink.MAVLink_message]:
         """Answer one message from a ground station."""

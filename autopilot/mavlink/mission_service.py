@@ -5,7 +5,10 @@ the timers, and both return the messages to send. No sockets and no clock inside
 autopilot drives it from its loop and the tests drive it over any link they like.
 
 Upload: MISSION_COUNT -> MISSION_REQUEST_INT(seq) ... MISSION_ITEM_INT (or the float
-MISSION_ITEM) ... -> MISSION_ACK. The vehicle always asks for the lowest missing item, re-asks
+MISSION_ITEM) ... -> MISSION_ACK. With ``request_int`` False (the ArduPilot identity) the
+vehicle asks with MISSION_REQUEST, as ArduPilot's MissionItemProtocol::queued_request_send
+does, and takes MISSION_ITEM or MISSION_ITEM_INT back: DroneKit's ``commands.upload()``
+answers MISSION_REQUEST only. The vehicle always asks for the lowest missing item, re-asks
 after ``ITEM_TIMEOUT_S`` up to ``ITEM_RETRIES`` times (1.5 s of silence in all), ignores
 duplicates, and keeps early (out-of-order) items. Only the item asked for restarts that timer,
 and an item beyond the count is MAV_MISSION_INVALID_SEQUENCE: a sender cannot keep an upload
@@ -15,6 +18,10 @@ otherwise the old one stays. Another ground station cannot end an upload: its MI
 is DENIED meanwhile, as ArduPilot's MissionItemProtocol refuses a clear while it receives
 (ArduPilot answers MAV_MISSION_ERROR, to the uploader's own clear too; here the uploader may
 still clear, which ends its upload).
+
+A MISSION_ITEM (or _INT) with ``current`` = 2 is no part of an upload: it is ArduPilot's guided
+"go here" (DroneKit's ``simple_goto``), handed to ``on_guided`` and answered with MISSION_ACK,
+ACCEPTED or the code ``on_guided`` gives, as GCS_MAVLINK::handle_mission_item answers it.
 
 Under ArduPilot's convention (``home`` given) item 0 is home: stored as uploaded, but a
 download of item 0 gets the vehicle's home as it is now, and can be read even without a
@@ -41,6 +48,12 @@ ITEM_RETRIES = 5
 """Re-requests of one item before the upload is abandoned: 0.25 s x (1 + 5) = 1.5 s."""
 MAX_ITEMS = 1000
 """Larger uploads are refused with MAV_MISSION_NO_SPACE."""
+
+GUIDED_REQUEST = 2
+"""MISSION_ITEM.current that makes the item a guided go-to (ArduPilot's convention)."""
+
+GuidedRequest = Callable[[RawMissionItem], tuple[int, str]]
+"""Flies one guided item: the MAV_MISSION_* result and a text saying why it was refused."""
 
 Validator = Callable[[list[RawMissionItem]], None]
 """Checks a whole uploaded mission; raises to refuse it, with ``code`` (the MAV_MISSION_*
@@ -97,6 +110,7 @@ class MissionService:
         retries: int = ITEM_RETRIES,
         max_items: int = MAX_ITEMS,
         warn: Callable[[str], None] = log.warning,
+        request_int: bool = True,
     ) -> None:
         self.validate = validate
         self.system_id = system_id
@@ -109,6 +123,11 @@ class MissionService:
         self.max_items = max_items
         self.warn = warn
         """Where the service's warnings go (the autopilot's shared warning lines)."""
+        self.on_guided: GuidedRequest | None = None
+        """Flies a MISSION_ITEM with current = 2 (None: such items are refused)."""
+        self.request_int = request_int
+        """Ask for items with MISSION_REQUEST_INT (answering a float MISSION_ITEM in kind);
+        False: always MISSION_REQUEST, as ArduPilot asks."""
         self._items: tuple[RawMissionItem, ...] = ()
         self.current = 0
         self.state = mavlink.MISSION_STATE_NO_MISSION
@@ -212,13 +231,15 @@ class MissionService:
                 *statustext(f"Mission of {msg.count} items: at most {self.max_items}"),
                 self._ack(partner, mavlink.MAV_MISSION_NO_SPACE),
             ]
-        self._upload = _Upload(partner, msg.count)
+        self._upload = _Upload(partner, msg.count, use_int=self.request_int)
         return [self._request(self._upload, 0, now)]
 
     def _on_item(self, msg: mavlink.MAVLink_message, now: float) -> list:
         if msg.mission_type != MISSION:
             return []
         partner = _partner(msg)
+        if msg.current == GUIDED_REQUEST:
+            return self._guided(partner, item_from_message(msg))
         up = self._upload
         if up is None or up.partner != partner:
             done = self._finished
@@ -230,13 +251,21 @@ class MissionService:
         if msg.seq in up.items:
             return []  # a duplicate: the pending request (and its timer) stays as it is
         up.items[msg.seq] = item_from_message(msg)
-        up.use_int = msg.get_type() == "MISSION_ITEM_INT"
+        up.use_int = self.request_int and msg.get_type() == "MISSION_ITEM_INT"
         if len(up.items) == up.count:
             return self._finish(up)
         if msg.seq != up.requested:  # early: kept, the item asked for asked for again
             return [self._request_message(up, up.requested)]
         up.retries = 0
         return [self._request(up, up.lowest_missing(), now)]
+
+    def _guided(self, partner: tuple[int, int], item: RawMissionItem) -> list:
+        if self.on_guided is None:
+            result, why = mavlink.MAV_MISSION_UNSUPPORTED, "guided items are not flown"
+        else:
+            result, why = self.on_guided(item)
+        said = statustext(why) if result != mavlink.MAV_MISSION_ACCEPTED and why else []
+        return [*said, self._ack(partner, result)]
 
     def _finish(self, up: _Upload) -> list:
         self._upload = None

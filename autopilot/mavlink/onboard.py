@@ -115,7 +115,9 @@ class Onboard:
             if on_mission_stored is not None:
                 on_mission_stored(items)
 
-        missions = MissionService(validate, system_id=sysid, on_change=stored)
+        missions = MissionService(
+            validate, system_id=sysid, on_change=stored, request_int=not home_item
+        )
         params = ParamService.for_owners(
             (motion, failsafes, failsafes.battery, commander, pilot, depth_sensor),
             system_id=sysid,

@@ -17,21 +17,31 @@ GLOBAL_RELATIVE_ALT (+ _INT) (global; terrain frames need terrain data), non-fin
 In BODY_NED and BODY_OFFSET_NED the position is an offset and the velocity is rotated by the
 heading, as ArduSub does; the yaw is then relative to the heading. Velocity targets expire
 after 3 s unless renewed (``autopilot/core/modes/guided.py``).
+
+A MISSION_ITEM with current = 2 (``guided_item``, DroneKit's ``simple_goto``) is ArduSub's
+do_guided: only in GUIDED, only NAV_WAYPOINT, flown as a position target facing along the leg
+(ArduSub ignores param4 there too). Its altitude is the frame's as ArduSub reads it: above home
+in the RELATIVE_ALT frames, above the surface (mean sea level) in GLOBAL. A target beyond the
+range or depth limits is refused, MAV_MISSION_ERROR as ArduSub answers a refused destination.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.commander import Outcome
+from autopilot.core.mission import MissionError
+from autopilot.core.mission.reader import ItemReader
 from autopilot.core.modes.guided import GuidedTarget
 from auvlink.geo import wrap_angle
 from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.simlink import quaternion_yaw
 from auvlink.mavlink.statustext import statustext
+from auvlink.records import RawMissionItem
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
@@ -68,6 +78,9 @@ GLOBAL_FRAMES = frozenset(
         M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
         M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     }
+)
+RELATIVE_ALT_FRAMES = frozenset(
+    {M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}
 )
 ATTITUDE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE
 THROTTLE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_THROTTLE_IGNORE
@@ -200,3 +213,22 @@ def attitude(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     pilot = c.pilot
     climb = up * (pilot.speed_up if up > 0 else pilot.speed_down)
     return _say(c.guided(GuidedTarget(velocity=(0.0, 0.0, -climb), yaw=psi), now))
+
+
+def guided_item(v: Onboard, item: RawMissionItem) -> tuple[int, str]:
+    """A MISSION_ITEM with current = 2: the MAV_MISSION_* result and, refused, why."""
+    c = v.commander
+    if c.mode is not Mode.GUIDED:
+        return M.MAV_MISSION_ERROR, "Guided waypoint refused: not in GUIDED"
+    if item.command != M.MAV_CMD_NAV_WAYPOINT:
+        return M.MAV_MISSION_ERROR, f"Guided item refused: command {item.command} (NAV_WAYPOINT)"
+    if item.frame in RELATIVE_ALT_FRAMES:  # above home: home's depth added
+        item = replace(item, z=item.z - c.home[2])
+    try:
+        position = ItemReader(item, v.origin, v.limits).position()
+    except MissionError as exc:
+        return M.MAV_MISSION_ERROR, f"Guided waypoint refused: {exc.message}"
+    outcome = c.guided(GuidedTarget(position=position, yaw=math.nan))
+    if not outcome.accepted:
+        return M.MAV_MISSION_ERROR, outcome.text
+    return M.MAV_MISSION_ACCEPTED, ""

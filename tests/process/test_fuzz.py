@@ -89,7 +89,7 @@ class Client:
         """A whole mission upload; the MISSION_ACK's result."""
         self.send(mavlink2.MAVLink_mission_count_message(sysid, 1, len(items), 0))
         while True:
-            msg = self.expect(("MISSION_REQUEST_INT", "MISSION_ACK"))
+            msg = self.expect(("MISSION_REQUEST", "MISSION_ACK"))
             assert msg is not None, "the upload stalled"
             if msg.get_type() == "MISSION_ACK":
                 return msg.type
@@ -212,18 +212,18 @@ def test_another_ground_station_cannot_break_or_block_an_upload(stack, udpin):
     try:
         items = waypoints(2)
         first.send(mavlink2.MAVLink_mission_count_message(sysid, 1, 2, 0))
-        assert first.expect("MISSION_REQUEST_INT", lambda m: m.seq == 0)
+        assert first.expect("MISSION_REQUEST", lambda m: m.seq == 0)
         other.send(mavlink2.MAVLink_mission_clear_all_message(sysid, 1, 0))
         denied = other.expect("MISSION_ACK", lambda m: m.target_system == 254)
         assert denied is not None and denied.type == M.MAV_MISSION_DENIED
         first.send(item_to_message(items[0], sysid, 1, as_int=True))
-        assert first.expect("MISSION_REQUEST_INT", lambda m: m.seq == 1)
+        assert first.expect("MISSION_REQUEST", lambda m: m.seq == 1)
         first.send(item_to_message(items[1], sysid, 1, as_int=True))
         done = first.expect("MISSION_ACK", lambda m: m.target_system == 255)
         assert done is not None and done.type == M.MAV_MISSION_ACCEPTED
 
         first.send(mavlink2.MAVLink_mission_count_message(sysid, 1, 3, 0))
-        assert first.expect("MISSION_REQUEST_INT", lambda m: m.seq == 0)
+        assert first.expect("MISSION_REQUEST", lambda m: m.seq == 0)
         beyond = replace(waypoints(1)[0], seq=9)
         results = []
         deadline = time.monotonic() + 15.0
@@ -235,6 +235,6 @@ def test_another_ground_station_cannot_break_or_block_an_upload(stack, udpin):
                 results.append(ack.type)
         assert set(results) == {M.MAV_MISSION_INVALID_SEQUENCE, M.MAV_MISSION_OPERATION_CANCELLED}
         other.send(mavlink2.MAVLink_mission_count_message(sysid, 1, 1, 0))
-        assert other.expect("MISSION_REQUEST_INT", lambda m: m.target_system == 254)
+        assert other.expect("MISSION_REQUEST", lambda m: m.target_system == 254)
     finally:
         other.close()

@@ -45,7 +45,7 @@ class Link:
     def upload(self, items: list[RawMissionItem]) -> list:
         """The whole upload; every answer to the last item (the ACK and any STATUSTEXT)."""
         answers = self.send(M.MAVLink_mission_count_message(1, 1, len(items), MISSION))
-        while answers and answers[-1].get_type() == "MISSION_REQUEST_INT":
+        while answers and answers[-1].get_type() in ("MISSION_REQUEST", "MISSION_REQUEST_INT"):
             answers = self.send(item_to_message(items[answers[-1].seq], 1, 1))
         return answers
 

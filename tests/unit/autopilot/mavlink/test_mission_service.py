@@ -109,6 +109,21 @@ def test_float_mission_item_is_accepted_and_the_vehicle_switches_to_mission_requ
     assert not stored.is_int and stored.x == pytest.approx(12.5)
 
 
+@pytest.mark.parametrize("as_int", [False, True])
+def test_under_the_ardupilot_identity_items_are_asked_for_with_mission_request(as_int):
+    """ArduPilot asks with MISSION_REQUEST (queued_request_send) and takes either item message
+    back; DroneKit's commands.upload() answers MISSION_REQUEST only. The generic identity asks
+    with MISSION_REQUEST_INT."""
+    svc, wire = Onboard.build(load_vehicle("auv")).missions, Wire()
+    answers = wire.send(svc, count(3))
+    for seq in range(3):
+        assert kinds(answers) == ["MISSION_REQUEST"] and answers[0].seq == seq
+        answers = wire.send(svc, item(waypoint(seq, 10.0 * seq), as_int=as_int))
+    assert ack_of(answers) == mavlink.MAV_MISSION_ACCEPTED and len(svc.items) == 3
+    generic = Onboard.build(load_vehicle("auv"), identity="generic").missions
+    assert kinds(wire.send(generic, count(2))) == ["MISSION_REQUEST_INT"]
+
+
 def test_missing_item_is_re_requested_then_the_upload_is_abandoned():
     old = [waypoint(0)]
     svc, wire = service(), Wire()

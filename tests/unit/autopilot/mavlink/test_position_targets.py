@@ -273,3 +273,58 @@ def test_a_depth_target_with_a_heading_that_is_no_number_changes_nothing():
     )
     assert len(texts) == 1 and "heading" in texts[0]
     assert vehicle.fly(5.0).pos == pytest.approx(before, abs=1e-6, nan_ok=True)
+
+
+def guided_goto(lat: float, lon: float, alt: float, frame=M.MAV_FRAME_GLOBAL_RELATIVE_ALT):
+    """DroneKit's simple_goto: MISSION_ITEM, seq 0, current = 2, param4 = 0."""
+    return M.MAVLink_mission_item_message(
+        1, 0, 0, frame, M.MAV_CMD_NAV_WAYPOINT, 2, 0, 0, 0, 0, 0, lat, lon, alt
+    )
+
+
+def mission_acks(vehicle: Vehicle, msg) -> list[int]:
+    return [
+        m.type for m in vehicle.gs.handle(wire(msg), vehicle.t) if m.get_type() == "MISSION_ACK"
+    ]
+
+
+def test_a_mission_item_with_current_2_is_a_guided_go_to_acked_accepted():
+    vehicle = Vehicle()
+    goal = GeoOrigin().to_geodetic(30.0, -40.0, 6.0)
+    assert mission_acks(vehicle, guided_goto(goal.lat, goal.lon, -6.0)) == [M.MAV_MISSION_ACCEPTED]
+    north, east, down = vehicle.fly(400.0).pos[:3]  # MISSION_ITEM's float32 degrees: ~0.1 m
+    assert (north, east) == pytest.approx((30.0, -40.0), abs=0.3) and down == pytest.approx(6.0)
+    assert not vehicle.v.missions.items  # no part of the stored mission
+
+
+def test_a_relative_altitude_is_above_home_as_ardusub_reads_it():
+    vehicle = Vehicle()
+    assert vehicle.v.commander.set_home((0.0, 0.0, 4.0)).accepted
+    goal = GeoOrigin().to_geodetic(10.0, 20.0, 0.0)
+    assert mission_acks(vehicle, guided_goto(goal.lat, goal.lon, -2.0)) == [M.MAV_MISSION_ACCEPTED]
+    assert vehicle.fly(300.0).pos[2] == pytest.approx(6.0, abs=0.02)  # 2 m below home
+    absolute = guided_goto(goal.lat, goal.lon, -2.0, M.MAV_FRAME_GLOBAL)
+    assert mission_acks(vehicle, absolute) == [M.MAV_MISSION_ACCEPTED]
+    assert vehicle.fly(300.0).pos[2] == pytest.approx(2.0, abs=0.02)  # 2 m below the surface
+
+
+@pytest.mark.parametrize(
+    ("mode", "north_m", "alt", "why"),
+    [
+        (Mode.POSHOLD, 10.0, -5.0, "not in GUIDED"),
+        (Mode.GUIDED, 10.0, -5000.0, "depth"),
+        (Mode.GUIDED, 9e6, -5.0, "range"),
+    ],
+)
+def test_a_guided_go_to_ardusub_refuses_is_a_mission_error_and_changes_nothing(
+    mode, north_m, alt, why
+):
+    vehicle = Vehicle(mode)
+    before = vehicle.fly(1.0)
+    goal = GeoOrigin().to_geodetic(min(north_m, 1e5), 0.0, 0.0)
+    lat = goal.lat if north_m < 1e6 else 89.0
+    out = vehicle.gs.handle(wire(guided_goto(lat, goal.lon, alt)), vehicle.t)
+    assert [m.type for m in out if m.get_type() == "MISSION_ACK"] == [M.MAV_MISSION_ERROR]
+    texts = [m.text for m in out if m.get_type() == "STATUSTEXT"]
+    assert texts and why in " ".join(texts)
+    assert vehicle.fly(10.0).pos == pytest.approx(before.pos)
