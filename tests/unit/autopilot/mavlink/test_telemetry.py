@@ -283,3 +283,19 @@ def test_sys_status_claims_no_gps_without_one():
     assert not status.onboard_control_sensors_present & gps
     assert not status.onboard_control_sensors_health & gps
     assert status.onboard_control_sensors_health & mavlink.MAV_SYS_STATUS_PREARM_CHECK
+
+
+# --- GLOBAL_POSITION_INT --------------------------------------------------------------------
+
+
+def test_global_position_alt_is_above_the_surface_and_relative_alt_above_home():
+    v = flying(position=(1.0, 2.0, 7.5, 0.5))
+    assert v.commander.set_home((0.0, 0.0, 2.0)).accepted
+    pos = sent(v, "GLOBAL_POSITION_INT")
+    assert pos.alt == -7500 and pos.relative_alt == -5500  # ArduSub's: AMSL, and above home
+
+
+def test_global_position_alt_at_the_surface_is_known_not_zero():
+    """DroneKit's listener keeps global_frame.alt None until an alt that is not 0."""
+    pos = sent(flying(position=(1.0, 2.0, 0.0, 0.5)), "GLOBAL_POSITION_INT")
+    assert pos.alt == -1 and pos.relative_alt == 0
