@@ -19,7 +19,7 @@ from the vehicle's estimate, so AUTO restarts the current item from where the ve
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from autopilot.core.failsafe import (
     BatteryAction,
@@ -30,6 +30,7 @@ from autopilot.core.failsafe import (
 )
 from autopilot.core.geometry import Vec3
 from autopilot.core.guidance import MissionReport, ReportKind
+from autopilot.core.guidance.heading import WP_YAW_BEHAVIOR, WpYawBehavior
 from autopilot.core.mission import Mission, MissionLimits
 from autopilot.core.modes import ModeContext
 from autopilot.core.modes.alt_hold import AltHold
@@ -116,7 +117,16 @@ class Commander:
         self._reports: list[MissionReport] = []
 
     def parameters(self) -> tuple[ParamSpec, ...]:
-        return PARAMETERS
+        return (*PARAMETERS, WP_YAW_BEHAVIOR)
+
+    @property
+    def wp_yaw_behavior(self) -> WpYawBehavior:
+        """WP_YAW_BEHAVIOR, in the mode context: AUTO flies it from its next entry."""
+        return self.context.wp_yaw_behavior
+
+    @wp_yaw_behavior.setter
+    def wp_yaw_behavior(self, behavior: WpYawBehavior) -> None:
+        self.context = replace(self.context, wp_yaw_behavior=behavior)
 
     # -- inputs -----------------------------------------------------------------------------
 

@@ -12,12 +12,18 @@ import math
 
 from autopilot.core.geometry import ORIGIN3, Vec3
 from autopilot.core.guidance.do_items import DO_ITEMS, warn_skipped
-from autopilot.core.guidance.heading import FixedHeading, HeadingPlan, HeadingTarget, PathHeading
+from autopilot.core.guidance.heading import (
+    FixedHeading,
+    HeadingPlan,
+    HeadingTarget,
+    PathHeading,
+    WpYawBehavior,
+)
 from autopilot.core.guidance.nav_items import NAV_ITEMS
 from autopilot.core.guidance.paths import Traverse, at_rest
 from autopilot.core.guidance.reports import MissionProgress, MissionReport, ReachedItem, ReportKind
 from autopilot.core.guidance.state import FlightState, RunningItem
-from autopilot.core.mission.items import Mission, MissionItem, Skipped, is_nav
+from autopilot.core.mission.items import Mission, MissionItem, ReturnToLaunch, Skipped, is_nav
 from autopilot.core.mission.limits import MissionLimits
 from autopilot.core.sequencing import JumpCounts, Walk, next_item
 from autopilot.core.trajectory import Axes, ReferenceSample
@@ -49,6 +55,7 @@ class Guidance:
         start_seq: int | None = None,
         home: Vec3 = ORIGIN3,
         jumps: JumpCounts | None = None,
+        yaw_behavior: WpYawBehavior = WpYawBehavior.NEXT_WAYPOINT,
     ) -> None:
         if not all(math.isfinite(v) for v in start_pose):
             raise ValueError(f"start_pose must be four finite numbers, got {start_pose}")
@@ -63,6 +70,8 @@ class Guidance:
         self.mission = mission
         self.limits = limits
         self.home = home
+        self.yaw_behavior = yaw_behavior
+        """WP_YAW_BEHAVIOR: the heading on legs without a set heading (heading.py)."""
         self.jumps = jumps if jumps is not None else {}
         self._start_pose = start_pose
         self._start_index = start
@@ -250,7 +259,7 @@ class Guidance:
         st.nav = legs.target
         if not legs.turn:
             return  # the heading goes on as it was
-        target = self._heading_target(psi, legs.heading_leg)
+        target = self._heading_target(psi, legs.heading_leg, item)
         keep = (
             isinstance(target, FixedHeading)
             and isinstance(st.heading.target, FixedHeading)
@@ -259,11 +268,14 @@ class Guidance:
         if not keep:  # a turn in progress onto the same heading (a CONDITION_YAW) goes on
             st.heading = HeadingPlan.onto(target, psi, t, self.limits, rate)
 
-    def _heading_target(self, psi: float, leg: Traverse | None) -> HeadingTarget:
-        st = self.state
+    def _heading_target(self, psi: float, leg: Traverse | None, item: MissionItem) -> HeadingTarget:
+        st, behavior = self.state, self.yaw_behavior
         if st.absolute_heading is not None:
             return FixedHeading(st.absolute_heading)
-        if leg is None or leg.path.heading(0.0) is None:
+        kept = behavior is WpYawBehavior.NEVER_CHANGE or (
+            behavior is WpYawBehavior.NEXT_WAYPOINT_EXCEPT_RTL and isinstance(item, ReturnToLaunch)
+        )
+        if kept or leg is None or leg.path.heading(0.0) is None:
             return FixedHeading(psi)
         return PathHeading(leg)
 

@@ -6,18 +6,52 @@ removed along the same kind of rest-to-rest profile, within what the yaw-rate an
 yaw-acceleration limits leave after the target's own motion (a heading still turning is first
 brought to the target's rate, smoothly). Offsets take the short way round, so turns across
 +-pi are as smooth as any other.
+
+Where no heading is set (no CONDITION_YAW, no waypoint yaw), WP_YAW_BEHAVIOR says what the
+heading does on a leg, as ArduSub's get_default_auto_yaw_mode reads it: 0 never change yaw, 1
+face the next waypoint (along the leg), 2 face the next waypoint except on RETURN_TO_LAUNCH
+(the heading kept there). ArduSub's 3, face along the GPS course, is outside the range and
+refused: the vehicle has no GPS and so no course over ground. A CONDITION_YAW heading holds
+through the items after it whatever the parameter says (the paper's heading independent of the
+path).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from enum import IntEnum
 from typing import Protocol
 
 from autopilot.core.guidance.paths import Traverse
 from autopilot.core.guidance.profile import MIN_LENGTH, RestToRestProfile
 from autopilot.core.mission.limits import MissionLimits
+from autopilot.core.parameters import declare
 from auvlink.geo import wrap_angle
+
+
+class WpYawBehavior(IntEnum):
+    """WP_YAW_BEHAVIOR's values this vehicle flies (ArduSub's numbers)."""
+
+    NEVER_CHANGE = 0
+    NEXT_WAYPOINT = 1
+    NEXT_WAYPOINT_EXCEPT_RTL = 2
+
+
+WP_YAW_BEHAVIOR = declare(
+    "WP_YAW_BEHAVIOR",
+    WpYawBehavior.NEXT_WAYPOINT,
+    0,
+    2,
+    "",
+    "heading on a mission leg without a set heading: 0 never change, 1 face the next waypoint,"
+    " 2 face the next waypoint except on RTL (ArduSub's 3, along the GPS course: no GPS here)",
+    integer=True,
+    field="wp_yaw_behavior",
+    convert=WpYawBehavior,
+)
+"""Declared here, beside the heading planning that reads it; the commander owns its value (in
+its mode context, which AUTO hands to guidance when it is entered)."""
 
 
 class HeadingTarget(Protocol):

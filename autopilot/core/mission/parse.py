@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 
 from pymavlink.dialects.v20 import common as mavlink
 
@@ -118,6 +119,8 @@ def interpret(
     if home_item and items:
         _check_home(ItemReader(items[0], origin, limits))
     parsed = tuple(_parse(ItemReader(raw, origin, limits)) for raw in items[first:])
+    if home_item:  # ArduSub ignores NAV_WAYPOINT's param4: WP_YAW_BEHAVIOR turns the vehicle
+        parsed = tuple(replace(i, yaw=math.nan) if isinstance(i, Waypoint) else i for i in parsed)
     mission = Mission(parsed, first if items else 0)
     _check_jumps(mission)
     return mission

@@ -18,6 +18,7 @@ import importlib
 import pkgutil
 from dataclasses import dataclass
 
+from autopilot.core.guidance.heading import WpYawBehavior
 from autopilot.core.mission.limits import MissionLimits
 from autopilot.core.pilot import PilotInput
 from autopilot.core.trajectory import Axes, ReferenceSample
@@ -36,6 +37,8 @@ class ModeContext:
     pilot: PilotInput
     capacity: Axes
     """The largest body-frame force (N) and moment (N m) of each axis: a full stick."""
+    wp_yaw_behavior: WpYawBehavior = WpYawBehavior.NEXT_WAYPOINT
+    """WP_YAW_BEHAVIOR: the heading on mission legs without a set heading."""
 
 
 @dataclass(slots=True)

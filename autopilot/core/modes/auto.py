@@ -33,7 +33,7 @@ class Auto:
         home: Vec3 = ORIGIN3,
         jumps: JumpCounts | None = None,
     ) -> None:
-        self.guidance = Guidance(mission, start, ctx.limits, seq, home, jumps)
+        self.guidance = Guidance(mission, start, ctx.limits, seq, home, jumps, ctx.wp_yaw_behavior)
 
     def run(self, t: float, fix: NavFix) -> Setpoint:
         return Setpoint(self.guidance.reference(t, fix))
