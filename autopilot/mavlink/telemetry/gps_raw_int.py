@@ -6,7 +6,8 @@ with status NO_GPS), and clients wait for it: DroneKit's ``connect(wait_ready=Tr
 it among its default attributes. This vehicle's position comes from the simulator's
 navigation fix, not from a GPS receiver, so claiming a GPS fix would be a lie that clients act
 on (DroneKit's ``is_armable``, a ground station's GPS lock). The message is in ArduSub's
-extended-status group and streams at that group's rate, as SYS_STATUS does.
+extended-status group and streams at that group's default, SRn_EXT_STAT's 1 Hz, as SYS_STATUS
+does.
 """
 
 from __future__ import annotations
