@@ -116,7 +116,9 @@ class Onboard:
             if on_mission_stored is not None:
                 on_mission_stored(items)
 
-        missions = MissionService(validate, system_id=sysid, on_change=stored)
+        missions = MissionService(
+            validate, system_id=sysid, on_change=stored, request_int=not home_item
+        )
         frame = Frame(vehicle.frame_config)
         owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, frame, commander)
         params = ParamService.for_owners(

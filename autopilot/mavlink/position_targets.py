@@ -9,27 +9,39 @@ is ignored when any of its bits is set. Flown, as ArduSub flies them:
   which ArduSub's documented depth script sends (type_mask 0xdfe, "x, y not used"); outside
   GUIDED this is the depth target of ALT_HOLD and POSHOLD;
 - a heading alone (every group ignored, yaw kept).
-Refused: accelerations or forces (ArduSub does not fly them either), a group given in part,
+The FORCE bit is ignored, as ArduSub ignores it (DroneKit's guide sends type_mask 0x0FF8, FORCE
+set with the accelerations ignored); an acceleration group not ignored is refused, with the bit
+or without it. Refused: accelerations (ArduSub does not fly them either), a group given in part,
 a frame other than LOCAL_NED, LOCAL_OFFSET_NED, BODY_NED, BODY_OFFSET_NED (local) and GLOBAL,
 GLOBAL_RELATIVE_ALT (+ _INT) (global; terrain frames need terrain data), non-finite values.
 In BODY_NED and BODY_OFFSET_NED the position is an offset and the velocity is rotated by the
 heading, as ArduSub does; the yaw is then relative to the heading. Velocity targets expire
 after 3 s unless renewed (``autopilot/core/modes/guided.py``).
+
+A MISSION_ITEM with current = 2 (``guided_item``, DroneKit's ``simple_goto``) is ArduSub's
+do_guided: only in GUIDED, only NAV_WAYPOINT, flown as a position target facing along the leg
+(ArduSub ignores param4 there too). Its altitude is the frame's as ArduSub reads it: above home
+in the RELATIVE_ALT frames, above the surface (mean sea level) in GLOBAL. A target beyond the
+range or depth limits is refused, MAV_MISSION_ERROR as ArduSub answers a refused destination.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
 
 from autopilot.core.commander import Outcome
+from autopilot.core.mission import MissionError
+from autopilot.core.mission.reader import ItemReader
 from autopilot.core.modes.guided import GuidedTarget
 from auvlink.geo import wrap_angle
 from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.simlink import quaternion_yaw
 from auvlink.mavlink.statustext import statustext
+from auvlink.records import RawMissionItem
 
 if TYPE_CHECKING:
     from autopilot.mavlink.onboard import Onboard
@@ -51,7 +63,6 @@ ACCELERATION = (
     | M.POSITION_TARGET_TYPEMASK_AY_IGNORE
     | M.POSITION_TARGET_TYPEMASK_AZ_IGNORE
 )
-FORCE = M.POSITION_TARGET_TYPEMASK_FORCE_SET
 YAW = M.POSITION_TARGET_TYPEMASK_YAW_IGNORE
 YAW_RATE = M.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
 LOCAL_FRAMES = {
@@ -68,6 +79,9 @@ GLOBAL_FRAMES = frozenset(
         M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     }
 )
+RELATIVE_ALT_FRAMES = frozenset(
+    {M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}
+)
 ATTITUDE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_ATTITUDE_IGNORE
 THROTTLE_IGNORE = M.ATTITUDE_TARGET_TYPEMASK_THROTTLE_IGNORE
 
@@ -78,8 +92,8 @@ class Refused(ValueError):  # noqa: N818 - reads as what happened to the target
 
 def _groups(mask: int) -> tuple[bool, bool, bool]:
     """(position given, z alone, velocity given) of a type_mask; Refused if not flown."""
-    if (mask & ACCELERATION) != ACCELERATION or mask & FORCE:
-        raise Refused("acceleration and force targets are not flown")
+    if (mask & ACCELERATION) != ACCELERATION:
+        raise Refused("acceleration targets are not flown")
     ignored_pos, ignored_vel = mask & POSITION, mask & VELOCITY
     if ignored_pos not in (0, POSITION, X | Y):
         raise Refused("give x, y, z together (or z alone)")
@@ -141,7 +155,7 @@ def global_int(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     mask = msg.type_mask
     unused_latlon = msg.lat_int == 0 and msg.lon_int == 0
     rest = VELOCITY | ACCELERATION | YAW | YAW_RATE
-    if unused_latlon and mask & rest == rest and not mask & FORCE:
+    if unused_latlon and mask & rest == rest:
         return _say(v.commander.depth_target(-msg.alt))  # ArduSub's depth script
     try:
         has_pos, z_only, has_vel = _groups(mask)
@@ -199,3 +213,22 @@ def attitude(v: Onboard, msg: mavlink.MAVLink_message, now: float) -> list:
     pilot = c.pilot
     climb = up * (pilot.speed_up if up > 0 else pilot.speed_down)
     return _say(c.guided(GuidedTarget(velocity=(0.0, 0.0, -climb), yaw=psi), now))
+
+
+def guided_item(v: Onboard, item: RawMissionItem) -> tuple[int, str]:
+    """A MISSION_ITEM with current = 2: the MAV_MISSION_* result and, refused, why."""
+    c = v.commander
+    if c.mode is not Mode.GUIDED:
+        return M.MAV_MISSION_ERROR, "Guided waypoint refused: not in GUIDED"
+    if item.command != M.MAV_CMD_NAV_WAYPOINT:
+        return M.MAV_MISSION_ERROR, f"Guided item refused: command {item.command} (NAV_WAYPOINT)"
+    if item.frame in RELATIVE_ALT_FRAMES:  # above home: home's depth added
+        item = replace(item, z=item.z - c.home[2])
+    try:
+        position = ItemReader(item, v.origin, v.limits).position()
+    except MissionError as exc:
+        return M.MAV_MISSION_ERROR, f"Guided waypoint refused: {exc.message}"
+    outcome = c.guided(GuidedTarget(position=position, yaw=math.nan))
+    if not outcome.accepted:
+        return M.MAV_MISSION_ERROR, outcome.text
+    return M.MAV_MISSION_ACCEPTED, ""
