@@ -214,6 +214,13 @@ class Stack:
             msg = newer
         return msg.time_boot_ms / 1000.0
 
+    def drain(self) -> int:
+        """Throw away what has already arrived (a killed process's last messages); how many."""
+        m, n = self.gcs(), 0
+        while m.recv_match(blocking=False) is not None:
+            n += 1
+        return n
+
     def recv(self, kind: str, timeout: float = 5.0, condition=None):
         """The next message of a type (that meets ``condition``) within ``timeout``."""
         m = self.gcs()

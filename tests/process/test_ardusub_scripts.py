@@ -25,6 +25,9 @@ def master(stack):
     m = stack.gcs()
     hb = m.wait_heartbeat(timeout=15)
     assert hb is not None and hb.autopilot == M.MAV_AUTOPILOT_ARDUPILOTMEGA
+    # A vehicle that is up: the scripts run against one that has its first fix, as a real
+    # ArduSub has its EKF before the pilot arms (before it, arming is refused, as there).
+    wait(m, "LOCAL_POSITION_NED", lambda msg: True, timeout=15)
     return m
 
 

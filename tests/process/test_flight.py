@@ -87,6 +87,7 @@ def test_killing_the_autopilot_leaves_the_simulator_running(stack):
     ap.stop(signal.SIGKILL)
     time.sleep(1.5)
     assert sim.alive()
+    stack.drain()  # the killed autopilot's last HEARTBEAT (armed) is no news of the new one
     stack.autopilot()
     hb = stack.recv("HEARTBEAT", 10.0, lambda m: m.get_srcSystem() == stack.sysid)
     assert hb is not None
