@@ -17,6 +17,7 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -100,6 +101,8 @@ class AutopilotProcess:
         self._stats = self.timer.stats()
         host, port = s.sim
         self.gcs = MavEndpoint(s.gcs, s.sysid, 1)
+        self._gcs_datagram = partial(self.gcs.recv, limit=1)
+        """One ground datagram's messages: the inbox's reader, made once, not every turn."""
         if s.signing_key:
             setup_signing(self.gcs.mav, s.signing_key)
         self.bus = bus
@@ -249,7 +252,7 @@ class AutopilotProcess:
     def serve_gcs(self, now: float) -> None:
         """The ground stations' messages, within the turn's budget (autopilot/ground_inbox.py)."""
         inbox = self.inbox
-        inbox.fill(lambda: self.gcs.recv(limit=1))
+        inbox.fill(self._gcs_datagram)
         for msg in inbox.due():
             self._send(self.ground.handle(msg, now))
 
