@@ -165,16 +165,20 @@ class AutopilotProcess:
             return Timebase.LOCKSTEP
         return Timebase.SIM if sim.sim_clock else Timebase.WALL
 
-    def wait(self, timeout: float) -> Ready:
+    def wait(self, timeout: float, gcs: bool = True) -> Ready:
         """The ground link counts as ready when its waiting messages may be handled; it is
         not listened to while its backlog is full (autopilot/ground_inbox.py)."""
-        inbox = self.inbox
-        sim, gcs = self.sim.endpoint.sock, self.gcs.sock
+        sim = self.sim.endpoint.sock
+        if not gcs:
+            ready, _, _ = select.select([sim], [], [], timeout)
+            return Ready(bool(ready), False)
+        inbox, gcs_sock = self.inbox, self.gcs.sock
         pending = inbox.handle_in()
         if pending is not None:
             timeout = min(timeout, pending)
-        ready, _, _ = select.select([sim, gcs] if inbox.has_room else [sim], [], [], timeout)
-        return Ready(sim in ready, gcs in ready or inbox.handle_in() == 0.0)
+        socks = [sim, gcs_sock] if inbox.has_room else [sim]
+        ready, _, _ = select.select(socks, [], [], timeout)
+        return Ready(sim in ready, gcs_sock in ready or inbox.handle_in() == 0.0)
 
     def receive(self, timeout: float = 0.0, spin: float = 0.0) -> Iterator[float]:
         endpoint = self.sim.endpoint

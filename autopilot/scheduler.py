@@ -33,6 +33,10 @@ from auvlink.mavlink.simlink import LOCKSTEP_SPIN
 SPIN_MARGIN = 0.001
 """Sleep until this long before a deadline, then spin (time.sleep oversleeps ~0.1 ms)."""
 GCS_POLL = 0.002
+GCS_QUIET_SHARE = 0.25
+"""In real time, the ground link is not served in this share of a period before a deadline:
+serving it there (reading and handling take up to two shares of autopilot/ground_inbox.py's
+budget) would start the tick late; it waits until just after the tick."""
 """On the simulation clock, how often the ground link and the failsafes are looked at."""
 LOCKSTEP_WAIT = 0.005
 """Longest wait for a lockstep sample, so the slice still looks at its deadline."""
@@ -71,8 +75,9 @@ class Scheduled(Protocol):
         """What paces the loop now."""
         ...
 
-    def wait(self, timeout: float) -> Ready:
-        """Wait up to ``timeout`` seconds for either link to have something to read."""
+    def wait(self, timeout: float, gcs: bool = True) -> Ready:
+        """Wait up to ``timeout`` seconds for either link to have something to read (the
+        simulator's alone when not ``gcs``)."""
         ...
 
     def receive(self, timeout: float = 0.0, spin: float = 0.0) -> Iterable[float]:
@@ -155,7 +160,7 @@ class Scheduler:
                     next_tick += self.period
                     if now - next_tick > self.period:
                         next_tick += self.period * math.ceil((now - next_tick) / self.period)
-                self._wait(next_tick)
+                self._wait(next_tick, quiet=GCS_QUIET_SHARE * self.period)
             v.housekeeping(clock.now())
 
     def _take(self, samples: Iterable[float]) -> None:
@@ -184,14 +189,17 @@ class Scheduler:
                 break
         v.serve_gcs(clock.now())
 
-    def _wait(self, deadline: float) -> None:
-        """Serve the links until ``deadline``; in real time spin the last millisecond."""
+    def _wait(self, deadline: float, quiet: float = 0.0) -> None:
+        """Serve the links until ``deadline``, the ground link not in the last ``quiet``
+        seconds; in real time spin the last millisecond."""
         v, clock = self.vehicle, self.clock
         while True:
             remaining = deadline - clock.now()
             if remaining <= 0:
                 return
-            ready = v.wait(max(0.0, remaining - SPIN_MARGIN))
+            gcs = remaining > quiet
+            until = quiet if gcs and quiet > SPIN_MARGIN else SPIN_MARGIN
+            ready = v.wait(max(0.0, remaining - until), gcs=gcs)
             if ready.sim:
                 self._take(v.receive())
             if ready.gcs:

@@ -55,6 +55,7 @@ class FakeVehicle:
         samples: list[tuple[float, float]] = (),
         gcs: list[float] = (),
         tick_cost=lambda n: 0.0,
+        gcs_cost: float = 0.0,
         lockstep_turn: float | None = None,
         sim_step: float = 0.002,
         lockstep_samples: int = 0,
@@ -64,6 +65,7 @@ class FakeVehicle:
         self.samples = sorted(samples)
         self.gcs = sorted(gcs)
         self.tick_cost = tick_cost
+        self.gcs_cost = gcs_cost
         self.lockstep_turn = lockstep_turn
         self.sim_step = sim_step
         self.lockstep_left = lockstep_samples
@@ -79,23 +81,24 @@ class FakeVehicle:
     def timebase(self) -> Timebase:
         return self.base
 
-    def _next_arrival(self) -> float:
-        return min([math.inf] + [w for w, _ in self.samples[:1]] + self.gcs[:1])
+    def _next_arrival(self, gcs: bool = True) -> float:
+        return min([math.inf] + [w for w, _ in self.samples[:1]] + (self.gcs[:1] if gcs else []))
 
-    def wait(self, timeout: float) -> Ready:
+    def wait(self, timeout: float, gcs: bool = True) -> Ready:
         now = self.clock.t
-        if self._ready() != Ready():
-            return self._ready()
-        until = min(now + timeout, self._next_arrival())
+        if self._ready(gcs) != Ready():
+            return self._ready(gcs)
+        until = min(now + timeout, self._next_arrival(gcs))
         if timeout > 0.0 and until <= now:  # a wait shorter than the clock's resolution
             until = math.nextafter(now, math.inf)
         self.clock.t = max(now, until)
-        return self._ready()
+        return self._ready(gcs)
 
-    def _ready(self) -> Ready:
+    def _ready(self, gcs: bool = True) -> Ready:
         t = self.clock.t
         return Ready(
-            bool(self.samples) and self.samples[0][0] <= t, bool(self.gcs) and self.gcs[0] <= t
+            bool(self.samples) and self.samples[0][0] <= t,
+            gcs and bool(self.gcs) and self.gcs[0] <= t,
         )
 
     def receive(self, timeout: float = 0.0, spin: float = 0.0):
@@ -124,6 +127,7 @@ class FakeVehicle:
         self.served.append(now)
         while self.gcs and self.gcs[0] <= now:
             self.gcs.pop(0)
+        self.clock.t += self.gcs_cost
 
     def housekeeping(self, now: float) -> None:
         self.housekeeping_calls += 1
@@ -180,6 +184,22 @@ def test_real_time_ticks_on_the_newest_sample_and_serves_a_ground_station_as_it_
     assert [t for t, _, _ in v.ticks[1:6]] == pytest.approx([100.0, 100.01, 100.02, 100.03, 100.04])
     assert v.served == pytest.approx(gcs)  # at once, not at the next deadline
     assert v.answers == []  # real time answers on its ticks' own schedule, not per sample
+
+
+def test_ground_traffic_just_before_a_deadline_waits_for_the_tick_and_never_delays_it():
+    """A ground station sending 1 ms before each deadline, each datagram costing 2 ms to
+    serve: served at once, every tick would start 1 ms late; the ground link waits instead
+    until the tick has run (its quiet share of the period) and no tick is late."""
+    clock = FakeClock()
+    gcs = [PERIOD * k - 0.001 for k in range(1, 30)]
+    v = FakeVehicle(clock, Timebase.WALL, gcs=gcs, gcs_cost=0.002)
+    run(v, 0.3)
+    late = [started - s for _, s, started in v.ticks]
+    assert max(late) < 1e-9 and len(v.ticks) == 30
+    starts = [started for _, _, started in v.ticks]
+    assert len(v.served) == 29  # every datagram served, each right after the tick
+    assert [s - PERIOD * round(s / PERIOD) for s in v.served] == pytest.approx([0.0] * 29, abs=1e-9)
+    assert starts[1:] == pytest.approx([PERIOD * k for k in range(1, 30)])
 
 
 def test_on_the_simulation_clock_every_sample_is_answered_and_ticks_follow_simulation_time():
