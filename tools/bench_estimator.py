@@ -21,7 +21,7 @@ import time
 from autopilot.core.controller import make_controller
 from autopilot.core.ladrc import AxisGains, LadrcAxis
 from autopilot.core.navigation import Navigator
-from autopilot.core.navigation import measurements as sensors
+from auvlink import nav_readings as sensors
 from autopilot.core.trajectory import PaperSpiral
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle

@@ -4,7 +4,9 @@
 ``MAVLink`` object over a non-blocking socket ~60 us (measured here), and lockstep at 100x has
 about 100 us for the whole exchange. An endpoint counts what it drops: datagrams with no
 message whose CRC (and signature, with signing on) checks, and frames cut off by the end of
-their datagram, without ever raising into the loop.
+their datagram, without ever raising into the loop. It parses ArduPilot's dialect
+(ardupilotmega, common included), as ArduSub does: the DVL's VISION_POSITION_DELTA and
+EKF_STATUS_REPORT are defined there.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import socket
 import time
 from dataclasses import dataclass
 
-from pymavlink.dialects.v20 import common as mavlink
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from auvlink.mavlink.frame_codec import FrameCodec
 

@@ -5,7 +5,7 @@ decoupled Kalman filters (``heading``, ``horizontal``, ``vertical``), the checks
 every measurement (``gating``) and the short history that fuses a delayed acoustic fix at the
 time it was measured (``history``). docs/navigation.md gives the design, its equations and its
 justification against a full error-state filter. The readings it takes are in
-``measurements``.
+``auvlink.nav_readings``.
 """
 
 from autopilot.core.navigation.estimator import NavEstimate, NavHealth, Navigator

@@ -35,7 +35,7 @@ from autopilot.core.navigation.history import (
     state_of,
 )
 from autopilot.core.navigation.horizontal import HorizontalFilter
-from autopilot.core.navigation.measurements import (
+from auvlink.nav_readings import (
     DepthReading,
     DvlReading,
     GpsFix,

@@ -8,7 +8,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from autopilot.core.navigation import Navigator
-from autopilot.core.navigation import measurements as sensors
+from auvlink import nav_readings as sensors
 from autopilot.core.parameters import apply_parameter, field_of
 from tests.unit.autopilot.core.navigation.truth import Run
 

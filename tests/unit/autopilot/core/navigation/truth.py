@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from autopilot.core.navigation import Navigator
-from autopilot.core.navigation import measurements as sensors
+from auvlink import nav_readings as sensors
 from auvlink.geo import wrap_angle
 
 H = 0.01

@@ -1,13 +1,26 @@
-"""The sensor readings the navigation filter takes, each stamped with its measurement time t (s).
+"""The navigation sensors' readings, each stamped with its measurement time t (s).
 
-Local NED (x north, y east, z down, m), heading psi from north (rad), body axes u forward,
-v right, w down; 4 DOF (roll = pitch = 0). These are the shapes the simulator's sensor records
-will have; any field a sensor did not measure is NaN, and such a reading is refused.
+The simulator's sensors make them, the simulator link carries them
+(auvlink/mavlink/nav_sensors.py) and the autopilot's estimator takes them. Local NED (x north,
+y east, z down, m), heading psi from north (rad), body axes u forward, v right, w down; 4 DOF
+(roll = pitch = 0). A field a sensor did not measure is NaN, and such a reading is refused.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+
+@dataclass(slots=True, frozen=True)
+class ImuFrame:
+    """One raw IMU sample as the sensor gives it, before calibration: the specific force
+    (m/s^2, body FRD; at rest z = -g), the angular rate (rad/s, body FRD) and, when the
+    compass measured at this sample, the magnetic field (gauss, body FRD), else None."""
+
+    t: float
+    accel: tuple[float, float, float]
+    gyro: tuple[float, float, float]
+    mag: tuple[float, float, float] | None = None
 
 
 @dataclass(slots=True, frozen=True)
