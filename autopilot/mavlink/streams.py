@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Hashable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 WALL_CAP_HZ = 20.0
@@ -49,7 +49,7 @@ class StreamScheduler:
         self._next_sim = {s.name: -math.inf for s in streams}
         self._next_nominal = {s.name: -math.inf for s in streams}
         self._next_cap = {s.name: -math.inf for s in streams}
-        self._watched = {s.name: s.changes_with for s in streams if s.changes_with is not None}
+        self._watched = _watched(streams)
         self._reported: dict[str, Hashable] = {}
         """The state each watched message last reported."""
 
@@ -65,10 +65,11 @@ class StreamScheduler:
         if rate is None:
             chosen = default
         elif rate > 0:
-            chosen = Stream(name, rate, default.wall_cap if default else WALL_CAP_HZ)
+            chosen = replace(default, rate=rate) if default else Stream(name, rate)
         else:
             chosen = None
         self.streams = tuple(kept + ([chosen] if chosen is not None else []))
+        self._watched = _watched(self.streams)
         for table in (self._next_sim, self._next_nominal, self._next_cap):
             table.setdefault(name, -math.inf)
 
@@ -100,3 +101,8 @@ class StreamScheduler:
                     names.append(n)
                 self._reported[n] = state
         return names
+
+
+def _watched(streams: tuple[Stream, ...]) -> dict[str, Callable[[Any], Hashable]]:
+    """The state each running stream sends its message on at once, by name."""
+    return {s.name: s.changes_with for s in streams if s.changes_with is not None}

@@ -146,11 +146,16 @@ class _Batches:
         entry[2].append(publish_time)
 
     def flush(self) -> None:
+        """Columns of the pending messages; those of skipped channels only counted."""
+        skip = self.skip
         for channel_id, (payloads, log_times, publish_times) in self.pending.items():
             cols = self.columns.get(channel_id)
             if cols is None:
                 cols = self.columns[channel_id] = Columns()
-            cols.add(payloads, log_times, publish_times)
+            if channel_id in skip:
+                cols.add_times(log_times, publish_times)
+            else:
+                cols.add(payloads, log_times, publish_times)
         self.pending = {}
 
     def parts(self) -> dict[int, Part]:

@@ -173,6 +173,29 @@ def test_bad_payloads_are_skipped_and_reported(tmp_path):
     assert log.problems == ["2 messages on auv/1/sim/truth are not JSON objects; skipped"]
 
 
+def test_topics_left_out_are_counted_not_decoded(tmp_path):
+    """``read_log(topics=...)`` decodes only those topics: the others keep their count and
+    times, and their payloads are not even parsed (a broken one is no problem)."""
+    path = tmp_path / "two_topics.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f)
+        w.start()
+        channels = TopicChannels(w)
+        truth, setpoint = (channels.channel_id(k) for k in (SimTruth.key(1), ControlSetpoint.key(1)))
+        for k in range(20):
+            w.add_message(truth, k, SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0).to_json().encode(), k)
+            w.add_message(setpoint, k, b"{broken" if k == 5 else b'{"t": 1, "x": 2}', k)
+        w.finish()
+    log = read_log(path, topics={"sim/truth"})
+    assert list(log.topic("sim/truth").columns["x"]) == list(range(20))
+    left_out = log.series["auv/1/control/setpoint"]
+    assert len(left_out) == 20 and "x" not in left_out.columns
+    assert log.problems == []
+    assert read_log(path).problems == [
+        "1 messages on auv/1/control/setpoint are not JSON objects; skipped"
+    ]
+
+
 def write_topic(path, key: str, payloads: list[bytes], encoding: str = "json"):
     """One channel of ``payloads`` (the recorder's schema and encoding unless another)."""
     with open(path, "wb") as f:

@@ -91,3 +91,21 @@ def test_without_the_vehicle_or_with_no_change_only_the_schedule_sends():
     assert sum("HEARTBEAT" in s.due(k * 0.01, k * 0.01, v) for k in range(500)) == 5
     v.state = ("SURFACE", True)
     assert sum("HEARTBEAT" in s.due(k * 0.01, k * 0.01) for k in range(500, 1000)) == 5
+
+
+@pytest.mark.timeout(10)
+def test_a_new_rate_keeps_the_send_on_change_and_a_stopped_stream_sends_nothing():
+    v = _Vehicle()
+    s = StreamScheduler((Stream("HEARTBEAT", 1.0, 1.0, changes_with=lambda v: v.state),))
+    s.set_rate("HEARTBEAT", 0.5)
+    sent = []
+    for k in range(400):
+        t = k * 0.01
+        if k == 150:
+            v.state = ("ALT_HOLD", False)
+        if "HEARTBEAT" in s.due(t, t, v):
+            sent.append(round(t, 2))
+    assert sent == [0.0, 1.5, 2.0]  # 0.5 Hz, and the mode change at once
+    s.set_rate("HEARTBEAT", 0)
+    v.state = ("SURFACE", True)
+    assert not any("HEARTBEAT" in s.due(k * 0.01, k * 0.01, v) for k in range(400, 800))
