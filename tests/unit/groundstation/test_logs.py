@@ -181,7 +181,9 @@ def test_topics_left_out_are_counted_not_decoded(tmp_path):
         w = Writer(f)
         w.start()
         channels = TopicChannels(w)
-        truth, setpoint = (channels.channel_id(k) for k in (SimTruth.key(1), ControlSetpoint.key(1)))
+        truth, setpoint = (
+            channels.channel_id(k) for k in (SimTruth.key(1), ControlSetpoint.key(1))
+        )
         for k in range(20):
             w.add_message(truth, k, SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0).to_json().encode(), k)
             w.add_message(setpoint, k, b"{broken" if k == 5 else b'{"t": 1, "x": 2}', k)
