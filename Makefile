@@ -22,11 +22,12 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 demo: setup
 	$(PY) -m tools.demo
 
-# The whole suite: lint, then every layer (unit, process, clients). pytest exits 5 when it
-# collects no test; that is not a failure of the suite.
+# The whole suite: lint, then every layer (unit, process, clients), listing the 25 slowest
+# tests (the suite's budget is ten minutes). pytest exits 5 when it collects no test; that is
+# not a failure of the suite.
 test: setup
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
+	$(VENV)/bin/pytest --durations=25; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
 
 # The fast layer alone (no processes, under a minute).
 unit: setup

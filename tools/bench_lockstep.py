@@ -21,6 +21,7 @@ import multiprocessing as mp
 import os
 import re
 import select
+import shutil
 import socket
 import statistics
 import tempfile
@@ -170,6 +171,7 @@ def lockstep_pair(
         clock.close()
         stack.close()
     timing = next((ln for ln in ap.output().splitlines() if "period" in ln), "")
+    shutil.rmtree(tmp, ignore_errors=True)
     return PairRun((t_end - t_start) / wall, (c1 - c0) / wall, timing)
 
 

@@ -8,6 +8,7 @@ each method's median wall time, the ratio of the medians, and what the FTP loads
 from __future__ import annotations
 
 import argparse
+import shutil
 import statistics
 import tempfile
 import time
@@ -40,7 +41,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.rounds < 1:
         ap.error("--rounds must be at least 1")
-    stack = Stack(Path(tempfile.mkdtemp(prefix="bench-param-load-")))
+    tmp = Path(tempfile.mkdtemp(prefix="bench-param-load-"))
+    stack = Stack(tmp)
     try:
         stack.sitl("--lockstep")
         stack.autopilot()
@@ -61,6 +63,7 @@ def main() -> None:
             raise RuntimeError(f"FTP gave {n_ftp} parameters, PARAM_REQUEST_LIST {n_list}")
     finally:
         stack.close()
+        shutil.rmtree(tmp, ignore_errors=True)
     ftp_median, list_median = statistics.median(ftp_s), statistics.median(list_s)
     print(f"parameters: {n_ftp}; {args.rounds} loads of each, alternated")
     print(f"FTP @PARAM/param.pck: median {1e3 * ftp_median:.1f} ms (requests per load {requests})")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import shutil
 import socket
 import tempfile
 import threading
@@ -84,6 +85,7 @@ def _run(args: argparse.Namespace, rate: float, flood: float, label: str) -> str
     stats = re.sub(r"; fixes.*", "", line.removeprefix("autopilot: "))
     m = re.search(r"overruns (\d+)/(\d+)", line)
     share = 100.0 * int(m.group(1)) / max(1, int(m.group(2)))
+    shutil.rmtree(tmp, ignore_errors=True)
     backlog = re.search(r"ground link deferred \d+ dropped \d+", line)
     extra = f", {backlog.group(0)}" if flood and backlog else ""
     return f"{stats} ({share:.3f} % overruns{extra}){recorded}"
