@@ -21,6 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from autopilot.core.arming_checks import ArmingChecks
+from autopilot.core.ekf_failsafe import EkfAction
 from autopilot.core.enclosure_failsafe import LeakAction
 from autopilot.core.failsafe import (
     BatteryAction,
@@ -98,6 +100,7 @@ class Commander:
     ) -> None:
         self.limits = limits
         self.failsafes = failsafes
+        self.arming = ArmingChecks(failsafes)
         self.pilot = pilot or PilotInput()
         self.context = ModeContext(limits, self.pilot, capacity)
         self.mode = Mode.MANUAL
@@ -136,15 +139,14 @@ class Commander:
         self._pose = estimate
 
     def arm(self, force: bool = False) -> Outcome:
-        """Arm; without a fresh fix, or on a battery below its failsafe thresholds, only when
-        forced (ArduPilot's 21196 skips its pre-arm checks), as a pilot may."""
+        """Arm once the pre-arm checks ARMING_CHECK enables pass (``arming_checks``: a fresh
+        fix, a good estimate, a battery above its failsafe thresholds), or when forced
+        (ArduPilot's 21196 skips its pre-arm checks), as a pilot may."""
         if self.armed:
             return Outcome(True, "already armed")
-        if not (force or self.failsafes.fix_fresh):
-            return Outcome(False, "Arming refused: no navigation fix")
-        battery = None if force else self.failsafes.battery.arming_problem()
-        if battery is not None:
-            return Outcome(False, f"Arming refused: {battery}")
+        problem = None if force else self.arming.problem()
+        if problem is not None:
+            return Outcome(False, problem)
         self.armed = True
         self.failsafes.clear_latch()
         self._enter(self.mode)
@@ -259,13 +261,17 @@ class Commander:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
         act as their parameters say; a low or critical battery disarms or surfaces as
         BATT_FS_*_ACT say (ArduSub's handle_battery_failsafe; warn and none only announce); a
-        leak surfaces with FS_LEAK_ENABLE 2 (failsafe_leak_check). The internal pressure and
+        bad estimate disarms with FS_EKF_ACTION 2 (failsafe_ekf_check); a leak surfaces with FS_LEAK_ENABLE 2 (failsafe_leak_check). The internal pressure and
         temperature only warn."""
         if not change.tripped:
             return
         if change.kind == "leak":
             if self.failsafes.enclosure.leak.action is LeakAction.SURFACE and self.armed:
                 self.set_mode(Mode.SURFACE)
+            return
+        if change.kind == "ekf":
+            if self.failsafes.ekf.action is EkfAction.DISARM and self.armed:
+                self.disarm()
             return
         if change.kind == "battery" and self.armed:
             if self.failsafes.battery_action is BatteryAction.DISARM:

@@ -19,6 +19,8 @@ time, simulation time.
   ArduSub trips it even when no pilot ever spoke; here it needs a stream that stopped, so a
   vehicle flown by missions alone is never disarmed for want of a joystick.
 - Battery (``BatteryMonitor``): AP_BattMonitor's failsafe as ArduSub uses it.
+- The navigation estimate (``autopilot.core.ekf_failsafe``): ArduSub's EKF failsafe on the
+  estimator's test ratios and uncertainty, judged in simulation time.
 - The enclosure (``autopilot.core.enclosure_failsafe``): a leak, the internal pressure and
   temperature, judged on their readings' simulation time.
 """
@@ -29,6 +31,7 @@ import math
 from enum import IntEnum
 from typing import TYPE_CHECKING
 
+from autopilot.core.ekf_failsafe import EkfFailsafe
 from autopilot.core.enclosure_failsafe import EnclosureFailsafes
 from autopilot.core.failsafe_change import FailsafeChange
 from autopilot.core.parameters import ParamSpec, apply_defaults, declare
@@ -309,6 +312,7 @@ class Failsafes:
         self.gcs_action = GcsAction(gcs_action)
         self.battery = BatteryMonitor(battery)
         self.enclosure = EnclosureFailsafes()
+        self.ekf = EkfFailsafe()
         self.pilot_timeout = _DEFAULT["FS_PILOT_TIMEOUT"]
         self.pilot_action = PilotAction(int(_DEFAULT["FS_PILOT_INPUT"]))
         self.last_pilot = -math.inf
@@ -362,6 +366,7 @@ class Failsafes:
         battery = f"battery-{self.battery.level.name.lower()}"
         flags = (
             ("nav", self.nav_latched),
+            ("ekf", self.ekf.bad),
             ("gcs", self.gcs_lost),
             ("pilot", self.pilot_lost),
             (battery, self.battery.level),
@@ -371,10 +376,12 @@ class Failsafes:
 
     @property
     def in_force(self) -> bool:
-        """A failsafe holds the vehicle, its battery is low or its enclosure leaks or is over
-        a limit (HEARTBEAT system_status CRITICAL, as ArduSub's any_failsafe_triggered)."""
+        """A failsafe holds the vehicle, its estimate is bad, its battery is low or its
+        enclosure leaks or is over a limit (HEARTBEAT system_status CRITICAL, as ArduSub's
+        any_failsafe_triggered, which counts failsafe.ekf)."""
         return (
             self.nav_latched
+            or self.ekf.bad
             or self.gcs_lost
             or self.pilot_lost
             or self.battery.level > BatteryLevel.NONE
@@ -411,7 +418,7 @@ class Failsafes:
         elif not silent and self.pilot_lost:
             self.pilot_lost = False
             events.append(FailsafeChange("pilot", False, "Manual control back"))
-        battery = self.battery.check(armed)
-        if battery is not None:
-            events.append(battery)
+        for change in (self.battery.check(armed), self.ekf.check()):
+            if change is not None:
+                events.append(change)
         return events + self.enclosure.check()

@@ -36,8 +36,8 @@ GROUPS: dict[int, tuple[str, ...]] = {
     mavlink.MAV_DATA_STREAM_RC_CHANNELS: ("SERVO_OUTPUT_RAW",),  # and RC_CHANNELS
     mavlink.MAV_DATA_STREAM_EXTRA1: ("ATTITUDE",),  # and SIMSTATE, AHRS2/3, PID_TUNING
     mavlink.MAV_DATA_STREAM_EXTRA2: ("VFR_HUD",),
-    # and AHRS, HWSTATUS, SYSTEM_TIME, RANGEFINDER, EKF_STATUS_REPORT, VIBRATION, ...
-    mavlink.MAV_DATA_STREAM_EXTRA3: ("BATTERY_STATUS",),
+    # and AHRS, HWSTATUS, SYSTEM_TIME, RANGEFINDER, VIBRATION, ...
+    mavlink.MAV_DATA_STREAM_EXTRA3: ("BATTERY_STATUS", "EKF_STATUS_REPORT"),
 }
 MAX_RATE_HZ = 50
 """The most a group may be asked for: ArduPilot's SRn_ stream-rate parameters stop at 50 Hz."""

@@ -31,6 +31,7 @@ from autopilot.core.depth_sensor import DepthSensor
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.frame import Frame
 from autopilot.core.mission import Mission, MissionLimits, interpret
+from autopilot.core.navigation import Navigator
 from autopilot.core.parameters import ParamSpec
 from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
@@ -61,6 +62,8 @@ class Onboard:
     missions: MissionService
     params: ParamService
     depth_sensor: DepthSensor
+    navigator: Navigator | None = None
+    """The estimator the controller flies on in sensor mode; None with the ideal pose."""
     home_item: bool = False
     """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
@@ -120,7 +123,8 @@ class Onboard:
             validate, system_id=sysid, on_change=stored, request_int=not home_item
         )
         frame = Frame(vehicle.frame_config)
-        owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, frame, commander)
+        owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, failsafes.ekf,
+                  frame, commander, commander.arming)  # fmt: skip
         params = ParamService.for_owners(
             (*owners, pilot, pilot.buttons, depth_sensor),
             system_id=sysid,
@@ -140,6 +144,7 @@ class Onboard:
             depth_sensor,
             home_item=home_item,
         )
+        failsafes.ekf.navigator_of = lambda: onboard.navigator
         missions.on_set_current = onboard.set_current_item
         missions.warn = onboard.warn
         if home_item:

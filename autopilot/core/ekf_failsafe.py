@@ -1,0 +1,149 @@
+"""The EKF failsafe and the EKF pre-arm check, as ArduSub's, on the navigation estimator's health.
+
+Sources: ArduSub/failsafe.cpp (failsafe_ekf_check), ArduSub/Parameters.cpp and config.h
+(FS_EKF_ACTION 0 disabled, 1 warn only, 2 disarm; FS_EKF_THRESH 0.8, "Strict" 0.6 to "Relaxed"
+1.0), AP_NavEKF3_Outputs.cpp (getVariances: the innovation test ratios the threshold is compared
+with), AP_Arming_Copter (the variance texts of the pre-arm check FS_EKF_THRESH also serves).
+
+Pure, judged in simulation time (the Navigator's ``t``), on ``Navigator.health()``:
+
+- Bad while the compass or the velocity test ratio (EKF_STATUS_REPORT's compass_variance and
+  velocity_variance) is at or over FS_EKF_THRESH, as ArduSub's check, or the estimate's
+  ``uncertainty`` is: an innovation ratio stays small while the uncertainty grows in a DVL
+  outage, and the navigation failsafe is to trip on that too (the heading, velocity and
+  horizontal position standard deviations over their NAV_*_ERR_MAX, on the same scale: 1 is
+  the limit of a usable estimate).
+- Bad for ``BAD_FOR_S`` without a good check in between trips it, once: "EKF bad" at WARNING
+  and, with FS_EKF_ACTION 2, a disarm. ArduSub says nothing at a trip within ``WARN_EVERY_S``
+  of its last warning (last_ekf_warn_ms); here such a trip says it at DEBUG, below what ground
+  stations show. One good check clears it, as ArduSub's; here with an INFO line.
+- FS_EKF_ACTION 0 clears it and judges nothing. ArduSub ships 0; here the default is 1 (warn),
+  since the estimator is in the loop and the ground station should hear that its estimate went
+  bad. Disarming (2) is the pilot's choice, as in ArduSub.
+- Without a Navigator (the ideal pose of ``sitl --nav ideal``, whose health is perfect) there
+  is nothing to judge.
+
+The pre-arm check (``arming_problem``) refuses while a test ratio or the uncertainty is at or
+over FS_EKF_THRESH, whatever FS_EKF_ACTION says, with ArduPilot's text ("EKF compass variance",
+..., AP_Arming_Copter's order; "EKF uncertainty" is this vehicle's).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from enum import IntEnum
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from autopilot.core.failsafe_change import FailsafeChange
+from autopilot.core.navigation import NavHealth, Navigator
+from autopilot.core.parameters import ParamSpec, apply_defaults, declare
+
+BAD_FOR_S = 2.0
+"""failsafe_ekf_check trips after this long bad ("Bad EKF for 2 solid seconds")."""
+WARN_EVERY_S = 20.0
+"""The trip's text is not repeated within this long (ArduSub's last_ekf_warn_ms)."""
+EKF_BAD_TEXT = "EKF bad"
+EKF_GOOD_TEXT = "EKF variances back under FS_EKF_THRESH"
+
+
+class EkfAction(IntEnum):
+    """FS_EKF_ACTION, ArduSub's values."""
+
+    DISABLED = 0
+    WARN = 1
+    DISARM = 2
+
+
+PARAMETERS = (
+    declare(
+        "FS_EKF_ACTION", EkfAction.WARN, 0, 2, "",
+        "on a bad navigation estimate for 2 s: 0 off, 1 warn, 2 disarm",
+        integer=True, field="action", convert=EkfAction,
+    ),
+    declare(
+        "FS_EKF_THRESH", 0.8, 0.6, 1.0, "",
+        "EKF test ratio and uncertainty judged bad (failsafe and pre-arm check)",
+        field="threshold",
+    ),
+)  # fmt: skip
+
+
+def no_navigator() -> Navigator | None:
+    return None
+
+
+class EkfFailsafe:
+    """ArduSub's failsafe_ekf_check and the EKF pre-arm check, on the vehicle's Navigator.
+
+    ``navigator_of`` gives the estimator in the loop, or None with the ideal pose; the vehicle
+    wires it to its own (``Onboard.navigator``)."""
+
+    def __init__(self) -> None:
+        self.action: EkfAction
+        self.threshold: float
+        apply_defaults(self)
+        self.navigator_of: Callable[[], Navigator | None] = no_navigator
+        self.bad = False
+        """The failsafe is in force (ArduSub's failsafe.ekf)."""
+        self._good_t = -math.inf
+        self._warned_t = -math.inf
+
+    def parameters(self) -> tuple[ParamSpec, ...]:
+        return PARAMETERS
+
+    def over(self, health: NavHealth) -> bool:
+        """A figure the failsafe looks at is at or over FS_EKF_THRESH."""
+        t = self.threshold
+        return (
+            not health.compass_variance < t
+            or not health.velocity_variance < t
+            or not health.uncertainty < t
+        )
+
+    def check(self) -> FailsafeChange | None:
+        """Trip or clear on the estimate now (None when nothing changes); armed or not, as
+        ArduSub's, which disarms only an armed vehicle."""
+        nav = self.navigator_of()
+        if nav is None or self.action is EkfAction.DISABLED:
+            self._good_t = math.inf if nav is None else nav.t
+            return self._clear()
+        t = nav.t
+        if not self.over(nav.health()):
+            self._good_t = t
+            return self._clear()
+        if not math.isfinite(self._good_t):
+            self._good_t = t
+        if self.bad or t < self._good_t + BAD_FOR_S:
+            return None
+        self.bad = True
+        if t < self._warned_t + WARN_EVERY_S:
+            return FailsafeChange("ekf", True, EKF_BAD_TEXT, mavlink.MAV_SEVERITY_DEBUG)
+        self._warned_t = t
+        return FailsafeChange("ekf", True, EKF_BAD_TEXT, mavlink.MAV_SEVERITY_WARNING)
+
+    def _clear(self) -> FailsafeChange | None:
+        if not self.bad:
+            return None
+        self.bad = False
+        return FailsafeChange("ekf", False, EKF_GOOD_TEXT)
+
+    def arming_problem(self) -> str | None:
+        """Why the estimate forbids arming (ArduPilot's text), or None."""
+        nav = self.navigator_of()
+        if nav is None:
+            return None
+        health = nav.health()
+        t = self.threshold
+        for what, ratio in (
+            ("compass", health.compass_variance),
+            ("position", health.pos_horiz_variance),
+            ("velocity", health.velocity_variance),
+            ("height", health.pos_vert_variance),
+        ):
+            if not ratio < t:
+                return f"EKF {what} variance"
+        if not health.uncertainty < t:
+            return f"EKF uncertainty {health.uncertainty:.2f} (FS_EKF_THRESH {t:g})"
+        return None
