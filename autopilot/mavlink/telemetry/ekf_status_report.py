@@ -1,5 +1,5 @@
-"""EKF_STATUS_REPORT (ardupilotmega): the navigation estimate's flags and innovation test ratios,
-as ArduPilot's EKF3 reports them (AP_NavEKF3_Outputs.cpp send_status_report).
+"""EKF_STATUS_REPORT: the navigation estimate's flags and innovation test ratios, as ArduPilot's
+EKF3 reports them (AP_NavEKF3_Outputs.cpp send_status_report; an ardupilotmega message).
 
 The variances are the test ratios of the last update of each kind (innovation over its gate,
 as EKF3's getVariances gives them; above 1 the reading was gated): velocity (the DVL),
