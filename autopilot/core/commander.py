@@ -261,8 +261,9 @@ class Commander:
         """React to a failsafe: a lost fix zeroes thrust (see reference); GCS and pilot loss
         act as their parameters say; a low or critical battery disarms or surfaces as
         BATT_FS_*_ACT say (ArduSub's handle_battery_failsafe; warn and none only announce); a
-        bad estimate disarms with FS_EKF_ACTION 2 (failsafe_ekf_check); a leak surfaces with FS_LEAK_ENABLE 2 (failsafe_leak_check). The internal pressure and
-        temperature only warn."""
+        bad estimate disarms with FS_EKF_ACTION 2 (failsafe_ekf_check); a leak surfaces with
+        FS_LEAK_ENABLE 2 (failsafe_leak_check). The internal pressure and temperature only
+        warn."""
         if not change.tripped:
             return
         if change.kind == "leak":

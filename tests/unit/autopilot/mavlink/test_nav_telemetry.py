@@ -76,7 +76,11 @@ def test_the_ideal_pose_is_a_perfect_external_source_while_fixes_come():
     v = vehicle()
     report = sent(v, "EKF_STATUS_REPORT")
     assert report.flags == IDEAL == ESTIMATE_GOOD
-    assert (report.velocity_variance, report.pos_horiz_variance, report.compass_variance) == (0, 0, 0)
+    assert (report.velocity_variance, report.pos_horiz_variance, report.compass_variance) == (
+        0,
+        0,
+        0,
+    )
     v.failsafes.check(5.0, False, 5.0)  # no fix for 5 s: the navigation failsafe's loss
     assert sent(v, "EKF_STATUS_REPORT").flags == 0
 
@@ -116,9 +120,13 @@ def test_a_depth_sensor_silent_5_s_times_the_vertical_position_out():
 def test_ekf_status_report_is_in_ardusubs_extra3_group():
     v = vehicle(started(1.0))
     assert v.streams.interval_us("EKF_STATUS_REPORT") == 1_000_000
-    request_data_stream(v, M.MAVLink_request_data_stream_message(1, 1, M.MAV_DATA_STREAM_EXTRA3, 3, 1))
+    request_data_stream(
+        v, M.MAVLink_request_data_stream_message(1, 1, M.MAV_DATA_STREAM_EXTRA3, 3, 1)
+    )
     assert v.streams.interval_us("EKF_STATUS_REPORT") == round(1e6 / 2.0)  # 3 Hz, 2 Hz wall cap
-    request_data_stream(v, M.MAVLink_request_data_stream_message(1, 1, M.MAV_DATA_STREAM_EXTRA3, 0, 0))
+    request_data_stream(
+        v, M.MAVLink_request_data_stream_message(1, 1, M.MAV_DATA_STREAM_EXTRA3, 0, 0)
+    )
     assert v.streams.interval_us("EKF_STATUS_REPORT") == -1
 
 
@@ -170,7 +178,9 @@ def test_sys_status_drops_the_depth_and_compass_bits_when_they_stop_and_the_imu_
     assert not healthy & M.MAV_SYS_STATUS_SENSOR_3D_MAG
     assert healthy & M.MAV_SYS_STATUS_SENSOR_3D_GYRO
     v.sim_t = nav.t + 1.0  # samples go on, the estimator has none of them
-    assert not sent(v, "SYS_STATUS").onboard_control_sensors_health & M.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    assert (
+        not sent(v, "SYS_STATUS").onboard_control_sensors_health & M.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    )
 
 
 def test_sys_status_with_the_ideal_pose_claims_no_imu_pressure_or_gps():
