@@ -5,7 +5,8 @@ Sources: ArduSub/failsafe.cpp (failsafe_ekf_check), ArduSub/Parameters.cpp and c
 1.0), AP_NavEKF3_Outputs.cpp (getVariances: the innovation test ratios the threshold is compared
 with), AP_Arming_Copter (the variance texts of the pre-arm check FS_EKF_THRESH also serves).
 
-Pure, judged in simulation time (the Navigator's ``t``), on ``Navigator.health()``:
+Pure, judged in simulation time (the Navigator's ``t``), every ``CHECK_PERIOD_S``, on
+``Navigator.health()``:
 
 - Bad while the compass or the velocity test ratio (EKF_STATUS_REPORT's compass_variance and
   velocity_variance) is at or over FS_EKF_THRESH, as ArduSub's check, or the estimate's
@@ -40,6 +41,11 @@ from autopilot.core.failsafe_change import FailsafeChange
 from autopilot.core.navigation import NavHealth, Navigator
 from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 
+CHECK_PERIOD_S = 0.1
+"""How often the estimate is judged: ArduSub's scheduler runs failsafe_ekf_check at 10 Hz (and
+the estimator's health costs a covariance sync, not to be paid every control tick)."""
+SLACK_S = 1e-9
+"""Float rounding of summed tick times."""
 BAD_FOR_S = 2.0
 """failsafe_ekf_check trips after this long bad ("Bad EKF for 2 solid seconds")."""
 WARN_EVERY_S = 20.0
@@ -89,6 +95,7 @@ class EkfFailsafe:
         """The failsafe is in force (ArduSub's failsafe.ekf)."""
         self._good_t = -math.inf
         self._warned_t = -math.inf
+        self._next_t = -math.inf
 
     def parameters(self) -> tuple[ParamSpec, ...]:
         return PARAMETERS
@@ -110,6 +117,9 @@ class EkfFailsafe:
             self._good_t = math.inf if nav is None else nav.t
             return self._clear()
         t = nav.t
+        if t < self._next_t:
+            return None
+        self._next_t = t + CHECK_PERIOD_S - SLACK_S
         if not self.over(nav.health()):
             self._good_t = t
             return self._clear()

@@ -13,7 +13,8 @@ the horizontal position are good: EKF_STATUS_REPORT's flags). With the ideal pos
 ideal``) the position and heading are the simulator's navigation fix: the magnetometer bit
 stands for its heading and the AHRS for the fix, both healthy while fixes arrive, and no IMU,
 pressure sensor or GPS is claimed. The pre-arm check is healthy while the checks ARMING_CHECK
-enables would let the vehicle arm, which is what MAVSDK's ``is_armable`` waits for. A vehicle
+enables would let the vehicle arm, and while armed (AP_Arming_Sub passes them then), which is
+what MAVSDK's ``is_armable`` waits for. A vehicle
 with a monitored battery (BATT_MONITOR not 0) has the battery sensor, healthy as in ArduPilot
 while readings come and no battery failsafe has tripped (nor the battery says it failed);
 voltage, current and charge left are its newest reading's, and UINT16_MAX, -1, -1 (not known)
@@ -109,7 +110,7 @@ def build(v: Onboard) -> mavlink.MAVLink_sys_status_message:
     healthy |= SENSORS_ALWAYS_HEALTHY | NO_FENCE_BREACH
     if filter_healthy(v):
         healthy |= AHRS
-    if v.commander.arming.problem() is None:
+    if v.commander.armed or v.commander.arming.problem() is None:
         healthy |= PREARM
     if v.vehicle.battery is not None and v.failsafes.battery.enabled:
         present |= BATTERY

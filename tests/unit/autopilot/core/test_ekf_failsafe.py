@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
-from autopilot.core.ekf_failsafe import BAD_FOR_S, EKF_BAD_TEXT, EkfAction
+from autopilot.core.ekf_failsafe import BAD_FOR_S, CHECK_PERIOD_S, EKF_BAD_TEXT, EkfAction
 from autopilot.mavlink.ground_station import GroundStationService
 from autopilot.mavlink.onboard import Onboard
 from auvlink.mavlink.statustext import TextAssembler
@@ -21,6 +21,12 @@ GOOD_HEADING_SD = 0.1
 """NAV_HDG_ERR_MAX's default: the heading's SD (a few mrad) far under it."""
 BAD_HEADING_SD = 0.001
 """NAV_HDG_ERR_MAX under the heading's SD: the uncertainty well over FS_EKF_THRESH."""
+ONE_CHECK = CHECK_PERIOD_S + H
+"""Long enough for the 10 Hz check to run once."""
+
+
+def within_a_check_of(t: float, when: float) -> bool:
+    return when - H / 2 <= t <= when + ONE_CHECK
 
 
 def flying(action: EkfAction = EkfAction.WARN):
@@ -50,11 +56,11 @@ def run(v: Onboard, until: float) -> list[tuple[float, object]]:
 def test_a_bad_estimate_trips_after_2_s_of_simulation_time_once_and_warns():
     v = flying()
     nav = v.navigator
-    good_t = nav.t
+    good_t = nav.t  # flying() checked it here
     nav.heading_sd_limit = BAD_HEADING_SD
     assert run(v, good_t + BAD_FOR_S - 2 * H) == []  # bad, not yet for 2 solid seconds
     ((t, change),) = run(v, good_t + BAD_FOR_S + 1.0)
-    assert t == pytest.approx(good_t + BAD_FOR_S, abs=1.5 * H)  # the tick at 2 s (float sums)
+    assert within_a_check_of(t, good_t + BAD_FOR_S)
     assert (change.kind, change.tripped, change.text) == ("ekf", True, EKF_BAD_TEXT)
     assert change.severity == M.MAV_SEVERITY_WARNING
     assert v.failsafes.ekf.bad and v.failsafes.in_force and "ekf" in v.failsafes.state
@@ -68,14 +74,14 @@ def test_one_good_check_restarts_the_2_s_and_a_good_estimate_clears_it():
     nav.heading_sd_limit = BAD_HEADING_SD
     run(v, nav.t + 1.5)
     nav.heading_sd_limit = GOOD_HEADING_SD
-    run(v, nav.t + H)  # one good check
+    run(v, nav.t + ONE_CHECK)  # one good check (at most ONE_CHECK before now)
     nav.heading_sd_limit = BAD_HEADING_SD
-    restarted = nav.t
-    assert run(v, restarted + 1.9) == []
-    ((t, _),) = run(v, restarted + 2.5)
-    assert t == pytest.approx(restarted + BAD_FOR_S, abs=1.5 * H)
+    restarted = nav.t - ONE_CHECK
+    assert run(v, restarted + BAD_FOR_S - H) == []
+    ((t, _),) = run(v, restarted + BAD_FOR_S + 2 * ONE_CHECK)
+    assert restarted + BAD_FOR_S - H / 2 <= t <= restarted + BAD_FOR_S + 2 * ONE_CHECK
     nav.heading_sd_limit = GOOD_HEADING_SD
-    ((_, cleared),) = run(v, nav.t + H)
+    ((_, cleared),) = run(v, nav.t + ONE_CHECK)
     assert not cleared.tripped and not v.failsafes.ekf.bad and not v.failsafes.in_force
 
 
