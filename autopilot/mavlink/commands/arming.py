@@ -1,8 +1,9 @@
 """MAV_CMD_COMPONENT_ARM_DISARM.
 
 param1 must be exactly 1 (arm) or 0 (disarm): NaN or 0.7 must not disarm a vehicle in flight
-(ArduPilot refuses them too). param2 21196 forces arming without a navigation fix, as
-ArduPilot's magic value skips its pre-arm checks. Arming gives back the thrusters the
+(ArduPilot refuses them too). Arming runs the pre-arm checks ARMING_CHECK enables
+(``autopilot.core.arming_checks``); param2 21196 forces it past them, as ArduPilot's magic
+value skips its pre-arm checks. Arming gives back the thrusters the
 monitor had dropped, as a restart of the vehicle would; the ground station hears it after
 the ack.
 """
@@ -23,9 +24,10 @@ if TYPE_CHECKING:
 
 
 def arm_disarm(v: Onboard, msg: mavlink.MAVLink_message) -> Reply:
-    """Arm (param1 exactly 1) or disarm (0); param2 21196 arms without a navigation fix and past
-    the battery check. Refused: any other param1, arming without a fresh fix or on a battery
-    below a failsafe threshold. Arming gives back the thrusters the monitor dropped."""
+    """Arm (param1 exactly 1) or disarm (0); param2 21196 arms past the pre-arm checks. Refused:
+    any other param1, and arming while a check ARMING_CHECK enables fails: no fresh fix, the
+    estimate's test ratios or uncertainty at or over FS_EKF_THRESH (`PreArm: EKF ...`), a
+    battery below a failsafe threshold. Arming gives back the thrusters the monitor dropped."""
     c = v.commander
     was_armed = c.armed
     if msg.param1 == 1.0:
