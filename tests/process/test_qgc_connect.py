@@ -42,9 +42,12 @@ QGC_SUB_PAGE_PARAMETERS = {
     # APMSafetyComponentSub.qml / APMSafetyComponentSummarySub.qml (QGC 4.x, 5.0) and
     # APMFlightSafetyComponentSub.qml / APMFailsafesComponentSummarySub.qml (5.x master)
     # read these with reportMissing; BATT_FS_LOW_ACT, BATT_LOW_VOLT, BATT_LOW_MAH without it.
-    # FS_EKF_ACTION and FS_EKF_THRESH come with the navigation work; ARMING_CHECK (reported
-    # missing by the 4.x/5.0 page, not by master's) belongs to the arming checks.
+    # ARMING_CHECK is reported missing by the 4.x/5.0 page (its Arming Checks bitmask, "all"
+    # first), not by master's.
     "FS_GCS_ENABLE": None,
+    "FS_EKF_ACTION": 1,
+    "FS_EKF_THRESH": None,
+    "ARMING_CHECK": 1,
     "FS_LEAK_ENABLE": 1,
     "LEAK1_PIN": -1,
     "LEAK1_LOGIC": 0,
