@@ -18,6 +18,10 @@ Pure, judged in simulation time (the Navigator's ``t``), every ``CHECK_PERIOD_S`
   and, with FS_EKF_ACTION 2, a disarm. ArduSub says nothing at a trip within ``WARN_EVERY_S``
   of its last warning (last_ekf_warn_ms); here such a trip says it at DEBUG, below what ground
   stations show. One good check clears it, as ArduSub's; here with an INFO line.
+- Judged while armed only, as ArduCopter's ekf_check (ArduSub's runs disarmed too): an
+  estimate still converging after the start is no failsafe, and the pre-arm check keeps a
+  vehicle from arming on it; without that every start in sensor mode said "EKF bad" to a
+  ground station that speaks it. A disarm clears it.
 - FS_EKF_ACTION 0 clears it and judges nothing. ArduSub ships 0; here the default is 1 (warn),
   since the estimator is in the loop and the ground station should hear that its estimate went
   bad. Disarming (2) is the pilot's choice, as in ArduSub.
@@ -109,11 +113,10 @@ class EkfFailsafe:
             or not health.uncertainty < t
         )
 
-    def check(self) -> FailsafeChange | None:
-        """Trip or clear on the estimate now (None when nothing changes); armed or not, as
-        ArduSub's, which disarms only an armed vehicle."""
+    def check(self, armed: bool) -> FailsafeChange | None:
+        """Trip or clear on the estimate now (None when nothing changes)."""
         nav = self.navigator_of()
-        if nav is None or self.action is EkfAction.DISABLED:
+        if nav is None or not armed or self.action is EkfAction.DISABLED:
             self._good_t = math.inf if nav is None else nav.t
             return self._clear()
         t = nav.t

@@ -418,7 +418,7 @@ class Failsafes:
         elif not silent and self.pilot_lost:
             self.pilot_lost = False
             events.append(FailsafeChange("pilot", False, "Manual control back"))
-        for change in (self.battery.check(armed), self.ekf.check()):
+        for change in (self.battery.check(armed), self.ekf.check(armed)):
             if change is not None:
                 events.append(change)
         return events + self.enclosure.check()

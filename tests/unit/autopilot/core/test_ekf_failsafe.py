@@ -110,7 +110,22 @@ def test_a_compass_test_ratio_over_the_threshold_is_bad_as_ardusubs_check():
 @pytest.mark.timeout(30)
 def test_the_ideal_pose_has_nothing_to_judge():
     v = Onboard.build(AUV)
-    assert v.failsafes.ekf.check() is None and v.failsafes.ekf.arming_problem() is None
+    assert v.failsafes.ekf.check(True) is None and v.failsafes.ekf.arming_problem() is None
+
+
+@pytest.mark.timeout(30)
+def test_a_disarmed_vehicle_is_not_judged_and_a_disarm_clears_the_failsafe():
+    v = flying()
+    v.commander.disarm()
+    v.navigator.heading_sd_limit = BAD_HEADING_SD
+    assert run(v, v.navigator.t + 3 * BAD_FOR_S) == []  # converging after a start: no alarm
+    v.failsafes.ekf.action = EkfAction.WARN
+    v.commander.armed = True
+    run(v, v.navigator.t + BAD_FOR_S + ONE_CHECK)
+    assert v.failsafes.ekf.bad
+    v.commander.disarm()
+    ((_, cleared),) = run(v, v.navigator.t + ONE_CHECK)
+    assert not cleared.tripped and not v.failsafes.in_force
 
 
 # --- pre-arm checks and ARMING_CHECK ----------------------------------------------------------
