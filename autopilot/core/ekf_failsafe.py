@@ -5,32 +5,27 @@ Sources: ArduSub/failsafe.cpp (failsafe_ekf_check), ArduSub/Parameters.cpp and c
 1.0), AP_NavEKF3_Outputs.cpp (getVariances: the innovation test ratios the threshold is compared
 with), AP_Arming_Copter (the variance texts of the pre-arm check FS_EKF_THRESH also serves).
 
-Pure, judged in simulation time (the Navigator's ``t``), every ``CHECK_PERIOD_S``, on
+Pure, judged in simulation time (the Navigator's ``t``) every ``CHECK_PERIOD_S``, on
 ``Navigator.health()``:
 
-- Bad while the compass or the velocity test ratio (EKF_STATUS_REPORT's compass_variance and
-  velocity_variance) is at or over FS_EKF_THRESH, as ArduSub's check, or the estimate's
-  ``uncertainty`` is: an innovation ratio stays small while the uncertainty grows in a DVL
-  outage, and the navigation failsafe is to trip on that too (the heading, velocity and
-  horizontal position standard deviations over their NAV_*_ERR_MAX, on the same scale: 1 is
-  the limit of a usable estimate).
-- Bad for ``BAD_FOR_S`` without a good check in between trips it, once: "EKF bad" at WARNING
-  and, with FS_EKF_ACTION 2, a disarm. ArduSub says nothing at a trip within ``WARN_EVERY_S``
-  of its last warning (last_ekf_warn_ms); here such a trip says it at DEBUG, below what ground
-  stations show. One good check clears it, as ArduSub's; here with an INFO line.
+- Bad while the compass or velocity test ratio (EKF_STATUS_REPORT's compass_variance and
+  velocity_variance, ArduSub's two) or the estimate's ``uncertainty`` is at or over
+  FS_EKF_THRESH. The uncertainty (heading, velocity and position SD over their NAV_*_ERR_MAX;
+  1 is the limit of a usable estimate) counts because a test ratio stays small while the
+  uncertainty grows in a DVL outage.
+- Bad for ``BAD_FOR_S`` with no good check in between trips it, once: "EKF bad" at WARNING
+  (at DEBUG within ``WARN_EVERY_S`` of the last warning, where ArduSub says nothing) and, with
+  FS_EKF_ACTION 2, a disarm. A good check clears it, with an INFO line.
 - Judged while armed only, as ArduCopter's ekf_check (ArduSub's runs disarmed too): an
-  estimate still converging after the start is no failsafe, and the pre-arm check keeps a
-  vehicle from arming on it; without that every start in sensor mode said "EKF bad" to a
-  ground station that speaks it. A disarm clears it.
-- FS_EKF_ACTION 0 clears it and judges nothing. ArduSub ships 0; here the default is 1 (warn),
-  since the estimator is in the loop and the ground station should hear that its estimate went
-  bad. Disarming (2) is the pilot's choice, as in ArduSub.
-- Without a Navigator (the ideal pose of ``sitl --nav ideal``, whose health is perfect) there
-  is nothing to judge.
+  estimate converging after the start is for the pre-arm check, not a failsafe a ground
+  station speaks aloud. A disarm clears it.
+- FS_EKF_ACTION 0 judges nothing. ArduSub ships 0; the default here is 1 (warn), as the
+  estimator is in the loop and the pilot should hear that it went bad.
+- Without a Navigator (the ideal pose, whose health is perfect) there is nothing to judge.
 
 The pre-arm check (``arming_problem``) refuses while a test ratio or the uncertainty is at or
-over FS_EKF_THRESH, whatever FS_EKF_ACTION says, with ArduPilot's text ("EKF compass variance",
-..., AP_Arming_Copter's order; "EKF uncertainty" is this vehicle's).
+over FS_EKF_THRESH, whatever FS_EKF_ACTION says, with ArduPilot's texts ("EKF compass
+variance", ..., in AP_Arming_Copter's order; "EKF uncertainty" is this vehicle's).
 """
 
 from __future__ import annotations
@@ -69,7 +64,7 @@ class EkfAction(IntEnum):
 PARAMETERS = (
     declare(
         "FS_EKF_ACTION", EkfAction.WARN, 0, 2, "",
-        "on a bad navigation estimate for 2 s: 0 off, 1 warn, 2 disarm",
+        "on a bad navigation estimate for 2 s while armed: 0 off, 1 warn, 2 disarm",
         integer=True, field="action", convert=EkfAction,
     ),
     declare(
