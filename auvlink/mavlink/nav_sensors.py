@@ -101,8 +101,11 @@ def decode_pressure(msg: mavlink.MAVLink_scaled_pressure2_message) -> tuple[floa
 
 
 def dvl_confidence(fom: float) -> int:
-    """The driver's confidence (%) from the DVL's figure of merit (its velocity SD, m/s)."""
-    return round(100.0 * (1.0 - min(FOM_MAX, max(0.0, fom)) / FOM_MAX))
+    """The driver's confidence (%) from the DVL's figure of merit (its velocity SD, m/s); at
+    least 1 below ``FOM_MAX``, since 0 says the ping has no lock."""
+    if not fom < FOM_MAX:
+        return 0
+    return max(1, round(100.0 * (1.0 - max(0.0, fom) / FOM_MAX)))
 
 
 def encode_dvl(reading: DvlReading, interval: float, fom: float):

@@ -51,12 +51,18 @@ def test_a_stale_compass_field_is_not_handed_on_as_a_measurement():
 def test_a_dvl_ping_is_its_velocity_times_its_interval(t, u, v, w, interval, fom):
     msg = wire(codec.encode_dvl(DvlReading(t, u, v, w), interval, fom))
     assert msg.get_type() == "VISION_POSITION_DELTA" and list(msg.angle_delta) == [0, 0, 0]
-    assert msg.confidence == pytest.approx(100 * (1 - min(fom, 0.4) / 0.4), abs=0.5)
+    scaled = 100 * (1 - min(fom, 0.4) / 0.4)
+    assert msg.confidence == (pytest.approx(scaled, abs=0.5) if scaled >= 1 or fom >= 0.4 else 1)
     got = codec.decode_dvl(msg)
     assert got.t == pytest.approx(t, abs=1e-6)
     # the delta is float32 and the interval whole microseconds
     assert (got.u, got.v, got.w) == pytest.approx((u, v, w), rel=1e-4, abs=1e-5)
     assert got.valid == (fom < 0.4)
+
+
+def test_a_barely_good_ping_still_has_lock_and_a_bad_one_has_none():
+    assert codec.dvl_confidence(0.399) == 1 and codec.dvl_confidence(0.4) == 0
+    assert codec.dvl_confidence(math.nan) == 0 and codec.dvl_confidence(0.0) == 100
 
 
 def test_a_dvl_ping_with_no_interval_is_refused_not_divided_by_zero():
