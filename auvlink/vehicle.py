@@ -1,5 +1,5 @@
 """Vehicle description: the paper's Table 2 plus what a real vehicle also has (thrusters, their
-ArduSub motor numbers, buoyancy, a battery).
+ArduSub motor numbers, buoyancy, a battery, navigation sensors).
 
 A vehicle file is TOML. Every field is checked on load and an error names the line and the
 field, so a typo in a vehicle file never turns into a silently different simulation.
@@ -111,6 +111,167 @@ class BatterySpec:
         return self.thruster_current * f * math.sqrt(f)
 
 
+Vector3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ImuSpec:
+    """The inertial unit, sampled at every simulator sample: body-frame (FRD) specific force and
+    angular rate, each with white noise of a density (per root hertz, so the per-sample SD is
+    density * sqrt(rate)), a turn-on bias and a bias random walk. The defaults are a
+    tactical-grade MEMS unit's order (gyro angle random walk 0.7 deg/rt-h, accelerometer 0.5
+    mg/rtHz) and equal the estimator's NAV_GYR_NSE, NAV_GBIAS_PNSE, NAV_ACC_NSE and
+    NAV_ABIAS_PNSE, so the filter's model is the truth's."""
+
+    gyro_noise: float = 2e-4
+    gyro_bias: Vector3 = (0.0, 0.0, 5e-4)
+    gyro_bias_walk: float = 1e-6
+    accel_noise: float = 0.005
+    accel_bias: Vector3 = (0.002, -0.002, 0.01)
+    accel_bias_walk: float = 1e-4
+
+
+@dataclass(frozen=True)
+class CompassSpec:
+    """The magnetometer: the earth's field (NED, gauss) seen in the body frame, plus a hard-iron
+    bias (body FRD, mGauss: what ArduPilot's COMPASS_OFS, added to the raw field, cancels at
+    -bias) and white noise per axis. The default field is Monterey Bay's magnitude and
+    inclination (0.48 G, 61 deg down) without declination, so the magnetic heading is the true
+    one; 2.3 mGauss of noise on its 0.23 G horizontal part is the estimator's NAV_MAG_NSE of
+    0.01 rad."""
+
+    rate: float = 50.0
+    earth_field: Vector3 = (0.23, 0.0, 0.42)
+    hard_iron: Vector3 = (25.0, -15.0, 40.0)
+    noise: float = 2.3
+
+
+@dataclass(frozen=True)
+class PressureSpec:
+    """The external pressure sensor (a Bar30's place): depth with white noise and an offset,
+    reported as the absolute pressure of water of ``specific_gravity`` (the autopilot's
+    BARO_SPEC_GRAV, 1.0 by default, turns it back into depth). Noise as NAV_DPTH_NSE."""
+
+    rate: float = 20.0
+    noise: float = 0.02
+    bias: float = 0.0
+    specific_gravity: float = 1.0
+    temperature: float = 15.0
+
+
+@dataclass(frozen=True)
+class DvlSpec:
+    """A Doppler velocity log like the Water Linked A50: body-frame velocity over the bottom
+    with white noise per axis (NAV_DVL_NSE) at about 5 Hz, bottom lock only between
+    ``min_altitude`` and ``max_altitude`` above the seafloor (the A50's 0.05 and 50 m); its
+    figure of merit ``fom`` (m/s, the reported velocity SD) gives the message's confidence."""
+
+    rate: float = 5.0
+    noise: float = 0.02
+    min_altitude: float = 0.05
+    max_altitude: float = 50.0
+    fom: float = 0.02
+    latency: float = 0.0
+
+
+@dataclass(frozen=True)
+class GpsSpec:
+    """A GPS receiver on the hull, with a fix only while its antenna is out of the water (depth
+    below ``max_depth``): horizontal white noise per axis (NAV_GPS_NSE), 5 Hz."""
+
+    rate: float = 5.0
+    noise: float = 2.0
+    max_depth: float = 0.3
+    hdop: float = 1.2
+    satellites: int = 10
+    latency: float = 0.0
+
+
+@dataclass(frozen=True)
+class UsblSpec:
+    """An acoustic positioner (Water Linked's Underwater GPS, a USBL): a transceiver on the
+    surface at the origin fixes the vehicle about once a second with noise per axis of
+    ``noise + range_noise * slant range`` (NAV_USBL_NSE, NAV_USBL_RNSE), delivered after the
+    acoustic travel time slant range / ``sound_speed`` plus ``processing`` s; with
+    ``outlier_probability`` a fix is off by ``outlier_size`` m in a random direction."""
+
+    rate: float = 1.0
+    noise: float = 0.5
+    range_noise: float = 0.01
+    sound_speed: float = 1500.0
+    processing: float = 0.1
+    outlier_probability: float = 0.01
+    outlier_size: float = 20.0
+
+
+@dataclass(frozen=True)
+class SensorsSpec:
+    """The navigation sensors (``[sensors.*]`` of the vehicle file) and the seafloor the DVL
+    sees (m below the surface; a scenario may set its own)."""
+
+    seafloor_depth: float = 80.0
+    imu: ImuSpec = field(default_factory=ImuSpec)
+    compass: CompassSpec = field(default_factory=CompassSpec)
+    pressure: PressureSpec = field(default_factory=PressureSpec)
+    dvl: DvlSpec = field(default_factory=DvlSpec)
+    gps: GpsSpec = field(default_factory=GpsSpec)
+    usbl: UsblSpec = field(default_factory=UsblSpec)
+
+
+SENSOR_LIMITS: dict[str, dict[str, tuple[float, float, str]]] = {
+    "imu": {
+        "gyro_noise": (0.0, 0.1, "rad/s/rtHz"),
+        "gyro_bias": (-0.5, 0.5, "rad/s"),
+        "gyro_bias_walk": (0.0, 0.01, "rad/s/rts"),
+        "accel_noise": (0.0, 1.0, "m/s^2/rtHz"),
+        "accel_bias": (-5.0, 5.0, "m/s^2"),
+        "accel_bias_walk": (0.0, 0.1, "m/s^2/rts"),
+    },
+    "compass": {
+        "rate": (0.1, 1000.0, "Hz"),
+        "earth_field": (-1.0, 1.0, "gauss"),
+        "hard_iron": (-2000.0, 2000.0, "mGauss"),
+        "noise": (0.0, 100.0, "mGauss"),
+    },
+    "pressure": {
+        "rate": (0.1, 1000.0, "Hz"),
+        "noise": (0.0, 5.0, "m"),
+        "bias": (-10.0, 10.0, "m"),
+        "specific_gravity": (0.9, 1.1, ""),
+        "temperature": (-5.0, 40.0, "degC"),
+    },
+    "dvl": {
+        "rate": (0.1, 100.0, "Hz"),
+        "noise": (0.0, 1.0, "m/s"),
+        "min_altitude": (0.0, 100.0, "m"),
+        "max_altitude": (0.1, 1000.0, "m"),
+        "fom": (0.0, 10.0, "m/s"),
+        "latency": (0.0, 2.0, "s"),
+    },
+    "gps": {
+        "rate": (0.1, 100.0, "Hz"),
+        "noise": (0.0, 100.0, "m"),
+        "max_depth": (0.0, 5.0, "m"),
+        "hdop": (0.1, 99.0, ""),
+        "satellites": (0.0, 64.0, ""),
+        "latency": (0.0, 2.0, "s"),
+    },
+    "usbl": {
+        "rate": (0.01, 10.0, "Hz"),
+        "noise": (0.0, 100.0, "m"),
+        "range_noise": (0.0, 0.2, "m/m"),
+        "sound_speed": (1400.0, 1600.0, "m/s"),
+        "processing": (0.0, 5.0, "s"),
+        "outlier_probability": (0.0, 1.0, ""),
+        "outlier_size": (0.0, 10_000.0, "m"),
+    },
+}
+"""Bounds of each ``[sensors.NAME]`` field (inclusive): past them a value is a typo or no
+sensor's. Three-element fields are vectors (body FRD, or NED for the earth's field)."""
+SEAFLOOR_LIMITS = (0.0, 12_000.0)
+"""Metres: from the surface to the deepest trench."""
+
+
 @dataclass(frozen=True)
 class VehicleParams:
     """Rigid-body and hydrodynamic parameters of the 4-DOF model (surge, sway, heave, yaw)."""
@@ -132,6 +293,8 @@ class VehicleParams:
     frame: str | None = None
     """ArduSub frame whose motor numbers the thrusters carry (``motor_frames.FRAMES``)."""
     battery: BatterySpec | None = None
+    sensors: SensorsSpec = field(default_factory=lambda: SensorsSpec())
+    """The navigation sensors the simulator models (sitl/nav_sensors/)."""
     source: str = "<built-in>"
     extras: dict = field(default_factory=dict, compare=False)
     text: str = field(default="", compare=False, repr=False)
@@ -222,6 +385,7 @@ def parse_vehicle(text: str, source: str = "<string>") -> VehicleParams:
 
 _TOP_KEYS = {
     "name", "mass", "damping", "thrusters", "thruster", "simulation", "limits", "battery",
+    "sensors",
 }  # fmt: skip
 
 
@@ -256,6 +420,7 @@ def _from_doc(doc: dict, source: str) -> VehicleParams:
     )
     _distinct_motors(thrusters, frame)
     battery = _battery(doc["battery"], thrusters) if "battery" in doc else None
+    sensors = _sensors(doc["sensors"]) if "sensors" in doc else SensorsSpec()
     sim = doc.get("simulation", {})
     rate = _number(sim, "physics_rate", "simulation", default=400.0)
     buoy = _number(sim, "net_buoyancy", "simulation", default=0.0)
@@ -277,6 +442,7 @@ def _from_doc(doc: dict, source: str) -> VehicleParams:
         max_depth=max_depth,
         frame=frame,
         battery=battery,
+        sensors=sensors,
         source=source,
     )
 
@@ -398,6 +564,74 @@ def _battery(table: object, thrusters: tuple[Thruster, ...]) -> BatterySpec:
             "battery.internal_resistance",
         )
     return spec
+
+
+def _sensors(table: object) -> SensorsSpec:
+    """The ``[sensors]`` section: each sensor's table checked against SENSOR_LIMITS; a missing
+    field keeps the SensorsSpec default."""
+    if not isinstance(table, dict):
+        raise VehicleFileError("sensors must be a table", "sensors")
+    _no_extra(table, {"seafloor_depth", *SENSOR_LIMITS}, "sensors")
+    base = SensorsSpec()
+    depth = _number(table, "seafloor_depth", "sensors", default=base.seafloor_depth)
+    low, high = SEAFLOOR_LIMITS
+    if not (math.isfinite(depth) and low < depth <= high):
+        raise VehicleFileError(
+            f"sensors.seafloor_depth must be above {low:g} and at most {high:g} m, got {depth!r}",
+            "sensors.seafloor_depth",
+        )
+    specs = {name: _sensor(table, name, getattr(base, name)) for name in SENSOR_LIMITS}
+    dvl = specs["dvl"]
+    if not dvl.min_altitude < dvl.max_altitude:
+        raise VehicleFileError(
+            f"sensors.dvl.min_altitude must be below max_altitude, got {dvl.min_altitude:g} "
+            f">= {dvl.max_altitude:g} m",
+            "sensors.dvl.min_altitude",
+        )
+    return SensorsSpec(seafloor_depth=depth, **specs)
+
+
+def _sensor(sensors: dict, name: str, default):
+    """One sensor's table, every field within its SENSOR_LIMITS."""
+    where = f"sensors.{name}"
+    table = sensors.get(name, {})
+    if not isinstance(table, dict):
+        raise VehicleFileError(f"{where} must be a table", where)
+    limits = SENSOR_LIMITS[name]
+    _no_extra(table, limits, where)
+    values = {}
+    for key, (low, high, units) in limits.items():
+        field_name = f"{where}.{key}"
+        current = getattr(default, key)
+        if key not in table:
+            continue
+        raw = table[key]
+        if isinstance(current, tuple):
+            if not isinstance(raw, list) or len(raw) != 3:
+                raise VehicleFileError(f"{field_name} must be three numbers [x, y, z]", field_name)
+            values[key] = tuple(_bounded(field_name, v, low, high, units) for v in raw)
+        elif isinstance(current, int):
+            value = _bounded(field_name, raw, low, high, units)
+            if not isinstance(raw, int):
+                raise VehicleFileError(
+                    f"{field_name} must be a whole number, got {raw!r}", field_name
+                )
+            values[key] = int(value)
+        else:
+            values[key] = _bounded(field_name, raw, low, high, units)
+    return replace(default, **values)
+
+
+def _bounded(field_name: str, value: object, low: float, high: float, units: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise VehicleFileError(f"{field_name} must be a number, got {value!r}", field_name)
+    if not (math.isfinite(value) and low <= value <= high):
+        raise VehicleFileError(
+            f"{field_name} must be from {low:g} to {high:g}{' ' + units if units else ''}, "
+            f"got {value!r}",
+            field_name,
+        )
+    return float(value)
 
 
 def _thruster(index: int, t: dict, default_max: float, frame: str | None) -> Thruster:

@@ -26,6 +26,9 @@ from dataclasses import dataclass
 from auvlink.geo import wrap_angle
 from auvlink.vehicle import VehicleParams
 
+GRAVITY = 9.80665
+"""m/s^2, standard gravity: what an accelerometer at rest reads, upwards (z = -g in FRD)."""
+
 
 @dataclass(slots=True)
 class VehicleState:
@@ -186,6 +189,21 @@ class VehicleModel:
         self._tau = (X, Y, Z, N)
         self._s = (x, y, z, p, u, v, w, r)
         self._steps += n
+
+    def specific_force(self) -> tuple[float, float, float]:
+        """What an accelerometer at the origin of the body frame reads now (m/s^2, body FRD):
+        the acceleration over ground less gravity, with roll = pitch = 0. The state's velocity
+        is in the rotating body frame, so the acceleration is (u' - r v, v' + r u, w'); at rest
+        the reading is (0, 0, -g). Evaluated at the state, the thrust and the current in force
+        (one call of the model's derivative)."""
+        _, _, _, p, u, v, w, r = self._s
+        X, Y, Z, N = self._tau
+        ex, ey, ez, en = self.external_force
+        cur = None if self.current == (0.0, 0.0, 0.0) else self.current
+        _, _, _, _, du, dv, dw, _ = self._derivative(
+            p, u, v, w, r, X + ex, Y + ey, Z + ez - self.params.net_buoyancy, N + en, cur
+        )
+        return (du - r * v, dv + r * u, dw - GRAVITY)
 
     def kinetic_energy(self) -> float:
         """Kinetic energy of body-frame motion (added mass included); Coriolis terms keep it."""
