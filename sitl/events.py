@@ -1,5 +1,6 @@
-"""Timed events that change the simulated world: currents, parameters, faults of sensors,
-thrusters, the battery, the link and the electronics enclosure.
+"""Timed events that change the simulated world: currents, parameters, faults of sensors (the
+ideal fix's and the navigation sensors'), thrusters, the battery, the link and the electronics
+enclosure.
 
 Events are frozen data; an ``EventPlayer`` makes them happen. Two kinds:
 - instant events act once on the world the player drives (``apply``): a parameter change, a
@@ -9,13 +10,15 @@ Events are frozen data; an ``EventPlayer`` makes them happen. Two kinds:
   add up to (``contribute``) whenever that set changes, or at every update while a current
   varies in time: currents add up (the latest constant ``OceanCurrent`` is the base, sinusoids
   and gusts add to it), and so does an enclosure's heat, while for a thruster's efficiency,
-  the navigation bias, a battery fault and each direction of the link the latest event in
-  force wins, and when it ends the one before it (if still in force) is back. A leak wets the
-  detector while any is in force.
+  the navigation bias, a compass bias step, the USBL's outliers, a battery fault and each
+  direction of the link the latest event in force wins, and when it ends the one before it (if
+  still in force) is back. A leak wets the detector, and a DVL lock loss, a GPS loss or a USBL
+  dropout silences its sensor, while any is in force; IMU bias drifts add up.
 
 The same player drives the in-process runner (sitl/closed_loop.py) and the ``sitl`` process
 (scenarios load into it, sitl/scenario.py): each step, ``update(t, armed)`` with the simulation
-time, then ``measure(state)`` for the navigation fix (``None`` during a dropout), and the two
+time, then ``measure(state)`` for the navigation fix (``None`` during a dropout), the
+``nav_faults`` the navigation sensors read (sitl/nav_sensors/, ``--nav sensors``), and the two
 ``LinkImpairment`` queues for what crosses the simulator link.
 """
 
@@ -33,6 +36,7 @@ from sitl.battery import Battery
 from sitl.dynamics import VehicleModel, VehicleState
 from sitl.enclosure import Enclosure
 from sitl.link_impairment import PERFECT, LinkImpairment, LinkSettings
+from sitl.nav_sensors.faults import NavFaults
 from sitl.sensors import NavSensor
 
 TimeBase = Literal["armed", "simulation"]
@@ -161,13 +165,97 @@ class NavBias:
 
 @dataclass(frozen=True)
 class NavDropout:
-    """No navigation fix at all for ``duration`` seconds (``None``: never again)."""
+    """No navigation fix at all for ``duration`` seconds (``None``: never again); with the
+    navigation sensors, no aiding sensor (pressure, DVL, GPS, USBL), the IMU still running."""
 
     t: float
     duration: float | None = None
 
     def contribute(self, effects: Effects, elapsed: float) -> None:
         effects.dropout = True
+        effects.nav.aiding_lost = True
+
+
+@dataclass(frozen=True)
+class DvlLockLoss:
+    """The DVL loses bottom lock (a soft bottom, a steep slope, bubbles) for ``duration``."""
+
+    t: float
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.nav.dvl_lock_lost = True
+
+
+@dataclass(frozen=True)
+class CompassBias:
+    """A step of the compass's hard-iron bias (mGauss, body FRD): a magnetised tool, a battery
+    swapped, a thruster's field."""
+
+    t: float
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.nav.compass_bias = (self.x, self.y, self.z)
+
+
+@dataclass(frozen=True)
+class GpsLoss:
+    """No GPS fix even at the surface (a flooded antenna, a jammed receiver)."""
+
+    t: float
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.nav.gps_lost = True
+
+
+@dataclass(frozen=True)
+class UsblOutliers:
+    """USBL fixes off by ``size`` m (None: the vehicle's outlier_size) with ``probability``:
+    multipath off the surface or a hull."""
+
+    t: float
+    probability: float
+    size: float | None = None
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.nav.usbl_outlier_probability = self.probability
+        effects.nav.usbl_outlier_size = self.size
+
+
+@dataclass(frozen=True)
+class UsblDropout:
+    """No USBL fix (the acoustic path shadowed, the transceiver down)."""
+
+    t: float
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        effects.nav.usbl_lost = True
+
+
+@dataclass(frozen=True)
+class ImuBiasDrift:
+    """The IMU's biases drift: ``gyro`` (rad/s per s) and ``accel`` (m/s^2 per s), body FRD,
+    grow from the event's time on; the drift is gone when it ends (a recalibrated unit)."""
+
+    t: float
+    gyro: Vector3 = (0.0, 0.0, 0.0)
+    accel: Vector3 = (0.0, 0.0, 0.0)
+    duration: float | None = None
+
+    def contribute(self, effects: Effects, elapsed: float) -> None:
+        nav = effects.nav
+        g, a = self.gyro, self.accel
+        gx, gy, gz = nav.gyro_drift
+        ax, ay, az = nav.accel_drift
+        nav.gyro_drift = (gx + g[0] * elapsed, gy + g[1] * elapsed, gz + g[2] * elapsed)
+        nav.accel_drift = (ax + a[0] * elapsed, ay + a[1] * elapsed, az + a[2] * elapsed)
 
 
 @dataclass(frozen=True)
@@ -279,7 +367,8 @@ class EnclosureOverheat:
 InstantEvent = ParameterScale | Displacement | PositionNoise | BatteryDrain
 LastingEvent = (
     OceanCurrent | CurrentSinusoid | CurrentGust | NavBias | NavDropout | ThrusterFault
-    | LinkFault | BatteryFault | Leak | EnclosureOverheat
+    | LinkFault | BatteryFault | Leak | EnclosureOverheat | DvlLockLoss | CompassBias | GpsLoss
+    | UsblOutliers | UsblDropout | ImuBiasDrift
 )  # fmt: skip
 Event = InstantEvent | LastingEvent
 _INSTANT = (ParameterScale, Displacement, PositionNoise, BatteryDrain)
@@ -320,6 +409,8 @@ class Effects:
     leak: bool = False
     enclosure_heat: float = 0.0
     """degC over ambient in the electronics enclosure (EnclosureOverheat)."""
+    nav: NavFaults = field(default_factory=NavFaults)
+    """The navigation sensors' faults."""
 
     def __post_init__(self) -> None:
         if not self.efficiency:
@@ -375,6 +466,8 @@ class EventPlayer:
         self.time_base = time_base
         self.armed_at: float | None = None
         self.faults = SensorFaults()
+        self.nav_faults = NavFaults()
+        """The navigation sensors' faults in force (the object NavSensors reads)."""
         self.link_to_autopilot: LinkImpairment = LinkImpairment(random.Random(rng.getrandbits(64)))
         self.link_from_autopilot: LinkImpairment = LinkImpairment(
             random.Random(rng.getrandbits(64))
@@ -450,8 +543,11 @@ class EventPlayer:
             self.battery.set_fault(*fx.battery_fault)
         self.enclosure.wet = fx.leak
         self.enclosure.heat = fx.enclosure_heat
+        nav = self.nav_faults
+        for name in NavFaults.__slots__:
+            setattr(nav, name, getattr(fx.nav, name))
         self._varying = any(
-            isinstance(e, CurrentSinusoid)
+            isinstance(e, CurrentSinusoid | ImuBiasDrift)
             or (isinstance(e, EnclosureOverheat) and e.ramping(now - e.t))
             for e in self._active
         )

@@ -6,6 +6,7 @@ event and the field, so a typo never turns into a silently different experiment:
     name = "paper-robustness"         # optional, default: the file's stem
     description = "..."               # optional
     time_base = "armed"               # optional: "armed" (default) or "simulation"
+    seafloor_depth = 40.0             # optional, m: the DVL's bottom (default: the vehicle's)
 
     [[event]]
     at = 0.0                          # s, >= 0, on the time base's clock
@@ -42,8 +43,23 @@ for the rest of the run:
 - ``enclosure-overheat``: ``rise`` (degC, > 0, required), ``ramp`` (s, >= 0: how long the rise
   takes, 0 a step); ``duration``. The enclosure's air warms, and its sealed pressure with it.
 
-When lasting events overlap, currents and enclosure heat add up; for a thruster, the navigation
-bias, the battery and each direction of the link the latest in force wins. The bundled
+Faults of the navigation sensors (``sitl --nav sensors``; ``nav-noise`` and ``nav-bias`` act on
+the ideal fix of ``--nav ideal``, ``nav-dropout`` on both):
+
+- ``dvl-lock-loss``: ``duration``. The DVL reports no bottom lock.
+- ``compass-bias``: ``x``, ``y``, ``z`` (mGauss, body FRD, at least one not 0); ``duration``. Added
+  to the compass's hard-iron bias.
+- ``gps-loss``: ``duration``. No GPS fix even at the surface (under water there is none anyway).
+- ``usbl-outliers``: ``probability`` (0..1, required), ``size`` (m, > 0; default the vehicle's
+  outlier_size); ``duration``. That share of the acoustic fixes is off by ``size``.
+- ``usbl-dropout``: ``duration``. No acoustic fix.
+- ``imu-bias-drift``: ``gyro_x_deg``, ``gyro_y_deg``, ``gyro_z_deg`` (deg/s gained per second)
+  and ``accel_x``, ``accel_y``, ``accel_z`` (m/s^2 gained per second), body FRD, at least one
+  not 0; ``duration``. The biases grow from the event's time until it ends.
+
+When lasting events overlap, currents, enclosure heat and IMU drifts add up; for a thruster,
+the navigation bias, the compass bias, the USBL's outliers, the battery and each direction of
+the link the latest in force wins. The bundled
 sitl/scenarios/example.toml shows every type with comments.
 """
 
@@ -59,16 +75,20 @@ from typing import get_args
 
 from auvlink.files import read_user_text
 from auvlink.toml_lines import TomlLines
-from auvlink.vehicle import VehicleParams
+from auvlink.vehicle import SEAFLOOR_LIMITS, VehicleParams
 from sitl.events import (
     BATTERY_EVENTS,
     BatteryDrain,
     BatteryFault,
+    CompassBias,
     CurrentGust,
     CurrentSinusoid,
     Displacement,
+    DvlLockLoss,
     EnclosureOverheat,
     Event,
+    GpsLoss,
+    ImuBiasDrift,
     Leak,
     LinkDirection,
     LinkFault,
@@ -79,6 +99,8 @@ from sitl.events import (
     PositionNoise,
     ThrusterFault,
     TimeBase,
+    UsblDropout,
+    UsblOutliers,
     Vector3,
 )
 from sitl.link_impairment import LinkSettings
@@ -97,6 +119,8 @@ class Scenario:
     time_base: TimeBase
     events: tuple[Event, ...]
     source: str = "<string>"
+    seafloor_depth: float | None = None
+    """m below the surface, for the DVL; None: the vehicle file's."""
     text: str = field(default="", compare=False, repr=False)
     """The scenario file as read, for the record of a run (MCAP metadata)."""
 
@@ -136,7 +160,7 @@ def parse_scenario(
     where = TomlLines(text)
     try:
         default_name = Path(source.removeprefix("bundled:")).name.removesuffix(".toml")
-        name, description, time_base = _header(doc, default_name)
+        name, description, time_base, seafloor = _header(doc, default_name)
     except _FieldError as exc:
         line = where.top_level(exc.field)
         raise ScenarioError(f"{_at(source, line)}field {exc.field}: {exc.problem}") from None
@@ -164,7 +188,7 @@ def parse_scenario(
                 f"{_at(source, line)}{what}, field {exc.field}: {exc.problem}"
             ) from None
     ordered = tuple(sorted(events, key=lambda e: e.t))
-    return Scenario(name, description, time_base, ordered, source, text)
+    return Scenario(name, description, time_base, ordered, source, text, seafloor)
 
 
 def _at(source: str, line: int | None) -> str:
@@ -178,10 +202,13 @@ class _FieldError(Exception):
         self.problem = problem
 
 
-def _header(doc: dict, default_name: str) -> tuple[str, str, TimeBase]:
+_HEADER_KEYS = ("name", "description", "time_base", "seafloor_depth", "event")
+
+
+def _header(doc: dict, default_name: str) -> tuple[str, str, TimeBase, float | None]:
     for key in doc:
-        if key not in ("name", "description", "time_base", "event"):
-            raise _FieldError(key, "unknown (name, description, time_base, event)")
+        if key not in _HEADER_KEYS:
+            raise _FieldError(key, f"unknown ({', '.join(_HEADER_KEYS)})")
     name = doc.get("name", default_name)
     if not isinstance(name, str) or not name:
         raise _FieldError("name", f"must be a non-empty string, got {name!r}")
@@ -191,7 +218,15 @@ def _header(doc: dict, default_name: str) -> tuple[str, str, TimeBase]:
     time_base = doc.get("time_base", "armed")
     if time_base not in get_args(TimeBase):
         raise _FieldError("time_base", f"must be 'armed' or 'simulation', got {time_base!r}")
-    return name, description, time_base
+    seafloor = None
+    if "seafloor_depth" in doc:
+        seafloor = _finite("seafloor_depth", doc["seafloor_depth"])
+        low, high = SEAFLOOR_LIMITS
+        if not low < seafloor <= high:
+            raise _FieldError(
+                "seafloor_depth", f"must be above {low:g} and at most {high:g} m, got {seafloor:g}"
+            )
+    return name, description, time_base, seafloor
 
 
 class _Table:
@@ -402,6 +437,43 @@ def _overheat(e: _Table, t: float, names) -> EnclosureOverheat:
     return EnclosureOverheat(t, rise, e.number("ramp", low=0.0), e.duration())
 
 
+def _dvl_lock_loss(e: _Table, t: float, names) -> DvlLockLoss:
+    return DvlLockLoss(t, e.duration())
+
+
+def _compass_bias(e: _Table, t: float, names) -> CompassBias:
+    x, y, z = (e.number(k, low=-COMPASS_BIAS_MAX_MG, high=COMPASS_BIAS_MAX_MG) for k in "xyz")
+    if not (x or y or z):
+        raise _FieldError("x", "give x, y or z (mGauss) other than 0")
+    return CompassBias(t, x, y, z, e.duration())
+
+
+def _gps_loss(e: _Table, t: float, names) -> GpsLoss:
+    return GpsLoss(t, e.duration())
+
+
+def _usbl_outliers(e: _Table, t: float, names) -> UsblOutliers:
+    if not e.has("probability"):
+        raise _FieldError("probability", "is missing (the share of fixes that are outliers)")
+    probability = e.number("probability", low=0.0, high=1.0)
+    size = e.required("size", low=0.0, above_low=True) if e.has("size") else None
+    return UsblOutliers(t, probability, size, e.duration())
+
+
+def _usbl_dropout(e: _Table, t: float, names) -> UsblDropout:
+    return UsblDropout(t, e.duration())
+
+
+def _imu_drift(e: _Table, t: float, names) -> ImuBiasDrift:
+    gyro = tuple(math.radians(e.number(f"gyro_{k}_deg")) for k in "xyz")
+    accel = tuple(e.number(f"accel_{k}") for k in "xyz")
+    if not any(gyro + accel):
+        raise _FieldError("gyro_z_deg", "give a gyro_*_deg or accel_* drift other than 0")
+    return ImuBiasDrift(t, gyro, accel, e.duration())  # type: ignore[arg-type]
+
+
+COMPASS_BIAS_MAX_MG = 2000.0
+"""A compass bias step larger than this (four times the earth's field) is a typo."""
 HEAT_RISE_MAX_C = 500.0
 """More heat than this in an enclosure is a typo (its electronics are long gone)."""
 
@@ -420,6 +492,12 @@ _PARSERS: dict[str, Callable[[_Table, float, tuple[str, ...] | None], Event]] = 
     "battery-fault": _battery_fault,
     "leak": _leak,
     "enclosure-overheat": _overheat,
+    "dvl-lock-loss": _dvl_lock_loss,
+    "compass-bias": _compass_bias,
+    "gps-loss": _gps_loss,
+    "usbl-outliers": _usbl_outliers,
+    "usbl-dropout": _usbl_dropout,
+    "imu-bias-drift": _imu_drift,
 }
 EVENT_TYPES = tuple(_PARSERS)
 """The ``type`` names a scenario file may use."""
