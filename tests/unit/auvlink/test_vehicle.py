@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 import auvlink
-from auvlink.vehicle import VehicleFileError, load_vehicle, parse_vehicle
+from auvlink.vehicle import SensorsSpec, VehicleFileError, load_vehicle, parse_vehicle
 
 GOOD = """
 name = "test"
@@ -246,3 +246,49 @@ def test_battery_is_optional_and_its_curve_runs_empty_nominal_full():
     assert b.open_circuit_voltage(1.0) == pytest.approx(b.full_voltage)
     assert b.thruster_draw(1.0) == b.thruster_current
     assert b.thruster_draw(-0.25) == pytest.approx(b.thruster_current * 0.125)
+
+
+def test_the_bundled_sensors_are_the_defaults_a_file_without_them_gets():
+    assert load_vehicle("auv").sensors == SensorsSpec()
+    assert parse_vehicle(GOOD).sensors == SensorsSpec()
+
+
+def test_a_sensors_table_may_give_some_fields_and_keeps_the_rest():
+    text = GOOD + "[sensors]\nseafloor_depth = 30.0\n[sensors.dvl]\nmax_altitude = 25\n"
+    s = parse_vehicle(text).sensors
+    assert s.seafloor_depth == 30.0 and s.dvl.max_altitude == 25.0
+    assert s.dvl.min_altitude == SensorsSpec().dvl.min_altitude and s.imu == SensorsSpec().imu
+
+
+@pytest.mark.parametrize(
+    ("edit", "field", "words"),
+    [
+        (("noise = 0.02                   # m/s per axis", "noise = -0.02"), "sensors.dvl.noise",
+         "from 0 to 1 m/s"),
+        (("min_altitude = 0.05", "min_altitude = 60.0"), "sensors.dvl.min_altitude",
+         "below max_altitude"),
+        (("hard_iron = [25.0, -15.0, 40.0]", "hard_iron = [25.0, -15.0]"),
+         "sensors.compass.hard_iron", "three numbers"),
+        (("hard_iron = [25.0, -15.0, 40.0]", "hard_iron = [25.0, -15.0, nan]"),
+         "sensors.compass.hard_iron", "-2000 to 2000 mGauss"),
+        (("satellites = 10", "satellites = 10.5"), "sensors.gps.satellites", "whole number"),
+        (("rate = 1.0                     # Hz", "rate = 0.0"), "sensors.usbl.rate", "from 0.01"),
+        (("sound_speed = 1500.0", 'sound_speed = "fast"'), "sensors.usbl.sound_speed",
+         "a number"),
+        (("seafloor_depth = 80.0", "seafloor_depth = 0.0"), "sensors.seafloor_depth",
+         "above 0"),
+        (("[sensors.gps]", "[sensors.gps]\nantenna = 1"), "sensors.gps.antenna", "unknown field"),
+        (("[sensors.gps]", "[sensors.sonar]\n[sensors.gps]"), "sensors.sonar", "unknown field"),
+    ],
+)  # fmt: skip
+def test_a_bad_sensor_field_is_refused_with_its_line_and_field(edit, field, words):
+    old, new = edit
+    assert old in AUV_TEXT
+    text = AUV_TEXT.replace(old, new, 1)
+    with pytest.raises(VehicleFileError) as err:
+        parse_vehicle(text, source="bad.toml")
+    message = str(err.value)
+    needle = next(n for n in new.splitlines() if field.rsplit(".", 1)[-1] in n)
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if s.startswith(needle))
+    assert message.startswith(f"bad.toml:{line}: "), message
+    assert field in message and words in message, message

@@ -7,7 +7,7 @@ import pytest
 
 from auvlink.geo import wrap_angle
 from auvlink.vehicle import Damping, load_vehicle
-from sitl.dynamics import VehicleModel, VehicleState
+from sitl.dynamics import GRAVITY, VehicleModel, VehicleState
 
 AUV = load_vehicle("auv")
 MOVING = VehicleState(0.0, 0.0, 0.0, 0.0, 0.3, 0.8, -0.5, 0.4, 0.6)
@@ -124,3 +124,33 @@ def test_wrap_angle_lands_in_minus_pi_to_pi(a):
     w = wrap_angle(a)
     assert -math.pi < w <= math.pi
     assert math.cos(w) == pytest.approx(math.cos(a)) and math.sin(w) == pytest.approx(math.sin(a))
+
+
+def test_the_specific_force_is_the_acceleration_over_ground_less_gravity():
+    """Against a central difference of the earth-frame velocity, rotated into the body frame,
+    in a turn with a current (the rotating frame's terms and the current's both count)."""
+    model = VehicleModel(AUV, VehicleState(0.0, 0.0, 0.0, 5.0, 0.3, 0.8, 0.2, 0.1, 0.15))
+    model.current = (0.2, -0.1, 0.05)
+    model.command_thrust([60.0, -20.0, 40.0, 10.0, 30.0, 30.0, 20.0, 20.0])
+    model.advance(1.0)
+
+    def earth_velocity(s):
+        c, n = math.cos(s.psi), math.sin(s.psi)
+        return (s.u * c - s.v * n, s.u * n + s.v * c, s.w)
+
+    before = earth_velocity(model.state)
+    model.step()
+    fx, fy, fz = model.specific_force()
+    psi = model.state.psi
+    model.step()
+    after = earth_velocity(model.state)
+    h2 = 2.0 * model.h
+    an, ae, ad = ((a - b) / h2 for a, b in zip(after, before, strict=True))
+    c, n = math.cos(psi), math.sin(psi)
+    assert fx == pytest.approx(an * c + ae * n, abs=1e-4)
+    assert fy == pytest.approx(-an * n + ae * c, abs=1e-4)
+    assert fz == pytest.approx(ad - GRAVITY, abs=1e-4)
+
+
+def test_at_rest_the_specific_force_is_minus_g():
+    assert VehicleModel(AUV).specific_force() == (0.0, 0.0, -GRAVITY)
