@@ -188,7 +188,9 @@ def parse_scenario(
                 f"{_at(source, line)}{what}, field {exc.field}: {exc.problem}"
             ) from None
     ordered = tuple(sorted(events, key=lambda e: e.t))
-    return Scenario(name, description, time_base, ordered, source, text, seafloor)
+    return Scenario(
+        name, description, time_base, ordered, source, seafloor_depth=seafloor, text=text
+    )
 
 
 def _at(source: str, line: int | None) -> str:
@@ -443,9 +445,11 @@ def _dvl_lock_loss(e: _Table, t: float, names) -> DvlLockLoss:
 
 def _compass_bias(e: _Table, t: float, names) -> CompassBias:
     x, y, z = (e.number(k, low=-COMPASS_BIAS_MAX_MG, high=COMPASS_BIAS_MAX_MG) for k in "xyz")
+    duration = e.duration()
+    e.done()  # a misspelt field is named as such, not as a missing bias
     if not (x or y or z):
         raise _FieldError("x", "give x, y or z (mGauss) other than 0")
-    return CompassBias(t, x, y, z, e.duration())
+    return CompassBias(t, x, y, z, duration)
 
 
 def _gps_loss(e: _Table, t: float, names) -> GpsLoss:
@@ -467,9 +471,11 @@ def _usbl_dropout(e: _Table, t: float, names) -> UsblDropout:
 def _imu_drift(e: _Table, t: float, names) -> ImuBiasDrift:
     gyro = tuple(math.radians(e.number(f"gyro_{k}_deg")) for k in "xyz")
     accel = tuple(e.number(f"accel_{k}") for k in "xyz")
+    duration = e.duration()
+    e.done()
     if not any(gyro + accel):
         raise _FieldError("gyro_z_deg", "give a gyro_*_deg or accel_* drift other than 0")
-    return ImuBiasDrift(t, gyro, accel, e.duration())  # type: ignore[arg-type]
+    return ImuBiasDrift(t, gyro, accel, duration)  # type: ignore[arg-type]
 
 
 COMPASS_BIAS_MAX_MG = 2000.0

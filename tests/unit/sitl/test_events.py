@@ -24,6 +24,8 @@ from sitl.events import (
     paper_robustness,
 )
 from sitl.link_impairment import LinkSettings
+from sitl.nav_sensors.readings import DvlPing, GpsReading, ImuFrame, PressureReading, UsblReading
+from sitl.nav_sensors.schedule import NavSensors
 from sitl.scenario import load_scenario, parse_scenario
 from sitl.sensors import NavSensor
 
@@ -203,3 +205,93 @@ def test_the_closed_loop_holds_the_pose_in_a_current_over_a_lossy_link():
     events = [*load_scenario("lossy-link", AUV).events, OceanCurrent(0.0, east=-0.3)]
     log = _hold(events, 30.0)
     assert np.max(np.abs(log.tracking_error()[:, :3])) < 0.05
+
+
+def _sensor_run(events_text: str, seconds: float, depth: float = 40.0):
+    """(time, reading) of the navigation sensors over ``seconds`` at rest at ``depth``, with the
+    scenario's events played on simulation time."""
+    scenario = parse_scenario('time_base = "simulation"\n' + events_text, vehicle=AUV)
+    model = VehicleModel(AUV, VehicleState(0.0, 30.0, 40.0, depth, 0.2, 0.0, 0.0, 0.0, 0.0))
+    player = EventPlayer(scenario.events, model, NavSensor(0), random.Random(0), "simulation")
+    sensors = NavSensors(AUV.sensors, 0.01, seed=3, faults=player.nav_faults,
+                         seafloor_depth=scenario.seafloor_depth)  # fmt: skip
+    out = []
+    for _ in range(round(seconds / 0.01)):
+        player.update(model.t)
+        out += [(model.t, r) for r in sensors.sample(model.state, model.specific_force())]
+        model.advance(0.01)
+    return out
+
+
+def _times(out, kind, start=0.0, end=math.inf):
+    return [t for t, r in out if isinstance(r, kind) and start - 1e-9 <= t < end - 1e-9]
+
+
+def test_a_dvl_lock_loss_silences_the_dvl_for_its_duration():
+    out = _sensor_run('[[event]]\nat = 2\ntype = "dvl-lock-loss"\nduration = 3\n', 7.0)
+    assert len(_times(out, DvlPing, 0.0, 2.0)) == 10
+    assert _times(out, DvlPing, 2.0, 5.0) == []
+    assert len(_times(out, DvlPing, 5.0)) == 10
+
+
+def test_a_scenarios_seafloor_replaces_the_vehicles():
+    out = _sensor_run("seafloor_depth = 200.0\n", 2.0)
+    assert _times(out, DvlPing) == [] and _times(out, ImuFrame)
+    pings = [r for _, r in _sensor_run("seafloor_depth = 55.0\n", 1.0) if isinstance(r, DvlPing)]
+    assert {round(p.altitude, 6) for p in pings} == {15.0}
+
+
+def test_a_compass_bias_step_moves_the_field_by_its_mgauss():
+    out = _sensor_run('[[event]]\nat = 5\ntype = "compass-bias"\nx = 40\nduration = 5\n', 15.0)
+    mags = [(t, r.mag[0]) for t, r in out if isinstance(r, ImuFrame) and r.mag is not None]
+
+    def mean(a, b):
+        xs = [m for t, m in mags if a - 1e-9 <= t < b - 1e-9]
+        return sum(xs) / len(xs)
+
+    standard_error = 5 * AUV.sensors.compass.noise / 1000.0 / math.sqrt(250)
+    assert mean(5, 10) - mean(0, 5) == pytest.approx(0.040, abs=2 * standard_error)
+    assert mean(10, 15) - mean(0, 5) == pytest.approx(0.0, abs=2 * standard_error)
+
+
+def test_a_gps_loss_takes_the_surface_fix_away_for_its_duration():
+    out = _sensor_run('[[event]]\nat = 1\ntype = "gps-loss"\nduration = 2\n', 4.0, depth=0.0)
+    assert len(_times(out, GpsReading, 0.0, 1.0)) == 5
+    assert _times(out, GpsReading, 1.0, 3.0) == []
+    assert len(_times(out, GpsReading, 3.0)) == 5
+
+
+def test_usbl_outliers_and_a_dropout_act_on_the_acoustic_fixes():
+    text = (
+        '[[event]]\nat = 5\ntype = "usbl-outliers"\nprobability = 1.0\nsize = 60\nduration = 5\n'
+        '[[event]]\nat = 10\ntype = "usbl-dropout"\nduration = 5\n'
+    )
+    out = _sensor_run(text, 20.0)
+    fixes = [r for _, r in out if isinstance(r, UsblReading)]
+    by_second = {round(f.t): math.dist((f.x, f.y, f.z), (30.0, 40.0, 40.0)) for f in fixes}
+    assert sorted(by_second) == [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19]
+    assert all(by_second[s] < 10.0 for s in (0, 1, 2, 3, 4, 15, 16, 17, 18, 19))
+    assert all(50.0 < by_second[s] < 70.0 for s in (5, 6, 7, 8, 9))
+
+
+def test_an_imu_bias_drift_grows_the_gyro_bias_and_ends():
+    text = '[[event]]\nat = 2\ntype = "imu-bias-drift"\ngyro_z_deg = 0.01\nduration = 10\n'
+    out = _sensor_run(text, 14.0)
+    rates = [(t, r.gyro[2]) for t, r in out if isinstance(r, ImuFrame)]
+
+    def mean(a, b):
+        xs = [g for t, g in rates if a - 1e-9 <= t < b - 1e-9]
+        return sum(xs) / len(xs)
+
+    standard_error = 5 * AUV.sensors.imu.gyro_noise / math.sqrt(0.01) / math.sqrt(100)
+    grown = math.radians(0.01) * 9.0  # between the windows' middles, 2.5 s and 11.5 s
+    assert mean(11, 12) - mean(2, 3) == pytest.approx(grown, abs=2 * standard_error)
+    assert mean(12.5, 14) - mean(0, 2) == pytest.approx(0.0, abs=2 * standard_error)
+
+
+def test_a_nav_dropout_leaves_only_the_imu_frames():
+    out = _sensor_run('[[event]]\nat = 1\ntype = "nav-dropout"\nduration = 2\n', 4.0, depth=0.1)
+    during = {type(r) for t, r in out if 1.0 + 1e-9 < t < 3.0 - 1e-9}
+    assert during == {ImuFrame}
+    assert {type(r) for t, r in out if t > 3.0 + 1e-9} >= {PressureReading, GpsReading}
+    assert len(_times(out, ImuFrame)) == 400

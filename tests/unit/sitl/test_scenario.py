@@ -182,7 +182,19 @@ MISTAKES = [
         "period.up",
         "not an axis",
     ),
-]
+    (["at = 1", 'type = "dvl-lock-loss"', "duration = -1"], 11, "duration", "above 0"),
+    (["at = 1", 'type = "compass-bias"'], 8, "x", "other than 0"),
+    (["at = 1", 'type = "compass-bias"', "x = 5000"], 11, "x", "at most 2000"),
+    (["at = 1", 'type = "gps-loss"', "depth = 1"], 11, "depth", "not a field of a gps-loss"),
+    (["at = 1", 'type = "usbl-outliers"'], 8, "probability", "missing"),
+    (["at = 1", 'type = "usbl-outliers"', "probability = 1.5"], 11, "probability", "in 0..1"),
+    (["at = 1", 'type = "usbl-outliers"', "probability = 0.1", "size = 0"], 12, "size",
+     "above 0"),
+    (["at = 1", 'type = "usbl-dropout"', "duration = 0"], 11, "duration", "above 0"),
+    (["at = 1", 'type = "imu-bias-drift"'], 8, "gyro_z_deg", "other than 0"),
+    (["at = 1", 'type = "imu-bias-drift"', "gyro_z = 0.1"], 11, "gyro_z", "not a field"),
+    (["at = 1", 'type = "imu-bias-drift"', 'accel_x = "x"'], 11, "accel_x", "a number"),
+]  # fmt: skip
 
 
 @pytest.mark.parametrize(("lines", "line", "field", "words"), MISTAKES)
@@ -203,6 +215,8 @@ def test_a_mistake_names_its_line_event_and_field(lines, line, field, words):
         ("\nname = 3\n", 2, "field name: must be a non-empty string"),
         ('description = ["a"]\n', 1, "field description: must be a string"),
         ("[event]\nat = 1\n", 1, "events must be [[event]] tables"),
+        ("\nseafloor_depth = -4\n", 2, "field seafloor_depth: must be above 0"),
+        ('seafloor_depth = "deep"\n', 1, "field seafloor_depth: must be a number"),
     ],
 )
 def test_a_mistake_outside_the_events_names_its_line(text, line, words):
@@ -236,3 +250,18 @@ def test_a_file_that_is_not_utf8_text_is_a_clear_error(tmp_path):
     path.write_bytes(b'name = "t"\n\xff\xfe\x00 at = 1\n')
     with pytest.raises(ScenarioError, match=r"binary.toml: not a UTF-8 text file \(byte 11"):
         load_scenario(path)
+
+
+def test_a_scenario_may_set_the_seafloor_and_the_nav_faults_parse_to_their_events():
+    s = parse_scenario(
+        "seafloor_depth = 35.0\n"
+        '[[event]]\nat = 1\ntype = "imu-bias-drift"\ngyro_z_deg = 0.01\naccel_y = 0.002\n'
+        '[[event]]\nat = 2\ntype = "compass-bias"\ny = -40\nduration = 5\n'
+        '[[event]]\nat = 3\ntype = "usbl-outliers"\nprobability = 0.3\n'
+    )
+    assert s.seafloor_depth == 35.0
+    drift, bias, outliers = s.events
+    assert drift == ev.ImuBiasDrift(1.0, (0.0, 0.0, math.radians(0.01)), (0.0, 0.002, 0.0))
+    assert bias == ev.CompassBias(2.0, 0.0, -40.0, 0.0, 5.0)
+    assert outliers == ev.UsblOutliers(3.0, 0.3, None)
+    assert parse_scenario("").seafloor_depth is None
