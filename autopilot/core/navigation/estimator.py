@@ -35,7 +35,9 @@ from autopilot.core.navigation.history import (
     state_of,
 )
 from autopilot.core.navigation.horizontal import HorizontalFilter
-from autopilot.core.navigation.measurements import (
+from autopilot.core.navigation.vertical import VerticalFilter
+from autopilot.core.parameters import ParamSpec, apply_defaults, declare
+from auvlink.nav_readings import (
     DepthReading,
     DvlReading,
     GpsFix,
@@ -43,8 +45,6 @@ from autopilot.core.navigation.measurements import (
     ImuSample,
     UsblFix,
 )
-from autopilot.core.navigation.vertical import VerticalFilter
-from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 
 COMPASS, IMU = "compass", "imu"
 SENSORS = (IMU, COMPASS, DEPTH, DVL, GPS, USBL)
