@@ -182,7 +182,6 @@ class GpsSpec:
     rate: float = 5.0
     noise: float = 2.0
     max_depth: float = 0.3
-    hdop: float = 1.2
     satellites: int = 10
     latency: float = 0.0
 
@@ -252,7 +251,6 @@ SENSOR_LIMITS: dict[str, dict[str, tuple[float, float, str]]] = {
         "rate": (0.1, 100.0, "Hz"),
         "noise": (0.0, 100.0, "m"),
         "max_depth": (0.0, 5.0, "m"),
-        "hdop": (0.1, 99.0, ""),
         "satellites": (0.0, 64.0, ""),
         "latency": (0.0, 2.0, "s"),
     },

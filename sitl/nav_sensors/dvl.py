@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import random
 
+from auvlink.nav_readings import DvlReading
 from auvlink.vehicle import DvlSpec
 from sitl.dynamics import VehicleState
 from sitl.nav_sensors.faults import NavFaults
@@ -42,5 +43,6 @@ class Dvl:
         if not self.locked(state.z, faults):
             return None
         return DvlPing(
-            t, dt, u, v, w, self.altitude(state.z), s.fom, s.min_altitude, s.max_altitude
-        )
+            DvlReading(t, u, v, w), dt, s.fom, self.altitude(state.z), s.min_altitude,
+            s.max_altitude,
+        )  # fmt: skip

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import random
 
+from auvlink.nav_readings import GpsFix
 from auvlink.vehicle import GpsSpec
 from sitl.dynamics import VehicleState
 from sitl.nav_sensors.faults import NavFaults
@@ -23,4 +24,4 @@ class Gps:
         x, y = state.x + g(0.0, s.noise), state.y + g(0.0, s.noise)
         if faults.gps_lost or state.z >= s.max_depth:
             return None
-        return GpsReading(state.t, x, y, state.z, s.hdop, s.noise, s.satellites)
+        return GpsReading(GpsFix(state.t, x, y), s.noise, s.satellites)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import heapq
 import random
 
+from auvlink.nav_readings import ImuFrame
 from auvlink.vehicle import SensorsSpec
 from sitl.dynamics import VehicleState
 from sitl.nav_sensors.cadence import TIME_TOLERANCE, Cadence
@@ -27,7 +28,7 @@ from sitl.nav_sensors.faults import NavFaults, Vector3
 from sitl.nav_sensors.gps import Gps
 from sitl.nav_sensors.imu import Imu
 from sitl.nav_sensors.pressure import PressureSensor
-from sitl.nav_sensors.readings import ImuFrame, NavReading
+from sitl.nav_sensors.readings import NavReading
 from sitl.nav_sensors.usbl import Usbl
 
 
@@ -93,7 +94,7 @@ class NavSensors:
         if self._usbl_at.due(t):
             acoustic = self.usbl.fix(state, faults)
             if acoustic is not None and aiding:
-                self._deliver(acoustic, t + self.usbl.delay(acoustic.slant_range))
+                self._deliver(acoustic, t + self.usbl.delay(acoustic.fix.slant_range))
         mag = self.compass.measure(state.psi, faults) if self._compass_at.due(t) else None
         force, gyro = self.imu.measure(state.r, accel, faults)
         out.append(ImuFrame(t, force, gyro, mag))

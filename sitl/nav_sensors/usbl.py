@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import random
 
+from auvlink.nav_readings import UsblFix
 from auvlink.vehicle import UsblSpec
 from sitl.dynamics import VehicleState
 from sitl.nav_sensors.faults import NavFaults
@@ -44,4 +45,4 @@ class Usbl:
             z += length * down
         if faults.usbl_lost:
             return None
-        return UsblReading(state.t, x, y, z, slant, sd)
+        return UsblReading(UsblFix(state.t, x, y, z, slant), sd)

@@ -8,6 +8,7 @@ import pytest
 
 from autopilot.core.controller import make_controller
 from autopilot.core.trajectory import HoldPose
+from auvlink.nav_readings import ImuFrame
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleModel, VehicleState
@@ -24,7 +25,7 @@ from sitl.events import (
     paper_robustness,
 )
 from sitl.link_impairment import LinkSettings
-from sitl.nav_sensors.readings import DvlPing, GpsReading, ImuFrame, PressureReading, UsblReading
+from sitl.nav_sensors.readings import DvlPing, GpsReading, PressureReading, UsblReading
 from sitl.nav_sensors.schedule import NavSensors
 from sitl.scenario import load_scenario, parse_scenario
 from sitl.sensors import NavSensor
@@ -267,7 +268,7 @@ def test_usbl_outliers_and_a_dropout_act_on_the_acoustic_fixes():
         '[[event]]\nat = 10\ntype = "usbl-dropout"\nduration = 5\n'
     )
     out = _sensor_run(text, 20.0)
-    fixes = [r for _, r in out if isinstance(r, UsblReading)]
+    fixes = [r.fix for _, r in out if isinstance(r, UsblReading)]
     by_second = {round(f.t): math.dist((f.x, f.y, f.z), (30.0, 40.0, 40.0)) for f in fixes}
     assert sorted(by_second) == [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19]
     assert all(by_second[s] < 10.0 for s in (0, 1, 2, 3, 4, 15, 16, 17, 18, 19))

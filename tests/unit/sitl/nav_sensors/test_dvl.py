@@ -35,10 +35,11 @@ def test_velocity_noise_per_axis_and_pings_dt_apart():
     dvl = Dvl(SPEC, random.Random(4), FLOOR)
     pings = [dvl.ping(_state(0.2 * k, 40.0), NavFaults()) for k in range(3000)]
     truth = _state(0.0, 40.0)
-    assert_gaussian([p.u for p in pings], truth.u, SPEC.noise)
-    assert_gaussian([p.v for p in pings], truth.v, SPEC.noise)
-    assert_gaussian([p.w for p in pings], truth.w, SPEC.noise)
-    assert {round(p.dt, 9) for p in pings} == {0.2}
+    assert_gaussian([p.reading.u for p in pings], truth.u, SPEC.noise)
+    assert_gaussian([p.reading.v for p in pings], truth.v, SPEC.noise)
+    assert_gaussian([p.reading.w for p in pings], truth.w, SPEC.noise)
+    assert {round(p.interval, 9) for p in pings} == {0.2}
+    assert all(p.reading.valid for p in pings)
     assert {p.fom for p in pings} == {SPEC.fom}
 
 
@@ -47,4 +48,4 @@ def test_a_lock_loss_fault_silences_it_and_the_next_ping_spans_the_gap():
     assert dvl.ping(_state(0.0, 40.0), NavFaults()) is not None
     assert dvl.ping(_state(0.2, 40.0), NavFaults(dvl_lock_lost=True)) is None
     after = dvl.ping(_state(0.4, 40.0), NavFaults())
-    assert after is not None and after.dt == pytest.approx(0.2)
+    assert after is not None and after.interval == pytest.approx(0.2)

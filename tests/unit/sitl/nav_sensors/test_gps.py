@@ -26,9 +26,9 @@ def test_a_fix_only_near_the_surface(depth, fix):
 def test_horizontal_noise_per_axis():
     gps = Gps(SPEC, random.Random(8))
     fixes = [gps.fix(_at(0.1, 0.2 * k), NavFaults()) for k in range(3000)]
-    assert_gaussian([f.x for f in fixes], 12.0, SPEC.noise)
-    assert_gaussian([f.y for f in fixes], -7.0, SPEC.noise)
-    assert {(f.hdop, f.accuracy, f.satellites) for f in fixes} == {(1.2, 2.0, 10)}
+    assert_gaussian([f.fix.x for f in fixes], 12.0, SPEC.noise)
+    assert_gaussian([f.fix.y for f in fixes], -7.0, SPEC.noise)
+    assert {(f.accuracy, f.satellites) for f in fixes} == {(2.0, 10)}
 
 
 def test_a_gps_loss_fault_takes_the_fix_away_at_the_surface():
