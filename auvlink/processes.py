@@ -80,8 +80,11 @@ class Process:
 class Stack:
     """One simulated vehicle: simulator, autopilot and ground-station link on an instance."""
 
-    def __init__(self, tmp: Path, instance: int | None = None) -> None:
+    def __init__(self, tmp: Path, instance: int | None = None, nav: str = "ideal") -> None:
         self.tmp = tmp
+        self.nav = nav
+        """The simulator's ``--nav``: "ideal" (the true pose, as the tests fly by default) or
+        "sensors"."""
         self._claim = instances.claim(instance)
         self.instance = self._claim.instance
         self.sim_port = instances.sim_port(self.instance)
@@ -102,6 +105,8 @@ class Stack:
                 str(self.instance),
                 "--zenoh-endpoint",
                 self.zenoh,
+                "--nav",
+                self.nav,
                 *extra,
             ],
             self.tmp,

@@ -1,9 +1,13 @@
 """`sitl --vehicle auv`: the simulated vehicle, speaking MAVLink to the autopilot.
 
 The simulator listens on 127.0.0.1:4560 (+10 per instance) and answers whoever speaks to it.
-It sends what a real vehicle's sensors give: ODOMETRY with the position and heading (fields a
-navigation fix does not measure are NaN) stamped with simulation time, and a HEARTBEAT whose
-custom_mode carries the lockstep and simulation-clock flags. It applies the
+It sends what a real vehicle's sensors give, stamped with simulation time. With ``--nav
+sensors`` (the default) those are the navigation sensors' messages (sitl/nav_sensors/): each
+sample's HIL_SENSOR (IMU and compass), and before it the aiding readings due then
+(SCALED_PRESSURE2, VISION_POSITION_DELTA with DISTANCE_SENSOR, GPS_INPUT for the GPS and the
+USBL), and no ODOMETRY. With ``--nav ideal`` (the paper's case) each sample is ODOMETRY with the
+true position and heading (fields a navigation fix does not measure are NaN). Both send a
+HEARTBEAT whose custom_mode carries the lockstep and simulation-clock flags. It applies the
 HIL_ACTUATOR_CONTROLS it receives (normalised thrust per thruster, -1..1) through the thruster
 model. A vehicle with a ``[battery]`` draws on it (sitl/battery.py) and sends BATTERY_STATUS
 every ``BATTERY_PERIOD_S`` of simulation time, after the sample of that instant, as a smart
@@ -12,9 +16,9 @@ battery would; once the pack is empty its thrusters get nothing. Its electronics
 SCALED_PRESSURE and the leak detector's SYS_STATUS (auvlink/mavlink/enclosure.py).
 
 Real time: physics advances with the wall clock times ``--speedup``. Lockstep: after each
-sensor message the simulator waits for the autopilot's answer before integrating on, sends the
-message again after 5 ms without one (a lost datagram never hangs the pair), and free-runs
-holding zero thrust while no autopilot answers.
+sample (ODOMETRY or HIL_SENSOR) the simulator waits for the autopilot's answer before
+integrating on, sends the sample again after 5 ms without one (a lost datagram never hangs
+the pair), and free-runs holding zero thrust while no autopilot answers.
 """
 
 from __future__ import annotations
@@ -48,8 +52,10 @@ from auvlink.cli import (
     run_main,
 )
 from auvlink.describe import config_key, encode, scenario_record, strings, vehicle_record
+from auvlink.geo import DEFAULT_LAT, DEFAULT_LON, GeoOrigin, parse_origin
 from auvlink.mavlink import battery_status, enclosure
 from auvlink.mavlink.endpoint import LinkAddress, LinkError, MavEndpoint
+from auvlink.mavlink.nav_sensors import encode_imu
 from auvlink.mavlink.simlink import (
     BATTERY_PERIOD_S,
     ENCLOSURE_PERIOD_S,
@@ -65,6 +71,8 @@ from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
 from sitl.battery import Battery
 from sitl.dynamics import VehicleModel
 from sitl.events import EventPlayer
+from sitl.nav_sensors.messages import NavMessages
+from sitl.nav_sensors.schedule import NavSensors
 from sitl.scenario import Scenario, ScenarioError, load_scenario
 from sitl.sensors import NavSensor
 
@@ -76,6 +84,8 @@ LINK_POLL = 0.002
 """Longest wait between two looks at the delayed datagrams of an impaired link."""
 AUTOPILOT_LOST = 1.0
 """Seconds without any answer after which the simulator free-runs with zero thrust."""
+NAV_MODES = ("sensors", "ideal")
+"""``--nav``: the navigation sensors' messages, or the ideal fix in ODOMETRY (the paper's)."""
 LOAD_PERIOD_S = 0.05
 """Simulation seconds between two samples of the thrusters' draw on the battery (and two looks
 at whether the pack still powers them)."""
@@ -86,6 +96,9 @@ class SimCounters:
     """What the simulator counts, reported on exit."""
 
     fixes_sent: int = 0
+    """Samples sent: ODOMETRY fixes (``--nav ideal``) or HIL_SENSOR frames (``sensors``)."""
+    aiding_sent: int = 0
+    """Aiding readings sent (``--nav sensors``): pressure, DVL pings, GPS and USBL fixes."""
     foreign: int = 0
     dropped_fixes: int = 0
     answers: int = 0
@@ -109,6 +122,8 @@ class Simulator:
         bus: Bus | None = None,
         sysid: int = 1,
         scenario: Scenario | None = None,
+        nav: str = "ideal",
+        origin: GeoOrigin | None = None,
     ) -> None:
         steps = vehicle.physics_rate / sensor_rate
         if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
@@ -157,6 +172,16 @@ class Simulator:
             scenario.events if scenario else (), self.model, self.sensor, random.Random(seed),
             scenario.time_base if scenario else "simulation", battery=self.battery,
         )  # fmt: skip
+        self.nav_sensors = (
+            NavSensors(
+                vehicle.sensors, self.period, seed, self.player.nav_faults,
+                scenario.seafloor_depth if scenario else None,
+            )
+            if nav == "sensors"
+            else None
+        )  # fmt: skip
+        """The navigation sensors (``--nav sensors``), None for the ideal fix."""
+        self.nav_messages = NavMessages(origin or GeoOrigin())
 
     @property
     def autopilot_present(self) -> bool:
@@ -264,7 +289,8 @@ class Simulator:
             battery.load(model.thrust_command, model.efficiency)
 
     def _send_sample(self) -> int:
-        """What the sensors give at this instant: a fix, or during a dropout only the clock.
+        """What the sensors give at this instant: the navigation sensors' readings, or the
+        ideal fix, during a dropout only the clock.
 
         The beacon (SYSTEM_TIME stamped with simulation time) keeps a lockstep autopilot
         ticking on simulation time, so it notices a dropout however fast the run goes.
@@ -272,18 +298,10 @@ class Simulator:
         self.player.update(self.model.t, self.armed)
         state = self.model.state
         stamp = round(state.t * 1e6)
-        fix = self.player.measure(state)
-        if fix is None:
-            self.counters.dropped_fixes += 1
-            msg = mavlink.MAVLink_system_time_message(stamp, (stamp // 1000) & 0xFFFFFFFF)
+        if self.nav_sensors is not None:
+            msg = self._sensor_messages(state)
         else:
-            self.counters.fixes_sent += 1
-            msg = mavlink.MAVLink_odometry_message(
-                stamp, mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_BODY_FRD,
-                fix.x, fix.y, fix.z, yaw_quaternion(fix.psi),
-                math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
-                NAN21, NAN21, 0, mavlink.MAV_ESTIMATOR_TYPE_NAIVE, 100,
-            )  # fmt: skip
+            msg = self._ideal_fix(state, stamp)
         self._last_sample = msg
         self._transmit(msg)
         if self.battery is not None and state.t >= self._next_battery_t:
@@ -312,6 +330,36 @@ class Simulator:
             if not self.lockstep:
                 self.publisher.flush()  # real time: no reason to hold it
         return stamp
+
+    def _ideal_fix(self, state, stamp: int):
+        """The sample of ``--nav ideal``: ODOMETRY with the fix, or the clock beacon."""
+        fix = self.player.measure(state)
+        if fix is None:
+            self.counters.dropped_fixes += 1
+            return mavlink.MAVLink_system_time_message(stamp, (stamp // 1000) & 0xFFFFFFFF)
+        self.counters.fixes_sent += 1
+        return mavlink.MAVLink_odometry_message(
+            stamp, mavlink.MAV_FRAME_LOCAL_NED, mavlink.MAV_FRAME_BODY_FRD,
+            fix.x, fix.y, fix.z, yaw_quaternion(fix.psi),
+            math.nan, math.nan, math.nan, math.nan, math.nan, math.nan,
+            NAN21, NAN21, 0, mavlink.MAV_ESTIMATOR_TYPE_NAIVE, 100,
+        )  # fmt: skip
+
+    def _sensor_messages(self, state) -> mavlink.MAVLink_hil_sensor_message:
+        """Send the aiding readings due now and return the sample's HIL_SENSOR (sent last, by
+        the caller, as the sample the autopilot answers)."""
+        sensors = self.nav_sensors
+        assert sensors is not None
+        readings = sensors.sample(state, self.model.specific_force())
+        if sensors.faults.aiding_lost:
+            self.counters.dropped_fixes += 1
+        encode = self.nav_messages.of
+        for reading in readings[:-1]:
+            self.counters.aiding_sent += 1
+            for msg in encode(reading):
+                self._transmit(msg)
+        self.counters.fixes_sent += 1
+        return encode_imu(readings[-1])
 
     def _transmit(self, msg) -> None:
         for due in self.player.link_to_autopilot.pass_through([msg], time.monotonic()):
@@ -379,8 +427,21 @@ def build_parser() -> Parser:
         help="timed events (TOML): bundled paper-robustness, current-0.3, thruster-failure, "
              "lossy-link, example; or a file",
     )  # fmt: skip
-    p.add_argument("--sensor-rate", type=float, default=100.0, help="navigation fix rate, Hz")
-    p.add_argument("--position-noise", type=float, default=0.0, help="fix noise std dev, m")
+    p.add_argument(
+        "--nav", choices=NAV_MODES, default="sensors",
+        help="sensors: the navigation sensors' messages (HIL_SENSOR, DVL, GPS, USBL, depth; "
+             "the default); ideal: the true pose in ODOMETRY (the paper's case)",
+    )  # fmt: skip
+    p.add_argument(
+        "--origin", default=f"{DEFAULT_LAT},{DEFAULT_LON}", metavar="LAT,LON",
+        help=f"geodetic origin of the local frame, as the autopilot's (default {DEFAULT_LAT},"
+             f"{DEFAULT_LON}, Monterey Bay): the GPS and USBL fixes' latitude and longitude",
+    )  # fmt: skip
+    p.add_argument(
+        "--sensor-rate", type=float, default=100.0,
+        help="sample rate (ODOMETRY or HIL_SENSOR), Hz",
+    )  # fmt: skip
+    p.add_argument("--position-noise", type=float, default=0.0, help="ideal fix's noise std dev, m")
     p.add_argument(
         "--current", default="0,0,0", help="constant ocean current N,E,D in m/s (default 0,0,0)"
     )
@@ -400,6 +461,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise UserError("--position-noise must be a non-negative number of metres")
         if args.instance < 0:
             raise UserError("--instance must be 0 or more")
+        if args.position_noise and args.nav != "ideal":
+            raise UserError(
+                "--position-noise is the ideal fix's noise: it needs --nav ideal (the sensors' "
+                "noise is in the vehicle file's [sensors])"
+            )
+        try:
+            origin = parse_origin(args.origin)
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
         try:
             vehicle = load_vehicle(args.vehicle)
         except VehicleFileError as exc:
@@ -440,6 +510,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             bus,
             1 + args.instance,
             scenario,
+            args.nav,
+            origin,
         )
         sysid = 1 + args.instance
         description = encode(
@@ -453,6 +525,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         "speedup": args.speedup,
                         "seed": args.seed,
                         "sensor_rate_hz": args.sensor_rate,
+                        "nav": args.nav,
+                        "origin": f"{origin.lat},{origin.lon}",
                         "position_noise_m": args.position_noise,
                         "current_m_s": list(_triple(args.current)),
                         "port": port,
@@ -463,7 +537,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         bus.serve(config_key(sysid, "sim"), lambda: description)
         print(
             f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
-            f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}"
+            f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}, nav {args.nav}"
             f"{f', scenario {scenario.name}' if scenario else ''}",
             file=sys.stderr,
             flush=True,
@@ -475,8 +549,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         finally:
             c = sim.counters
             print(
-                f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, dropped "
-                f"{c.dropped_fixes}, foreign {c.foreign}, answers "
+                f"sitl: stopped at t={sim.model.t:.2f} s; fixes {c.fixes_sent}, aiding "
+                f"{c.aiding_sent}, dropped {c.dropped_fixes}, foreign {c.foreign}, answers "
                 f"{c.answers}, resends {c.resends}, bad datagrams {link.bad_datagrams}, "
                 f"rejected commands {c.rejected_commands}; {_battery_report(sim)}"
                 f"link{_link_report(sim)}; published "
