@@ -27,11 +27,13 @@ HOT_CODECS = {
     codec.msgid: codec
     for codec in (
         FrameCodec(mavlink.MAVLink_odometry_message),
+        FrameCodec(mavlink.MAVLink_hil_sensor_message),
         FrameCodec(mavlink.MAVLink_hil_actuator_controls_message),
     )
 }
-"""The simulator link's two messages of every lockstep turn, framed without pymavlink's
-generic path (2.5x faster); every other message, and any signed link, goes through pymavlink."""
+"""The simulator link's messages of every lockstep turn (the sample, ODOMETRY or HIL_SENSOR,
+and its answer), framed without pymavlink's generic path (2.5x faster); every other message,
+and any signed link, goes through pymavlink."""
 
 
 class LinkError(ValueError):

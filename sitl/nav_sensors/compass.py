@@ -9,6 +9,7 @@ import random
 
 from auvlink.vehicle import CompassSpec
 from sitl.nav_sensors.faults import NavFaults, Vector3
+from sitl.nav_sensors.normal import StandardNormal
 
 GAUSS_PER_MGAUSS = 1e-3
 
@@ -20,17 +21,17 @@ class Compass:
         self.earth_field = spec.earth_field
         self.hard_iron = tuple(b * GAUSS_PER_MGAUSS for b in spec.hard_iron)
         self._sd = spec.noise * GAUSS_PER_MGAUSS
-        self._gauss = rng.gauss
+        self._normal = StandardNormal(rng)
 
     def measure(self, psi: float, faults: NavFaults) -> Vector3:
         n, e, d = self.earth_field
         c, s = math.cos(psi), math.sin(psi)
         bx, by, bz = self.hard_iron
         fx, fy, fz = faults.compass_bias
-        g, sd = self._gauss, self._sd
+        draw, sd = self._normal, self._sd
         k = GAUSS_PER_MGAUSS
         return (
-            c * n + s * e + bx + fx * k + g(0.0, sd),
-            c * e - s * n + by + fy * k + g(0.0, sd),
-            d + bz + fz * k + g(0.0, sd),
+            c * n + s * e + bx + fx * k + sd * draw(),
+            c * e - s * n + by + fy * k + sd * draw(),
+            d + bz + fz * k + sd * draw(),
         )

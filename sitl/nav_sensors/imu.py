@@ -8,6 +8,7 @@ import random
 
 from auvlink.vehicle import ImuSpec
 from sitl.nav_sensors.faults import NavFaults, Vector3
+from sitl.nav_sensors.normal import StandardNormal
 
 
 class Imu:
@@ -25,31 +26,33 @@ class Imu:
         """rad/s, body FRD: the bias now (turn-on bias plus its walk so far)."""
         self.accel_bias = list(spec.accel_bias)
         """m/s^2, body FRD."""
-        self._gauss = rng.gauss
+        self._normal = StandardNormal(rng)
 
     def measure(self, r: float, accel: Vector3, faults: NavFaults) -> tuple[Vector3, Vector3]:
         """(specific force, angular rate) read for yaw rate ``r`` (rad/s) and the true specific
         force ``accel`` (m/s^2, body FRD); the biases walk one step after."""
-        g = self._gauss
+        n = self._normal
         gb, ab = self.gyro_bias, self.accel_bias
         gd, ad = faults.gyro_drift, faults.accel_drift
         sg, sa = self._gyro_sd, self._accel_sd
         gyro = (
-            gb[0] + gd[0] + g(0.0, sg),
-            gb[1] + gd[1] + g(0.0, sg),
-            r + gb[2] + gd[2] + g(0.0, sg),
+            gb[0] + gd[0] + sg * n(),
+            gb[1] + gd[1] + sg * n(),
+            r + gb[2] + gd[2] + sg * n(),
         )
         force = (
-            accel[0] + ab[0] + ad[0] + g(0.0, sa),
-            accel[1] + ab[1] + ad[1] + g(0.0, sa),
-            accel[2] + ab[2] + ad[2] + g(0.0, sa),
+            accel[0] + ab[0] + ad[0] + sa * n(),
+            accel[1] + ab[1] + ad[1] + sa * n(),
+            accel[2] + ab[2] + ad[2] + sa * n(),
         )
         if self._gyro_step:
             step = self._gyro_step
-            for i in range(3):
-                gb[i] += g(0.0, step)
+            gb[0] += step * n()
+            gb[1] += step * n()
+            gb[2] += step * n()
         if self._accel_step:
             step = self._accel_step
-            for i in range(3):
-                ab[i] += g(0.0, step)
+            ab[0] += step * n()
+            ab[1] += step * n()
+            ab[2] += step * n()
         return force, gyro
