@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from auvlink.files import read_user_text
 from auvlink.mavlink.motor_frames import FRAME_CONFIG, FRAME_CONFIG_CUSTOM, FRAMES, motor_direction
@@ -114,6 +115,12 @@ class BatterySpec:
 Vector3 = tuple[float, float, float]
 
 
+def bounded(default: Any, low: float, high: float, units: str) -> Any:
+    """A sensor field's default and its inclusive bounds (a three-element default: of each
+    component) and units: beyond them a value in a vehicle file is a typo or no sensor's."""
+    return field(default=default, metadata={"bounds": (low, high, units)})
+
+
 @dataclass(frozen=True)
 class ImuSpec:
     """The inertial unit, sampled at every simulator sample: body-frame (FRD) specific force and
@@ -123,12 +130,12 @@ class ImuSpec:
     mg/rtHz) and equal the estimator's NAV_GYR_NSE, NAV_GBIAS_PNSE, NAV_ACC_NSE and
     NAV_ABIAS_PNSE, so the filter's model is the truth's."""
 
-    gyro_noise: float = 2e-4
-    gyro_bias: Vector3 = (0.0, 0.0, 5e-4)
-    gyro_bias_walk: float = 1e-6
-    accel_noise: float = 0.005
-    accel_bias: Vector3 = (0.002, -0.002, 0.01)
-    accel_bias_walk: float = 1e-4
+    gyro_noise: float = bounded(2e-4, 0.0, 0.1, "rad/s/rtHz")
+    gyro_bias: Vector3 = bounded((0.0, 0.0, 5e-4), -0.5, 0.5, "rad/s")
+    gyro_bias_walk: float = bounded(1e-6, 0.0, 0.01, "rad/s/rts")
+    accel_noise: float = bounded(0.005, 0.0, 1.0, "m/s^2/rtHz")
+    accel_bias: Vector3 = bounded((0.002, -0.002, 0.01), -5.0, 5.0, "m/s^2")
+    accel_bias_walk: float = bounded(1e-4, 0.0, 0.1, "m/s^2/rts")
 
 
 @dataclass(frozen=True)
@@ -140,10 +147,10 @@ class CompassSpec:
     one; 2.3 mGauss of noise on its 0.23 G horizontal part is the estimator's NAV_MAG_NSE of
     0.01 rad."""
 
-    rate: float = 50.0
-    earth_field: Vector3 = (0.23, 0.0, 0.42)
-    hard_iron: Vector3 = (25.0, -15.0, 40.0)
-    noise: float = 2.3
+    rate: float = bounded(50.0, 0.1, 1000.0, "Hz")
+    earth_field: Vector3 = bounded((0.23, 0.0, 0.42), -1.0, 1.0, "gauss")
+    hard_iron: Vector3 = bounded((25.0, -15.0, 40.0), -2000.0, 2000.0, "mGauss")
+    noise: float = bounded(2.3, 0.0, 100.0, "mGauss")
 
 
 @dataclass(frozen=True)
@@ -152,11 +159,11 @@ class PressureSpec:
     reported as the absolute pressure of water of ``specific_gravity`` (the autopilot's
     BARO_SPEC_GRAV, 1.0 by default, turns it back into depth). Noise as NAV_DPTH_NSE."""
 
-    rate: float = 20.0
-    noise: float = 0.02
-    bias: float = 0.0
-    specific_gravity: float = 1.0
-    temperature: float = 15.0
+    rate: float = bounded(20.0, 0.1, 1000.0, "Hz")
+    noise: float = bounded(0.02, 0.0, 5.0, "m")
+    bias: float = bounded(0.0, -10.0, 10.0, "m")
+    specific_gravity: float = bounded(1.0, 0.9, 1.1, "")
+    temperature: float = bounded(15.0, -5.0, 40.0, "degC")
 
 
 @dataclass(frozen=True)
@@ -166,12 +173,12 @@ class DvlSpec:
     ``min_altitude`` and ``max_altitude`` above the seafloor (the A50's 0.05 and 50 m); its
     figure of merit ``fom`` (m/s, the reported velocity SD) gives the message's confidence."""
 
-    rate: float = 5.0
-    noise: float = 0.02
-    min_altitude: float = 0.05
-    max_altitude: float = 50.0
-    fom: float = 0.02
-    latency: float = 0.0
+    rate: float = bounded(5.0, 0.1, 100.0, "Hz")
+    noise: float = bounded(0.02, 0.0, 1.0, "m/s")
+    min_altitude: float = bounded(0.05, 0.0, 100.0, "m")
+    max_altitude: float = bounded(50.0, 0.1, 1000.0, "m")
+    fom: float = bounded(0.02, 0.0, 10.0, "m/s")
+    latency: float = bounded(0.0, 0.0, 2.0, "s")
 
 
 @dataclass(frozen=True)
@@ -179,11 +186,11 @@ class GpsSpec:
     """A GPS receiver on the hull, with a fix only while its antenna is out of the water (depth
     below ``max_depth``): horizontal white noise per axis (NAV_GPS_NSE), 5 Hz."""
 
-    rate: float = 5.0
-    noise: float = 2.0
-    max_depth: float = 0.3
-    satellites: int = 10
-    latency: float = 0.0
+    rate: float = bounded(5.0, 0.1, 100.0, "Hz")
+    noise: float = bounded(2.0, 0.0, 100.0, "m")
+    max_depth: float = bounded(0.3, 0.0, 5.0, "m")
+    satellites: int = bounded(10, 0.0, 64.0, "")
+    latency: float = bounded(0.0, 0.0, 2.0, "s")
 
 
 @dataclass(frozen=True)
@@ -194,13 +201,13 @@ class UsblSpec:
     acoustic travel time slant range / ``sound_speed`` plus ``processing`` s; with
     ``outlier_probability`` a fix is off by ``outlier_size`` m in a random direction."""
 
-    rate: float = 1.0
-    noise: float = 0.5
-    range_noise: float = 0.01
-    sound_speed: float = 1500.0
-    processing: float = 0.1
-    outlier_probability: float = 0.01
-    outlier_size: float = 20.0
+    rate: float = bounded(1.0, 0.01, 10.0, "Hz")
+    noise: float = bounded(0.5, 0.0, 100.0, "m")
+    range_noise: float = bounded(0.01, 0.0, 0.2, "m/m")
+    sound_speed: float = bounded(1500.0, 1400.0, 1600.0, "m/s")
+    processing: float = bounded(0.1, 0.0, 5.0, "s")
+    outlier_probability: float = bounded(0.01, 0.0, 1.0, "")
+    outlier_size: float = bounded(20.0, 0.0, 10000.0, "m")
 
 
 @dataclass(frozen=True)
@@ -217,55 +224,8 @@ class SensorsSpec:
     usbl: UsblSpec = field(default_factory=UsblSpec)
 
 
-SENSOR_LIMITS: dict[str, dict[str, tuple[float, float, str]]] = {
-    "imu": {
-        "gyro_noise": (0.0, 0.1, "rad/s/rtHz"),
-        "gyro_bias": (-0.5, 0.5, "rad/s"),
-        "gyro_bias_walk": (0.0, 0.01, "rad/s/rts"),
-        "accel_noise": (0.0, 1.0, "m/s^2/rtHz"),
-        "accel_bias": (-5.0, 5.0, "m/s^2"),
-        "accel_bias_walk": (0.0, 0.1, "m/s^2/rts"),
-    },
-    "compass": {
-        "rate": (0.1, 1000.0, "Hz"),
-        "earth_field": (-1.0, 1.0, "gauss"),
-        "hard_iron": (-2000.0, 2000.0, "mGauss"),
-        "noise": (0.0, 100.0, "mGauss"),
-    },
-    "pressure": {
-        "rate": (0.1, 1000.0, "Hz"),
-        "noise": (0.0, 5.0, "m"),
-        "bias": (-10.0, 10.0, "m"),
-        "specific_gravity": (0.9, 1.1, ""),
-        "temperature": (-5.0, 40.0, "degC"),
-    },
-    "dvl": {
-        "rate": (0.1, 100.0, "Hz"),
-        "noise": (0.0, 1.0, "m/s"),
-        "min_altitude": (0.0, 100.0, "m"),
-        "max_altitude": (0.1, 1000.0, "m"),
-        "fom": (0.0, 10.0, "m/s"),
-        "latency": (0.0, 2.0, "s"),
-    },
-    "gps": {
-        "rate": (0.1, 100.0, "Hz"),
-        "noise": (0.0, 100.0, "m"),
-        "max_depth": (0.0, 5.0, "m"),
-        "satellites": (0.0, 64.0, ""),
-        "latency": (0.0, 2.0, "s"),
-    },
-    "usbl": {
-        "rate": (0.01, 10.0, "Hz"),
-        "noise": (0.0, 100.0, "m"),
-        "range_noise": (0.0, 0.2, "m/m"),
-        "sound_speed": (1400.0, 1600.0, "m/s"),
-        "processing": (0.0, 5.0, "s"),
-        "outlier_probability": (0.0, 1.0, ""),
-        "outlier_size": (0.0, 10_000.0, "m"),
-    },
-}
-"""Bounds of each ``[sensors.NAME]`` field (inclusive): past them a value is a typo or no
-sensor's. Three-element fields are vectors (body FRD, or NED for the earth's field)."""
+SENSOR_NAMES = ("imu", "compass", "pressure", "dvl", "gps", "usbl")
+"""The ``[sensors.NAME]`` tables, each a field of SensorsSpec."""
 SEAFLOOR_LIMITS = (0.0, 12_000.0)
 """Metres: from the surface to the deepest trench."""
 
@@ -565,11 +525,11 @@ def _battery(table: object, thrusters: tuple[Thruster, ...]) -> BatterySpec:
 
 
 def _sensors(table: object) -> SensorsSpec:
-    """The ``[sensors]`` section: each sensor's table checked against SENSOR_LIMITS; a missing
-    field keeps the SensorsSpec default."""
+    """The ``[sensors]`` section: each sensor's table checked against its spec's bounds; a
+    missing field keeps the SensorsSpec default."""
     if not isinstance(table, dict):
         raise VehicleFileError("sensors must be a table", "sensors")
-    _no_extra(table, {"seafloor_depth", *SENSOR_LIMITS}, "sensors")
+    _no_extra(table, {"seafloor_depth", *SENSOR_NAMES}, "sensors")
     base = SensorsSpec()
     depth = _number(table, "seafloor_depth", "sensors", default=base.seafloor_depth)
     low, high = SEAFLOOR_LIMITS
@@ -578,7 +538,7 @@ def _sensors(table: object) -> SensorsSpec:
             f"sensors.seafloor_depth must be above {low:g} and at most {high:g} m, got {depth!r}",
             "sensors.seafloor_depth",
         )
-    specs = {name: _sensor(table, name, getattr(base, name)) for name in SENSOR_LIMITS}
+    specs = {name: _sensor(table, name, getattr(base, name)) for name in SENSOR_NAMES}
     dvl = specs["dvl"]
     if not dvl.min_altitude < dvl.max_altitude:
         raise VehicleFileError(
@@ -590,12 +550,12 @@ def _sensors(table: object) -> SensorsSpec:
 
 
 def _sensor(sensors: dict, name: str, default):
-    """One sensor's table, every field within its SENSOR_LIMITS."""
+    """One sensor's table, every field within the bounds its spec declares."""
     where = f"sensors.{name}"
     table = sensors.get(name, {})
     if not isinstance(table, dict):
         raise VehicleFileError(f"{where} must be a table", where)
-    limits = SENSOR_LIMITS[name]
+    limits = {f.name: f.metadata["bounds"] for f in fields(default)}
     _no_extra(table, limits, where)
     values = {}
     for key, (low, high, units) in limits.items():

@@ -26,8 +26,8 @@ class NavMessages:
             ImuFrame: lambda r: (codec.encode_imu(r),),
             PressureReading: lambda r: (codec.encode_pressure(r.t, r.pressure_hpa, r.temperature),),
             DvlPing: self._dvl,
-            GpsReading: lambda r: (codec.encode_gps(r.fix, origin, r.accuracy, r.satellites),),
-            UsblReading: lambda r: (codec.encode_usbl(r.fix, origin, r.accuracy),),
+            GpsReading: lambda r: (codec.encode_gps(r.reading, origin, r.accuracy, r.satellites),),
+            UsblReading: lambda r: (codec.encode_usbl(r.reading, origin, r.accuracy),),
         }
 
     def of(self, reading: NavReading) -> tuple:

@@ -21,8 +21,19 @@ class PressureReading:
     """degC."""
 
 
+class _Carrier:
+    """A shared reading (``reading``) with its message's other fields; stamped as it is."""
+
+    __slots__ = ()
+    reading: DvlReading | GpsFix | UsblFix
+
+    @property
+    def t(self) -> float:
+        return self.reading.t
+
+
 @dataclass(slots=True, frozen=True)
-class DvlPing:
+class DvlPing(_Carrier):
     """One DVL velocity report with bottom lock (VISION_POSITION_DELTA, DISTANCE_SENSOR)."""
 
     reading: DvlReading
@@ -35,36 +46,23 @@ class DvlPing:
     min_altitude: float
     max_altitude: float
 
-    @property
-    def t(self) -> float:
-        return self.reading.t
-
 
 @dataclass(slots=True, frozen=True)
-class GpsReading:
-    """A GPS fix (GPS_INPUT gps_id 0)."""
+class GpsReading(_Carrier):
+    """A GPS fix (GPS_INPUT gps_id 0); ``accuracy`` its horizontal SD per axis, m."""
 
-    fix: GpsFix
+    reading: GpsFix
     accuracy: float
-    """m, horizontal SD per axis."""
     satellites: int
 
-    @property
-    def t(self) -> float:
-        return self.fix.t
-
 
 @dataclass(slots=True, frozen=True)
-class UsblReading:
-    """An acoustic fix (GPS_INPUT gps_id 1), delivered after the acoustic travel time."""
+class UsblReading(_Carrier):
+    """An acoustic fix (GPS_INPUT gps_id 1), delivered after the acoustic travel time;
+    ``accuracy`` its SD per axis at this slant range, m."""
 
-    fix: UsblFix
+    reading: UsblFix
     accuracy: float
-    """m, SD per axis at this slant range."""
-
-    @property
-    def t(self) -> float:
-        return self.fix.t
 
 
 NavReading = ImuFrame | PressureReading | DvlPing | GpsReading | UsblReading

@@ -94,7 +94,7 @@ class NavSensors:
         if self._usbl_at.due(t):
             acoustic = self.usbl.fix(state, faults)
             if acoustic is not None and aiding:
-                self._deliver(acoustic, t + self.usbl.delay(acoustic.fix.slant_range))
+                self._deliver(acoustic, t + self.usbl.delay(acoustic.reading.slant_range))
         mag = self.compass.measure(state.psi, faults) if self._compass_at.due(t) else None
         force, gyro = self.imu.measure(state.r, accel, faults)
         out.append(ImuFrame(t, force, gyro, mag))

@@ -268,7 +268,7 @@ def test_usbl_outliers_and_a_dropout_act_on_the_acoustic_fixes():
         '[[event]]\nat = 10\ntype = "usbl-dropout"\nduration = 5\n'
     )
     out = _sensor_run(text, 20.0)
-    fixes = [r.fix for _, r in out if isinstance(r, UsblReading)]
+    fixes = [r.reading for _, r in out if isinstance(r, UsblReading)]
     by_second = {round(f.t): math.dist((f.x, f.y, f.z), (30.0, 40.0, 40.0)) for f in fixes}
     assert sorted(by_second) == [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19]
     assert all(by_second[s] < 10.0 for s in (0, 1, 2, 3, 4, 15, 16, 17, 18, 19))

@@ -26,8 +26,8 @@ def test_a_fix_only_near_the_surface(depth, fix):
 def test_horizontal_noise_per_axis():
     gps = Gps(SPEC, random.Random(8))
     fixes = [gps.fix(_at(0.1, 0.2 * k), NavFaults()) for k in range(3000)]
-    assert_gaussian([f.fix.x for f in fixes], 12.0, SPEC.noise)
-    assert_gaussian([f.fix.y for f in fixes], -7.0, SPEC.noise)
+    assert_gaussian([f.reading.x for f in fixes], 12.0, SPEC.noise)
+    assert_gaussian([f.reading.y for f in fixes], -7.0, SPEC.noise)
     assert {(f.accuracy, f.satellites) for f in fixes} == {(2.0, 10)}
 
 

@@ -74,7 +74,7 @@ def test_an_acoustic_fix_arrives_its_travel_time_late():
     fixes = [(t, r) for t, r in out if isinstance(r, UsblReading)]
     assert len(fixes) == 6  # at 0..5 s, each 0.5 s on its way
     for delivered, fix in fixes:
-        delay = fix.fix.slant_range / 1500.0 + 0.1
+        delay = fix.reading.slant_range / 1500.0 + 0.1
         assert fix.t + delay - 1e-9 <= delivered < fix.t + delay + PERIOD
         assert fix.t == pytest.approx(round(fix.t))  # measured on the second
 

@@ -26,8 +26,10 @@ def test_noise_grows_with_the_slant_range(where):
     sd = CLEAN.noise + CLEAN.range_noise * slant
     fixes = [usbl.fix(_at(*where), NavFaults()) for _ in range(3000)]
     for axis in range(3):
-        assert_gaussian([(f.fix.x, f.fix.y, f.fix.z)[axis] for f in fixes], where[axis], sd)
-    assert {(f.fix.slant_range, f.accuracy) for f in fixes} == {(slant, sd)}
+        assert_gaussian(
+            [(f.reading.x, f.reading.y, f.reading.z)[axis] for f in fixes], where[axis], sd
+        )
+    assert {(f.reading.slant_range, f.accuracy) for f in fixes} == {(slant, sd)}
 
 
 def test_the_delay_is_the_acoustic_travel_time_plus_processing():
@@ -41,7 +43,7 @@ def test_the_delay_is_the_acoustic_travel_time_plus_processing():
 def test_outliers_come_at_the_configured_rate_and_size(faults, p, size):
     usbl = Usbl(UsblSpec(), random.Random(6))
     n = 5000
-    errors = [math.dist((f.fix.x, f.fix.y, f.fix.z), (0.0, 0.0, 20.0))
+    errors = [math.dist((f.reading.x, f.reading.y, f.reading.z), (0.0, 0.0, 20.0))
               for f in (usbl.fix(_at(0.0, 0.0, 20.0), faults) for _ in range(n))]  # fmt: skip
     sd = UsblSpec().noise + UsblSpec().range_noise * 20.0
     outliers = [e for e in errors if e > 10.0 * sd]
