@@ -178,7 +178,9 @@ class DvlSpec:
     min_altitude: float = bounded(0.05, 0.0, 100.0, "m")
     max_altitude: float = bounded(50.0, 0.1, 1000.0, "m")
     fom: float = bounded(0.02, 0.0, 10.0, "m/s")
+    """Reported as the message's confidence, 100 (1 - min(fom, 0.4) / 0.4) %."""
     latency: float = bounded(0.0, 0.0, 2.0, "s")
+    """From the ping to its message."""
 
 
 @dataclass(frozen=True)
@@ -189,7 +191,9 @@ class GpsSpec:
     rate: float = bounded(5.0, 0.1, 100.0, "Hz")
     noise: float = bounded(2.0, 0.0, 100.0, "m")
     max_depth: float = bounded(0.3, 0.0, 5.0, "m")
+    """Deeper, the antenna is under water: no fix."""
     satellites: int = bounded(10, 0.0, 64.0, "")
+    """Reported in GPS_INPUT's satellites_visible."""
     latency: float = bounded(0.0, 0.0, 2.0, "s")
 
 
@@ -206,6 +210,7 @@ class UsblSpec:
     range_noise: float = bounded(0.01, 0.0, 0.2, "m/m")
     sound_speed: float = bounded(1500.0, 1400.0, 1600.0, "m/s")
     processing: float = bounded(0.1, 0.0, 5.0, "s")
+    """What the positioner takes beyond the acoustic travel time."""
     outlier_probability: float = bounded(0.01, 0.0, 1.0, "")
     outlier_size: float = bounded(20.0, 0.0, 10000.0, "m")
 
