@@ -119,7 +119,8 @@ class MavEndpoint:
         if self.peer is None:
             return
         mav = self.mav
-        codec = HOT_CODECS.get(msg.id) if not mav.signing.sign_outgoing else None
+        # the message's id, not ``msg.id``: a field of that name (HIL_SENSOR's) shadows it
+        codec = HOT_CODECS.get(msg.get_msgId()) if not mav.signing.sign_outgoing else None
         if codec is not None:
             frame = codec.pack(msg, mav)
         else:

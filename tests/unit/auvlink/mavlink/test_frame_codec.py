@@ -17,6 +17,7 @@ from tests.support.vehicle_end import free_udp_port
 
 ODOMETRY = FrameCodec(mavlink.MAVLink_odometry_message)
 HIL = FrameCodec(mavlink.MAVLink_hil_actuator_controls_message)
+SENSOR = FrameCodec(mavlink.MAVLink_hil_sensor_message)
 KEY = bytes(range(32))
 
 floats = st.floats(width=32, allow_nan=True, allow_infinity=True)
@@ -107,6 +108,30 @@ def _receive(endpoint: MavEndpoint, n: int, until=None) -> list:
     while len(got) < n and not (until and until()) and time.monotonic() < deadline:
         got += endpoint.wait_recv(0.05)
     return got
+
+
+@settings(max_examples=100, deadline=None)
+@given(values=st.lists(floats, min_size=13, max_size=13), updated=st.integers(0, 2**32 - 1),
+       sensor_id=st.integers(0, 255))  # fmt: skip
+def test_hil_sensor_frames_are_byte_identical_to_pymavlink(values, updated, sensor_id):
+    """HIL_SENSOR has a field named ``id`` (which sensor): the frame keeps the message's."""
+    msg = mavlink.MAVLink_hil_sensor_message(123456, *values, updated, sensor_id)
+    ours, theirs = mavlink.MAVLink(None, 1, 25), mavlink.MAVLink(None, 1, 25)
+    frame = SENSOR.pack(msg, ours)
+    assert frame == msg.pack(theirs)
+    assert _same(SENSOR.unpack(frame), mavlink.MAVLink(None).decode(bytearray(frame)))
+
+
+def test_the_endpoint_sends_a_hil_sensor_whose_id_field_is_not_its_message_id():
+    listener, talker = _pair()
+    try:
+        msg = mavlink.MAVLink_hil_sensor_message(5, *([0.5] * 13), 0b111111, 0)
+        talker.send(msg)
+        (got,) = _receive(listener, 1)
+        assert (got.get_type(), got.get_msgId(), got.id, got.xacc) == ("HIL_SENSOR", 107, 0, 0.5)
+    finally:
+        listener.close()
+        talker.close()
 
 
 def test_the_sequence_number_advances_on_every_message_the_endpoint_sends():
