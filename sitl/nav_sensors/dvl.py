@@ -14,8 +14,8 @@ from sitl.nav_sensors.readings import DvlPing
 
 
 class Dvl:
-    """Pings at its cadence; each ping's ``dt`` is the time since the previous one, locked or
-    not (the A50 reports every ping, with a validity flag)."""
+    """Pings at its cadence; each ping's ``interval`` is the time since the previous one,
+    locked or not (the A50 reports every ping, with a validity flag)."""
 
     def __init__(self, spec: DvlSpec, rng: random.Random, seafloor_depth: float) -> None:
         self.spec = spec
