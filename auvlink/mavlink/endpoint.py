@@ -27,11 +27,13 @@ HOT_CODECS = {
     codec.msgid: codec
     for codec in (
         FrameCodec(mavlink.MAVLink_odometry_message),
+        FrameCodec(mavlink.MAVLink_hil_sensor_message),
         FrameCodec(mavlink.MAVLink_hil_actuator_controls_message),
     )
 }
-"""The simulator link's two messages of every lockstep turn, framed without pymavlink's
-generic path (2.5x faster); every other message, and any signed link, goes through pymavlink."""
+"""The simulator link's messages of every lockstep turn (the sample, ODOMETRY or HIL_SENSOR,
+and its answer), framed without pymavlink's generic path (2.5x faster); every other message,
+and any signed link, goes through pymavlink."""
 
 
 class LinkError(ValueError):
@@ -117,7 +119,8 @@ class MavEndpoint:
         if self.peer is None:
             return
         mav = self.mav
-        codec = HOT_CODECS.get(msg.id) if not mav.signing.sign_outgoing else None
+        # the message's id, not ``msg.id``: a field of that name (HIL_SENSOR's) shadows it
+        codec = HOT_CODECS.get(msg.get_msgId()) if not mav.signing.sign_outgoing else None
         if codec is not None:
             frame = codec.pack(msg, mav)
         else:
