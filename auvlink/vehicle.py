@@ -1,5 +1,5 @@
 """Vehicle description: the paper's Table 2 plus what a real vehicle also has (thrusters, their
-ArduSub motor numbers, buoyancy, a battery).
+ArduSub motor numbers, buoyancy, a battery, navigation sensors).
 
 A vehicle file is TOML. Every field is checked on load and an error names the line and the
 field, so a typo in a vehicle file never turns into a silently different simulation.
@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from auvlink.files import read_user_text
 from auvlink.mavlink.motor_frames import FRAME_CONFIG, FRAME_CONFIG_CUSTOM, FRAMES, motor_direction
@@ -111,6 +112,129 @@ class BatterySpec:
         return self.thruster_current * f * math.sqrt(f)
 
 
+Vector3 = tuple[float, float, float]
+
+
+def bounded(default: Any, low: float, high: float, units: str) -> Any:
+    """A sensor field's default and its inclusive bounds (a three-element default: of each
+    component) and units: beyond them a value in a vehicle file is a typo or no sensor's."""
+    return field(default=default, metadata={"bounds": (low, high, units)})
+
+
+@dataclass(frozen=True)
+class ImuSpec:
+    """The inertial unit, sampled at every simulator sample: body-frame (FRD) specific force and
+    angular rate, each with white noise of a density (per root hertz, so the per-sample SD is
+    density * sqrt(rate)), a turn-on bias and a bias random walk. The defaults are a
+    tactical-grade MEMS unit's order (gyro angle random walk 0.7 deg/rt-h, accelerometer 0.5
+    mg/rtHz) and equal the estimator's NAV_GYR_NSE, NAV_GBIAS_PNSE, NAV_ACC_NSE and
+    NAV_ABIAS_PNSE, so the filter's model is the truth's."""
+
+    gyro_noise: float = bounded(2e-4, 0.0, 0.1, "rad/s/rtHz")
+    gyro_bias: Vector3 = bounded((0.0, 0.0, 5e-4), -0.5, 0.5, "rad/s")
+    gyro_bias_walk: float = bounded(1e-6, 0.0, 0.01, "rad/s/rts")
+    accel_noise: float = bounded(0.005, 0.0, 1.0, "m/s^2/rtHz")
+    accel_bias: Vector3 = bounded((0.002, -0.002, 0.01), -5.0, 5.0, "m/s^2")
+    accel_bias_walk: float = bounded(1e-4, 0.0, 0.1, "m/s^2/rts")
+
+
+@dataclass(frozen=True)
+class CompassSpec:
+    """The magnetometer: the earth's field (NED, gauss) seen in the body frame, plus a hard-iron
+    bias (body FRD, mGauss: what ArduPilot's COMPASS_OFS, added to the raw field, cancels at
+    -bias) and white noise per axis. The default field is Monterey Bay's magnitude and
+    inclination (0.48 G, 61 deg down) without declination, so the magnetic heading is the true
+    one; 2.3 mGauss of noise on its 0.23 G horizontal part is the estimator's NAV_MAG_NSE of
+    0.01 rad."""
+
+    rate: float = bounded(50.0, 0.1, 1000.0, "Hz")
+    earth_field: Vector3 = bounded((0.23, 0.0, 0.42), -1.0, 1.0, "gauss")
+    hard_iron: Vector3 = bounded((25.0, -15.0, 40.0), -2000.0, 2000.0, "mGauss")
+    noise: float = bounded(2.3, 0.0, 100.0, "mGauss")
+
+
+@dataclass(frozen=True)
+class PressureSpec:
+    """The external pressure sensor (a Bar30's place): depth with white noise and an offset,
+    reported as the absolute pressure of water of ``specific_gravity`` (the autopilot's
+    BARO_SPEC_GRAV, 1.0 by default, turns it back into depth). Noise as NAV_DPTH_NSE."""
+
+    rate: float = bounded(20.0, 0.1, 1000.0, "Hz")
+    noise: float = bounded(0.02, 0.0, 5.0, "m")
+    bias: float = bounded(0.0, -10.0, 10.0, "m")
+    specific_gravity: float = bounded(1.0, 0.9, 1.1, "")
+    temperature: float = bounded(15.0, -5.0, 40.0, "degC")
+
+
+@dataclass(frozen=True)
+class DvlSpec:
+    """A Doppler velocity log like the Water Linked A50: body-frame velocity over the bottom
+    with white noise per axis (NAV_DVL_NSE) at about 5 Hz, bottom lock only between
+    ``min_altitude`` and ``max_altitude`` above the seafloor (the A50's 0.05 and 50 m); its
+    figure of merit ``fom`` (m/s, the reported velocity SD) gives the message's confidence."""
+
+    rate: float = bounded(5.0, 0.1, 100.0, "Hz")
+    noise: float = bounded(0.02, 0.0, 1.0, "m/s")
+    min_altitude: float = bounded(0.05, 0.0, 100.0, "m")
+    max_altitude: float = bounded(50.0, 0.1, 1000.0, "m")
+    fom: float = bounded(0.02, 0.0, 10.0, "m/s")
+    """Reported as the message's confidence, 100 (1 - min(fom, 0.4) / 0.4) %."""
+    latency: float = bounded(0.0, 0.0, 2.0, "s")
+    """From the ping to its message."""
+
+
+@dataclass(frozen=True)
+class GpsSpec:
+    """A GPS receiver on the hull, with a fix only while its antenna is out of the water (depth
+    below ``max_depth``): horizontal white noise per axis (NAV_GPS_NSE), 5 Hz."""
+
+    rate: float = bounded(5.0, 0.1, 100.0, "Hz")
+    noise: float = bounded(2.0, 0.0, 100.0, "m")
+    max_depth: float = bounded(0.3, 0.0, 5.0, "m")
+    """Deeper, the antenna is under water: no fix."""
+    satellites: int = bounded(10, 0.0, 64.0, "")
+    """Reported in GPS_INPUT's satellites_visible."""
+    latency: float = bounded(0.0, 0.0, 2.0, "s")
+
+
+@dataclass(frozen=True)
+class UsblSpec:
+    """An acoustic positioner (Water Linked's Underwater GPS, a USBL): a transceiver on the
+    surface at the origin fixes the vehicle about once a second with noise per axis of
+    ``noise + range_noise * slant range`` (NAV_USBL_NSE, NAV_USBL_RNSE), delivered after the
+    acoustic travel time slant range / ``sound_speed`` plus ``processing`` s; with
+    ``outlier_probability`` a fix is off by ``outlier_size`` m in a random direction."""
+
+    rate: float = bounded(1.0, 0.01, 10.0, "Hz")
+    noise: float = bounded(0.5, 0.0, 100.0, "m")
+    range_noise: float = bounded(0.01, 0.0, 0.2, "m/m")
+    sound_speed: float = bounded(1500.0, 1400.0, 1600.0, "m/s")
+    processing: float = bounded(0.1, 0.0, 5.0, "s")
+    """What the positioner takes beyond the acoustic travel time."""
+    outlier_probability: float = bounded(0.01, 0.0, 1.0, "")
+    outlier_size: float = bounded(20.0, 0.0, 10000.0, "m")
+
+
+@dataclass(frozen=True)
+class SensorsSpec:
+    """The navigation sensors (``[sensors.*]`` of the vehicle file) and the seafloor the DVL
+    sees (m below the surface; a scenario may set its own)."""
+
+    seafloor_depth: float = 80.0
+    imu: ImuSpec = field(default_factory=ImuSpec)
+    compass: CompassSpec = field(default_factory=CompassSpec)
+    pressure: PressureSpec = field(default_factory=PressureSpec)
+    dvl: DvlSpec = field(default_factory=DvlSpec)
+    gps: GpsSpec = field(default_factory=GpsSpec)
+    usbl: UsblSpec = field(default_factory=UsblSpec)
+
+
+SENSOR_NAMES = ("imu", "compass", "pressure", "dvl", "gps", "usbl")
+"""The ``[sensors.NAME]`` tables, each a field of SensorsSpec."""
+SEAFLOOR_LIMITS = (0.0, 12_000.0)
+"""Metres: from the surface to the deepest trench."""
+
+
 @dataclass(frozen=True)
 class VehicleParams:
     """Rigid-body and hydrodynamic parameters of the 4-DOF model (surge, sway, heave, yaw)."""
@@ -132,6 +256,8 @@ class VehicleParams:
     frame: str | None = None
     """ArduSub frame whose motor numbers the thrusters carry (``motor_frames.FRAMES``)."""
     battery: BatterySpec | None = None
+    sensors: SensorsSpec = field(default_factory=lambda: SensorsSpec())
+    """The navigation sensors the simulator models (sitl/nav_sensors/)."""
     source: str = "<built-in>"
     extras: dict = field(default_factory=dict, compare=False)
     text: str = field(default="", compare=False, repr=False)
@@ -222,6 +348,7 @@ def parse_vehicle(text: str, source: str = "<string>") -> VehicleParams:
 
 _TOP_KEYS = {
     "name", "mass", "damping", "thrusters", "thruster", "simulation", "limits", "battery",
+    "sensors",
 }  # fmt: skip
 
 
@@ -256,6 +383,7 @@ def _from_doc(doc: dict, source: str) -> VehicleParams:
     )
     _distinct_motors(thrusters, frame)
     battery = _battery(doc["battery"], thrusters) if "battery" in doc else None
+    sensors = _sensors(doc["sensors"]) if "sensors" in doc else SensorsSpec()
     sim = doc.get("simulation", {})
     rate = _number(sim, "physics_rate", "simulation", default=400.0)
     buoy = _number(sim, "net_buoyancy", "simulation", default=0.0)
@@ -277,6 +405,7 @@ def _from_doc(doc: dict, source: str) -> VehicleParams:
         max_depth=max_depth,
         frame=frame,
         battery=battery,
+        sensors=sensors,
         source=source,
     )
 
@@ -398,6 +527,74 @@ def _battery(table: object, thrusters: tuple[Thruster, ...]) -> BatterySpec:
             "battery.internal_resistance",
         )
     return spec
+
+
+def _sensors(table: object) -> SensorsSpec:
+    """The ``[sensors]`` section: each sensor's table checked against its spec's bounds; a
+    missing field keeps the SensorsSpec default."""
+    if not isinstance(table, dict):
+        raise VehicleFileError("sensors must be a table", "sensors")
+    _no_extra(table, {"seafloor_depth", *SENSOR_NAMES}, "sensors")
+    base = SensorsSpec()
+    depth = _number(table, "seafloor_depth", "sensors", default=base.seafloor_depth)
+    low, high = SEAFLOOR_LIMITS
+    if not (math.isfinite(depth) and low < depth <= high):
+        raise VehicleFileError(
+            f"sensors.seafloor_depth must be above {low:g} and at most {high:g} m, got {depth!r}",
+            "sensors.seafloor_depth",
+        )
+    specs = {name: _sensor(table, name, getattr(base, name)) for name in SENSOR_NAMES}
+    dvl = specs["dvl"]
+    if not dvl.min_altitude < dvl.max_altitude:
+        raise VehicleFileError(
+            f"sensors.dvl.min_altitude must be below max_altitude, got {dvl.min_altitude:g} "
+            f">= {dvl.max_altitude:g} m",
+            "sensors.dvl.min_altitude",
+        )
+    return SensorsSpec(seafloor_depth=depth, **specs)
+
+
+def _sensor(sensors: dict, name: str, default):
+    """One sensor's table, every field within the bounds its spec declares."""
+    where = f"sensors.{name}"
+    table = sensors.get(name, {})
+    if not isinstance(table, dict):
+        raise VehicleFileError(f"{where} must be a table", where)
+    limits = {f.name: f.metadata["bounds"] for f in fields(default)}
+    _no_extra(table, limits, where)
+    values = {}
+    for key, (low, high, units) in limits.items():
+        field_name = f"{where}.{key}"
+        current = getattr(default, key)
+        if key not in table:
+            continue
+        raw = table[key]
+        if isinstance(current, tuple):
+            if not isinstance(raw, list) or len(raw) != 3:
+                raise VehicleFileError(f"{field_name} must be three numbers [x, y, z]", field_name)
+            values[key] = tuple(_bounded(field_name, v, low, high, units) for v in raw)
+        elif isinstance(current, int):
+            value = _bounded(field_name, raw, low, high, units)
+            if not isinstance(raw, int):
+                raise VehicleFileError(
+                    f"{field_name} must be a whole number, got {raw!r}", field_name
+                )
+            values[key] = int(value)
+        else:
+            values[key] = _bounded(field_name, raw, low, high, units)
+    return replace(default, **values)
+
+
+def _bounded(field_name: str, value: object, low: float, high: float, units: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise VehicleFileError(f"{field_name} must be a number, got {value!r}", field_name)
+    if not (math.isfinite(value) and low <= value <= high):
+        raise VehicleFileError(
+            f"{field_name} must be from {low:g} to {high:g}{' ' + units if units else ''}, "
+            f"got {value!r}",
+            field_name,
+        )
+    return float(value)
 
 
 def _thruster(index: int, t: dict, default_max: float, frame: str | None) -> Thruster:
