@@ -1,19 +1,23 @@
 """The autopilot's topics on the Zenoh bus: estimate, setpoint, disturbance, command, status,
-a pose for Foxglove's 3D panel, and the battery (power); and its answer to a recorder's
-configuration query.
+a pose for Foxglove's 3D panel, the battery (power) and the navigation filter's innovations;
+and its answer to a recorder's configuration query.
 
-Every topic but power flows from the first tick, armed or not, all stamped with the tick's
-simulation time; power comes with each battery reading (once a second of simulation time).
+Every topic but power and innovations flows from the first tick, armed or not, all stamped
+with the tick's simulation time; power comes with each battery reading (once a second of
+simulation time), innovations with each navigation sensor reading. The estimate is the
+observers' with the ideal pose and the navigation filter's, with its variances, with the
+sensors (what the controller flies on then).
 Publishing happens after the answer has gone to the simulator: in lockstep the simulator
 integrates meanwhile, so the bus costs the pair nothing on its critical path.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 from autopilot.core.controller import ControlOutput
 from autopilot.core.failsafe import BatteryLevel
+from autopilot.core.navigation import Navigator
 from autopilot.core.trajectory import ReferenceSample
 from autopilot.mavlink.onboard import Onboard
 from autopilot.timing import TimingStats
@@ -25,6 +29,7 @@ from auvlink.topics import (
     ControlDisturbance,
     ControlSetpoint,
     NavEstimate,
+    NavInnovation,
     PoseInFrame,
     PowerStatus,
     VehicleStatus,
@@ -61,8 +66,10 @@ class BusOutput:
     ) -> None:
         pub = self.publisher.publish
         x, y, z, psi = out.position
-        vx, vy, vz, r = out.velocity
-        pub(NavEstimate(t, x, y, z, psi, vx, vy, vz, r))
+        if v.navigator is None:
+            pub(NavEstimate(t, x, y, z, psi, *out.velocity))
+        else:
+            pub(filter_estimate(t, v.navigator))
         pub(ControlDisturbance(t, *out.disturbance))
         X, Y, Z, N = out.force_body
         pub(ControlCommand(t, X, Y, Z, N, tuple(controls), out.saturated))
@@ -91,6 +98,12 @@ class BusOutput:
         if not self.lockstep:
             self.publisher.flush()  # real time: the tick's records leave together, now
 
+    def publish_innovations(self, verdicts: Iterable[NavInnovation]) -> None:
+        """What became of each navigation sensor reading since the last call."""
+        pub = self.publisher.publish
+        for verdict in verdicts:
+            pub(verdict)
+
     def publish_power(self, r: BatteryReading, level: BatteryLevel) -> None:
         """One battery reading and the failsafe's level."""
         self.publisher.publish(
@@ -108,3 +121,14 @@ class BusOutput:
 
     def counts_line(self) -> str:
         return self.publisher.counts_line()
+
+
+def filter_estimate(t: float, nav: Navigator) -> NavEstimate:
+    """The navigation filter's estimate at the tick's time, with its biases and variances."""
+    e = nav.estimate()
+    return NavEstimate(
+        t, e.x, e.y, e.z, e.psi, e.vn, e.ve, e.w, e.r, "filter",
+        e.gyro_bias, e.compass_offset, e.accel_bias,
+        e.var_x, e.var_y, e.var_z, e.var_psi, e.var_vn, e.var_ve, e.var_w,
+        e.var_gyro_bias, e.var_compass_offset, e.var_accel_bias,
+    )  # fmt: skip

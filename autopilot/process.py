@@ -115,6 +115,9 @@ class AutopilotProcess:
             on_battery=self._battery_received,
             on_leak=v.failsafes.leak_received,
             on_baro=v.failsafes.baro_received,
+            nav=v.nav_source,
+            origin=s.origin,
+            depth_of=v.depth_sensor.depth_m,
         )
         self.scheduler = Scheduler(self, self.h)
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
@@ -204,6 +207,8 @@ class AutopilotProcess:
             v.output = out
             v.fix = fix
             v.sim_t = t
+            nav = v.nav_source
+            v.navigator = nav.navigator if nav.started else None
             c.observe(out.position)
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))
@@ -244,6 +249,10 @@ class AutopilotProcess:
         if self._unpublished_battery is not None:
             reading, self._unpublished_battery = self._unpublished_battery, None
             self.output.publish_power(reading, self.onboard.failsafes.battery.level)
+        verdicts = self.onboard.nav_source.verdicts
+        if verdicts:
+            self.output.publish_innovations(verdicts)
+            verdicts.clear()
         if self._unpublished is None:
             return
         t, ref, out = self._unpublished
@@ -310,6 +319,14 @@ class AutopilotProcess:
 
     # -- the end ------------------------------------------------------------------------------
 
+    def _navigation_line(self) -> str:
+        """The estimator's counts, with the navigation sensors (nothing with the ideal pose)."""
+        if not self.sim.counters.sensor_samples:
+            return ""
+        return f"navigation samples {self.sim.counters.sensor_samples}, " + (
+            f"{self.onboard.nav_source.counts_line()}; "
+        )
+
     def close(self) -> None:
         """Say what happened in one line, send what is held, write what is queued."""
         self._print_log()
@@ -325,7 +342,7 @@ class AutopilotProcess:
             f"failed messages {self.ground.failed}, "
             f"ground link deferred {self.inbox.deferred} dropped {self.gcs_dropped}; "
             f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
-            f"published {self.output.counts_line()}",
+            f"{self._navigation_line()}published {self.output.counts_line()}",
             file=sys.stderr,
         )
         self.output.close()

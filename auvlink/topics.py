@@ -116,9 +116,18 @@ class SimTruth(Record):
     r: float = _doc("yaw rate, rad/s")
 
 
+def _unknown(text: str) -> Any:
+    """A float field that is NaN (null) unless the source knows it."""
+    return field(default=math.nan, metadata={"description": text})
+
+
 @dataclass(slots=True)
 class NavEstimate(Record):
-    """The autopilot's estimate: the observers' positions and earth-frame velocities."""
+    """The autopilot's estimate of the vehicle: from the observers, or the navigation filter's.
+
+    With the ideal pose (ODOMETRY) the pose and velocities are the observers' and the rest is
+    null; with the navigation sensors they are the navigation filter's (what the controller
+    flies on), with its sensor biases and the variance of each state."""
 
     TOPIC: ClassVar[str] = "nav/estimate"
     SCHEMA_NAME: ClassVar[str] = "auvlink.NavEstimate"
@@ -132,6 +141,44 @@ class NavEstimate(Record):
     vy: float = _doc("east velocity, m/s")
     vz: float = _doc("down velocity, m/s")
     r: float = _doc("yaw rate, rad/s")
+    source: str = field(
+        default="observers",
+        metadata={"description": "observers (the ideal pose) or filter (the sensors' estimate)"},
+    )
+    gyro_bias: float = _unknown("gyro yaw-rate bias, rad/s (filter)")
+    compass_offset: float = _unknown("compass heading offset, rad (filter)")
+    accel_bias: float = _unknown("heave accelerometer bias, m/s^2 (filter)")
+    var_x: float = _unknown("variance of x, m^2 (filter)")
+    var_y: float = _unknown("variance of y, m^2 (filter)")
+    var_z: float = _unknown("variance of z, m^2 (filter)")
+    var_psi: float = _unknown("variance of psi, rad^2 (filter)")
+    var_vx: float = _unknown("variance of vx, m^2/s^2 (filter)")
+    var_vy: float = _unknown("variance of vy, m^2/s^2 (filter)")
+    var_vz: float = _unknown("variance of vz, m^2/s^2 (filter)")
+    var_gyro_bias: float = _unknown("variance of the gyro bias, rad^2/s^2 (filter)")
+    var_compass_offset: float = _unknown("variance of the compass offset, rad^2 (filter)")
+    var_accel_bias: float = _unknown("variance of the accelerometer bias, m^2/s^4 (filter)")
+
+
+@dataclass(slots=True)
+class NavInnovation(Record):
+    """One sensor reading as the navigation filter judged it: fused, gated by its innovation,
+    or refused before (bad data), with the innovation and its normalised square (NIS)."""
+
+    TOPIC: ClassVar[str] = "nav/innovations"
+    SCHEMA_NAME: ClassVar[str] = "auvlink.NavInnovation"
+
+    t: float = _doc("simulation time of the sample it was judged at, s")
+    sensor: str = _doc("imu, compass, depth, dvl, gps or usbl")
+    stamp: float = _doc("the reading's own measurement time, s (a USBL fix's is earlier)")
+    verdict: str = _doc(
+        "fused, gated, or why it was refused: nonfinite, backwards, future, jump, invalid, too_old"
+    )
+    innovation: tuple[float, ...] = _doc(
+        "measurement minus prediction per component (rad; m; m/s), empty when refused"
+    )
+    nis: float = _doc("normalised innovation squared, null when refused")
+    test_ratio: float = _doc("sqrt(NIS / gate threshold): above 1 gated; null when refused")
 
 
 @dataclass(slots=True)
@@ -305,6 +352,7 @@ class PoseInFrame(Record):
 RECORD_TYPES: tuple[type[Record], ...] = (
     SimTruth,
     NavEstimate,
+    NavInnovation,
     ControlSetpoint,
     ControlDisturbance,
     ControlCommand,

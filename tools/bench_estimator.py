@@ -21,8 +21,8 @@ import time
 from autopilot.core.controller import make_controller
 from autopilot.core.ladrc import AxisGains, LadrcAxis
 from autopilot.core.navigation import Navigator
-from auvlink import nav_readings as sensors
 from autopilot.core.trajectory import PaperSpiral
+from auvlink import nav_readings as sensors
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
 from sitl.closed_loop import run_closed_loop

@@ -40,3 +40,12 @@ class DepthSensor:
         """Absolute pressure at ``depth`` m (positive down), hPa."""
         water = PASCAL_PER_METRE * self.specific_gravity * max(0.0, depth)
         return SURFACE_PRESSURE_HPA + water / 100.0
+
+    def depth_m(self, pressure_hpa: float) -> float:
+        """Depth (m, positive down) of an absolute pressure (hPa), as AP_Baro computes it;
+        negative above the surface's pressure, NaN for a NaN pressure."""
+        return (
+            (pressure_hpa - SURFACE_PRESSURE_HPA)
+            * 100.0
+            / (PASCAL_PER_METRE * self.specific_gravity)
+        )

@@ -31,6 +31,8 @@ from autopilot.core.depth_sensor import DepthSensor
 from autopilot.core.failsafe import Failsafes
 from autopilot.core.frame import Frame
 from autopilot.core.mission import Mission, MissionLimits, interpret
+from autopilot.core.navigation import Navigator
+from autopilot.core.navigation.source import NavSource
 from autopilot.core.parameters import ParamSpec
 from autopilot.core.pilot import PilotInput
 from autopilot.mavlink.mission_service import MissionService
@@ -61,6 +63,12 @@ class Onboard:
     missions: MissionService
     params: ParamService
     depth_sensor: DepthSensor
+    nav_source: NavSource = field(default_factory=NavSource)
+    """The navigation sensors' estimator in the loop (its Navigator's and the calibration's
+    parameters are the vehicle's whichever the simulator sends)."""
+    navigator: Navigator | None = None
+    """The estimator the controller flies on: set once the simulator sends the navigation
+    sensors and the first position fix started it; None with the ideal pose (ODOMETRY)."""
     home_item: bool = False
     """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))
@@ -104,6 +112,7 @@ class Onboard:
         motion = make_controller(vehicle, controller, rate_hz)
         failsafes = Failsafes(battery=vehicle.battery)
         depth_sensor = DepthSensor()
+        nav_source = NavSource()
         pilot = PilotInput()
         commander = Commander(limits, failsafes, pilot, motion.capacity)
         home_item = identity == "ardupilot"
@@ -122,7 +131,14 @@ class Onboard:
         frame = Frame(vehicle.frame_config)
         owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, frame, commander)
         params = ParamService.for_owners(
-            (*owners, pilot, pilot.buttons, depth_sensor),
+            (
+                *owners,
+                pilot,
+                pilot.buttons,
+                depth_sensor,
+                nav_source.navigator,
+                nav_source.calibration,
+            ),  # fmt: skip
             system_id=sysid,
             on_stored_change=on_params_stored,
         )
@@ -138,6 +154,7 @@ class Onboard:
             missions,
             params,
             depth_sensor,
+            nav_source,
             home_item=home_item,
         )
         missions.on_set_current = onboard.set_current_item

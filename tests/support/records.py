@@ -9,6 +9,7 @@ from auvlink.topics import (
     ControlCommand,
     ControlSetpoint,
     NavEstimate,
+    NavInnovation,
     PoseInFrame,
     PowerStatus,
     SimTruth,
@@ -22,7 +23,10 @@ def sample(record_type):
     """A record of each type with a NaN or infinity in it wherever a float can hold one."""
     examples = {
         SimTruth: SimTruth(1.5, 1.0, NAN, 3.0, 0.5, math.inf, 0.0, -math.inf, 0.1),
-        NavEstimate: NavEstimate(2.0, NAN, 2.0, 3.0, 0.1, 0.2, NAN, 0.0, 0.0),
+        NavEstimate: NavEstimate(
+            2.0, NAN, 2.0, 3.0, 0.1, 0.2, NAN, 0.0, 0.0, "filter", 1e-4, *([NAN] * 12)
+        ),
+        NavInnovation: NavInnovation(2.5, "usbl", NAN, "gated", (0.5, NAN, math.inf), 40.0, NAN),
         ControlSetpoint: ControlSetpoint(3.0, *([0.25] * 11), NAN),
         ControlCommand: ControlCommand(4.0, 1.0, 2.0, 3.0, NAN, (0.5, -1.0, NAN, 1.0), True),
         VehicleStatus: VehicleStatus(5.0, "AUTO", 3, True, 2, "", 10.0, NAN, 4, ("front-right",)),

@@ -35,6 +35,8 @@ from autopilot.core.navigation.history import (
     state_of,
 )
 from autopilot.core.navigation.horizontal import HorizontalFilter
+from autopilot.core.navigation.vertical import VerticalFilter
+from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 from auvlink.nav_readings import (
     DepthReading,
     DvlReading,
@@ -43,8 +45,6 @@ from auvlink.nav_readings import (
     ImuSample,
     UsblFix,
 )
-from autopilot.core.navigation.vertical import VerticalFilter
-from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 
 COMPASS, IMU = "compass", "imu"
 SENSORS = (IMU, COMPASS, DEPTH, DVL, GPS, USBL)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+FUSED, GATED = "fused", "gated"
 REASONS = ("nonfinite", "backwards", "future", "jump", "invalid", "too_old")
 """Why a reading is refused before its innovation is looked at: a NaN or infinite field, a
 stamp not after the last fused one of its sensor, a stamp after now, a value beyond a physical
@@ -60,9 +61,12 @@ class SensorStats:
     nis: float = math.nan
     test_ratio: float = 0.0
     last_t: float = -math.inf
+    verdict: str = ""
+    """What became of the last reading: fused, gated or the reason it was refused."""
 
     def refuse(self, reason: str) -> bool:
         self.rejected[reason] += 1
+        self.verdict = reason
         return False
 
     def judge(self, innovation: tuple[float, ...], nis: float, threshold: float) -> bool:
@@ -72,8 +76,10 @@ class SensorStats:
         self.test_ratio = math.sqrt(nis / threshold)
         if nis > threshold:
             self.gated += 1
+            self.verdict = GATED
             return False
         self.fused += 1
+        self.verdict = FUSED
         return True
 
     @property

@@ -8,8 +8,8 @@ import pytest
 from scipy import stats as scipy_stats
 
 from autopilot.core.navigation import Navigator
-from auvlink import nav_readings as sensors
 from autopilot.core.parameters import apply_parameter, field_of
+from auvlink import nav_readings as sensors
 from tests.unit.autopilot.core.navigation.truth import Run
 
 pytestmark = pytest.mark.timeout(60)
