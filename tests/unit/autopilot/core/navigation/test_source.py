@@ -83,7 +83,7 @@ def test_before_the_start_bad_readings_are_counted_and_not_started_from():
     fix = feed(
         source,
         [GpsFix(1.01, 1.0, 2.0)],
-        ImuFrame(1.01, *frame[1:]) if False else ImuFrame(1.01, frame.accel, frame.gyro, frame.mag),
+        ImuFrame(1.01, frame.accel, frame.gyro, frame.mag),
     )
     assert fix is not None and (fix.x, fix.y) == (1.0, 2.0)
     assert source.navigator.stats["gps"].rejected["nonfinite"] == 1  # kept through the start
