@@ -213,6 +213,8 @@ class AutopilotProcess:
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))
             self._unpublished = (t, ref, out)
+        else:
+            v.output = None  # no estimate (the sensors' estimator not started): no thrust
         self.timer.record(scheduled, started, time.monotonic())
 
     def _answer(self) -> None:

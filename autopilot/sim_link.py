@@ -187,7 +187,8 @@ class SimulatorLink:
         self.on_fix(wall)
 
     def _sensor_sample(self, msg: mavlink.MAVLink_message, wall: float) -> bool:
-        """HIL_SENSOR: the sample; the estimator's fix once it has started. The same stamp
+        """HIL_SENSOR: the sample; the estimator's fix once it has started (none before, nor
+        after a restart until it starts again, so nothing flies on the old clock's). The same stamp
         twice before it was answered (a duplicated datagram) is late: the IMU must not be
         taken twice."""
         stamp = msg.time_usec
@@ -199,11 +200,9 @@ class SimulatorLink:
         self._taken_stamp = stamp
         self.counters.sensor_samples += 1
         nav = self.nav
-        fix = nav.sample(nav_sensors.decode_imu(msg))
-        if fix is not None:
-            self.fix = fix
-            if nav.good_t != self.fix_t:
-                self._renewed(nav.good_t, wall)
+        self.fix = fix = nav.sample(nav_sensors.decode_imu(msg))
+        if fix is not None and nav.good_t != self.fix_t:
+            self._renewed(nav.good_t, wall)
         return True
 
     def _aiding(self, kind: str, msg: mavlink.MAVLink_message) -> None:

@@ -6,7 +6,9 @@ raw values are corrected by the calibration parameters (``calibration``), the Na
 predicts to the frame's time, fuses the frame's compass heading and the held readings, and
 the fix is the estimate's pose at the sample time. The simulator sends a sample's aiding
 messages before the sample's IMU frame, so everything held is fused once the Navigator has
-reached that time; a reading stamped after it is refused as ``future``.
+reached that time; a reading stamped after it is refused as ``future``. A refused IMU frame
+(bad data) is used for nothing, its compass field neither: the fix stays the last one, and the
+held readings wait for the next sample.
 
 The start: the Navigator begins at the first GPS or USBL fix (with the compass's heading and
 the depth sensor's depth when there are ones), not at the origin. The vehicle need not be
@@ -32,7 +34,7 @@ from collections import deque
 from collections.abc import Callable
 
 from autopilot.core.navigation.calibration import SensorCalibration
-from autopilot.core.navigation.estimator import COMPASS, IMU, Navigator
+from autopilot.core.navigation.estimator import COMPASS, FUTURE_SLACK_S, IMU, Navigator
 from autopilot.core.navigation.gating import FUSED, GATED, SensorStats
 from autopilot.core.navigation.history import DEPTH, DVL, GPS, USBL
 from auvlink.nav_readings import (
@@ -111,6 +113,7 @@ class NavSource:
         t = frame.t
         if not nav.predict(self.calibration.imu_sample(frame)):
             self._judged(t, IMU, t)
+            return self.fix  # the frame refused, its compass too; what is held waits
         heading = self.calibration.heading(frame)
         if heading is not None:
             nav.fuse_compass(heading)
@@ -160,7 +163,7 @@ class NavSource:
             values = [getattr(reading, name) for name in reading.__slots__]
             if not math.isfinite(sum(v for v in values if not isinstance(v, bool))):
                 self._refuse(t, kind, reading.t, "nonfinite")
-            elif reading.t > t:
+            elif reading.t > t + FUTURE_SLACK_S:
                 self._refuse(t, kind, reading.t, "future")
             elif isinstance(reading, DepthReading):
                 self._depth = reading
