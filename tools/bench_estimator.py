@@ -8,7 +8,10 @@ LADRC axis step (``LadrcAxis.compute`` then ``applied``), so load that comes and
 shared machine weighs on all three alike. It prints the median of each kind (us, the timer's
 own cost taken off) and its ratios to those two: the ratios carry over between machines, the
 microseconds do not. Before the loop it measures today's whole in-process closed loop (physics,
-sensor, control; CPU time per tick): the budget is 30 % of that per tick.
+sensor, control; CPU time per tick): the budget is 30 % of that per tick. After it, the
+estimator as the autopilot runs it (``NavSource``: raw IMU frames calibrated, the compass at
+50 Hz, depth 20 Hz, DVL 5 Hz, USBL 1 Hz delivered 1 s late, a verdict record per reading):
+CPU time per tick over the whole run, the updates and the USBL replays included.
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ import time
 from autopilot.core.controller import make_controller
 from autopilot.core.ladrc import AxisGains, LadrcAxis
 from autopilot.core.navigation import Navigator
+from autopilot.core.navigation.calibration import GRAVITY
+from autopilot.core.navigation.source import NavSource
 from autopilot.core.trajectory import PaperSpiral
 from auvlink import nav_readings as sensors
 from auvlink.records import NavFix
@@ -31,6 +36,8 @@ from sitl.dynamics import VehicleState
 H = 0.01
 RATES_HZ = {"compass": 10, "depth": 5, "dvl": 6, "gps": 5, "usbl": 1}
 """The sensors' rates in the loop, and in the per-tick figure."""
+FIELD_GAUSS = 0.25
+"""Horizontal magnetic field of the NavSource run."""
 
 
 def _timer_cost_ns() -> float:
@@ -102,6 +109,36 @@ def _closed_loop_tick_us(seconds: float) -> float:
     return (time.process_time() - cpu) / (seconds / H) * 1e6
 
 
+def _source_tick_us(seconds: float) -> tuple[float, NavSource]:
+    """CPU time per sample of ``NavSource`` at 30 m, 1 m/s north-east: take, sample, clear."""
+    source = NavSource()
+    psi = 0.3
+    c, s = math.cos(psi), math.sin(psi)
+    mag = (FIELD_GAUSS * c, -FIELD_GAUSS * s, 0.4)
+    still = ((0.0, 0.0, -GRAVITY), (0.0, 0.0, 0.0))
+    pending: list[sensors.UsblFix] = []
+    ticks = round(seconds / H)
+    frames = [
+        sensors.ImuFrame(k * H, *still, mag if k % 2 == 0 else None) for k in range(1, ticks + 1)
+    ]
+    cpu = time.process_time()
+    for frame in frames:
+        k = round(frame.t / H)
+        t = frame.t
+        x, y = t * c, t * s
+        if k % 5 == 0:
+            source.take(sensors.DepthReading(t, 30.0))
+        if k % 20 == 3:
+            source.take(sensors.DvlReading(t, 1.0, 0.0, 0.0))
+        if k % 100 == 0:
+            pending.append(sensors.UsblFix(t, x, y, 30.0, 300.0))
+        if k == 1 or (pending and pending[0].t <= t - 1.0):
+            source.take(pending.pop(0) if pending else sensors.UsblFix(t, x, y, 30.0, 300.0))
+        source.sample(frame)
+        source.verdicts.clear()
+    return (time.process_time() - cpu) / ticks * 1e6, source
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seconds", type=float, default=600.0, help="simulated seconds of the loop")
@@ -124,6 +161,11 @@ def main() -> None:
     row("  + estimate() every tick", tick + costs["estimate"])
     counts = {k: (s.fused, s.gated, s.refused) for k, s in nav.stats.items()}
     print(f"fused, gated, refused: {counts}")
+    source_us, source = _source_tick_us(min(args.seconds, 200.0))
+    print(
+        f"NavSource per sample (CPU time, all included): {source_us:.2f} us, "
+        f"{source_us / loop:.2f} of a closed-loop tick; {source.counts_line()}"
+    )
 
 
 if __name__ == "__main__":

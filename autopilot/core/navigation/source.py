@@ -52,6 +52,9 @@ AidingReading = DepthReading | DvlReading | GpsFix | UsblFix
 VERDICTS_KEPT = 1000
 """The newest verdicts kept for a caller that does not clear them (a run without a bus):
 ten seconds of every sensor at its rate."""
+START_VELOCITY_SD = 1.0
+"""Velocity SD at the start (m/s): the vehicle may be under way (drifting, or the estimator
+restarted), so the first DVL ping, not a prior of rest, sets the velocity."""
 NO_HEADING_SD = math.pi
 """Heading SD of a start without a compass in use (COMPASS_USE 0): not known at all."""
 
@@ -184,7 +187,7 @@ class NavSource:
             sd, z, z_sd = nav.gps_noise, 0.0, nav.gps_noise
         if self._depth is not None:
             z, z_sd = self._depth.z, nav.depth_noise
-        initial = {"position": sd, "depth": z_sd}
+        initial = {"position": sd, "depth": z_sd, "velocity": START_VELOCITY_SD}
         psi = 0.0
         if self._heading is not None and self.calibration.compass_used:
             psi = self._heading.psi

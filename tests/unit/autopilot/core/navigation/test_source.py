@@ -218,3 +218,12 @@ def test_a_bad_calibration_value_is_refused():
     with pytest.raises(ValueError, match="COMPASS_USE"):
         apply_parameter(cal, "COMPASS_USE", math.nan)
     assert cal.compass_used
+
+
+def test_a_start_under_way_takes_its_velocity_from_the_dvl_without_gating_it():
+    source, stream = NavSource(), Stream(seed=12, vn=1.2, ve=-0.5)
+    fly(source, stream, 10.0)
+    dvl = source.navigator.stats["dvl"]
+    assert dvl.gated == 0 and dvl.fused >= 45
+    est = source.navigator.estimate()
+    assert (est.vn, est.ve) == pytest.approx((1.2, -0.5), abs=0.03)
