@@ -52,6 +52,9 @@ AidingReading = DepthReading | DvlReading | GpsFix | UsblFix
 VERDICTS_KEPT = 1000
 """The newest verdicts kept for a caller that does not clear them (a run without a bus):
 ten seconds of every sensor at its rate."""
+HELD_MAX = 64
+"""Aiding readings held for one sample at most this many (a second of every sensor at its
+rate): a link that sends them and no IMU frame (the ideal pose) cannot fill the memory."""
 START_VELOCITY_SD = 1.0
 """Velocity SD at the start (m/s): the vehicle may be under way (drifting, or the estimator
 restarted), so the first DVL ping, not a prior of rest, sets the velocity."""
@@ -74,7 +77,7 @@ class NavSource:
         self.good_t = -math.inf
         """Time of the newest sample with a fused position, velocity or depth reading."""
         self.verdicts: deque[NavInnovation] = deque(maxlen=VERDICTS_KEPT)
-        self._held: list[AidingReading] = []
+        self._held: deque[AidingReading] = deque(maxlen=HELD_MAX)
         self._heading: HeadingReading | None = None
         self._depth: DepthReading | None = None
         nav = self.navigator
@@ -97,7 +100,7 @@ class NavSource:
         return f"fused/gated/refused {counts}; refused {refused}"
 
     def take(self, reading: AidingReading) -> None:
-        """Hold an aiding reading until the next sample."""
+        """Hold an aiding reading until the next sample (the oldest dropped beyond HELD_MAX)."""
         self._held.append(reading)
 
     def restart(self) -> None:

@@ -12,7 +12,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from autopilot.core.navigation.calibration import GRAVITY, SensorCalibration
-from autopilot.core.navigation.source import NavSource
+from autopilot.core.navigation.source import HELD_MAX, NavSource
 from autopilot.core.parameters import apply_parameter
 from auvlink.nav_readings import DepthReading, DvlReading, GpsFix, ImuFrame, UsblFix
 from tests.unit.autopilot.core.navigation.sensor_stream import FIELD_H, Stream, feed, fly
@@ -227,3 +227,15 @@ def test_a_start_under_way_takes_its_velocity_from_the_dvl_without_gating_it():
     assert dvl.gated == 0 and dvl.fused >= 45
     est = source.navigator.estimate()
     assert (est.vn, est.ve) == pytest.approx((1.2, -0.5), abs=0.03)
+
+
+def test_readings_without_samples_are_held_in_bounded_memory_the_newest_kept():
+    source, stream = _settled(seed=13)
+    t = stream.t
+    for k in range(10_000):
+        source.take(DepthReading(t - 1.0 + k * 1e-4, 30.0))
+    source.verdicts.clear()
+    source.sample(stream.step()[1])
+    depth = [v for v in source.verdicts if v.sensor == "depth"]
+    assert len(depth) == HELD_MAX
+    assert depth[0].stamp == pytest.approx(t - 1.0 + (10_000 - HELD_MAX) * 1e-4)
