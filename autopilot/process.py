@@ -196,6 +196,8 @@ class AutopilotProcess:
         started = time.monotonic()
         v = self.onboard
         self._check_failsafes(started)
+        nav = v.nav_source
+        v.navigator = nav.navigator if nav.started else None
         fix = self.sim.fix
         if fix is not None:
             c = v.commander
@@ -207,8 +209,6 @@ class AutopilotProcess:
             v.output = out
             v.fix = fix
             v.sim_t = t
-            nav = v.nav_source
-            v.navigator = nav.navigator if nav.started else None
             c.observe(out.position)
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))

@@ -19,7 +19,7 @@ from auvlink.geo import GeoOrigin
 from auvlink.instances import claimed, sim_port
 from auvlink.mavlink import nav_sensors as codec
 from auvlink.mavlink.endpoint import LinkAddress, MavEndpoint
-from auvlink.mavlink.simlink import SIM_COMPONENT
+from auvlink.mavlink.simlink import LOCKSTEP_FLAG, SIM_CLOCK_FLAG, SIM_COMPONENT
 from auvlink.nav_readings import DepthReading, DvlReading, GpsFix, ImuFrame, UsblFix
 from tests.unit.autopilot.core.navigation.sensor_stream import Stream
 
@@ -207,3 +207,27 @@ def test_bad_sensor_data_on_the_wire_is_refused_counted_and_never_fused(sim):
     depth = nav.stats["depth"]
     assert f"depth {depth.fused}/0/4" in line
     assert "refused nonfinite 4, backwards 1, future 1, jump 2, invalid 1" in line
+
+
+def test_without_aiding_readings_the_fix_ages_on_the_simulation_clock(sim):
+    """A navigation dropout in sensor mode: HIL_SENSOR keeps coming, the aiding messages stop;
+    the fix's age (the navigation failsafe's clock) grows in simulation time."""
+    sim.send([apm.MAVLink_heartbeat_message(
+        apm.MAV_TYPE_SUBMARINE, apm.MAV_AUTOPILOT_INVALID, apm.MAV_MODE_FLAG_HIL_ENABLED,
+        LOCKSTEP_FLAG | SIM_CLOCK_FLAG, apm.MAV_STATE_ACTIVE, 3,
+    )])  # fmt: skip
+    stream = Stream(seed=26)
+    fly(sim, stream, 5.0)
+    link = sim.link
+    assert link.sim_clock and link.fix_age(sim.wall) < 0.06
+    renewed = len(sim.fixes)
+    for _ in range(150):
+        _, frame = stream.step()
+        sim.send([codec.encode_imu(frame)])
+        link.answer([0.0] * 8, armed=False)
+        sim.answer()
+    assert link.fix.t == pytest.approx(stream.t)  # the filter dead-reckons on
+    assert link.fix_age(sim.wall) == pytest.approx(1.5, abs=0.06)
+    assert len(sim.fixes) == renewed
+    fly(sim, stream, 0.05)  # depth again
+    assert link.fix_age(sim.wall) < 0.06 and len(sim.fixes) > renewed
