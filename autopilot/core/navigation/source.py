@@ -51,10 +51,10 @@ from auvlink.topics import NavInnovation
 AidingReading = DepthReading | DvlReading | GpsFix | UsblFix
 VERDICTS_KEPT = 1000
 """The newest verdicts kept for a caller that does not clear them (a run without a bus):
-ten seconds of every sensor at its rate."""
+about 13 s of every sensor at its default rate (76 readings a second)."""
 HELD_MAX = 64
-"""Aiding readings held for one sample at most this many (a second of every sensor at its
-rate): a link that sends them and no IMU frame (the ideal pose) cannot fill the memory."""
+"""Aiding readings held for one sample at most this many (two seconds of every aiding sensor
+at its default rate): a link that sends them and no IMU frame cannot fill the memory."""
 START_VELOCITY_SD = 1.0
 """Velocity SD at the start (m/s): the vehicle may be under way (drifting, or the estimator
 restarted), so the first DVL ping, not a prior of rest, sets the velocity."""
@@ -86,7 +86,7 @@ class NavSource:
             DvlReading: (DVL, nav.fuse_dvl),
             GpsFix: (GPS, nav.fuse_gps),
             UsblFix: (USBL, nav.fuse_usbl),
-        }  # type: ignore[dict-item]
+        }
 
     def counts_line(self) -> str:
         """Per sensor fused/gated/refused, then the refusals by reason (the exit line)."""
