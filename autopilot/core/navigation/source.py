@@ -55,9 +55,11 @@ about 13 s of every sensor at its default rate (76 readings a second)."""
 HELD_MAX = 64
 """Aiding readings held for one sample at most this many (two seconds of every aiding sensor
 at its default rate): a link that sends them and no IMU frame cannot fill the memory."""
-START_VELOCITY_SD = 1.0
-"""Velocity SD at the start (m/s): the vehicle may be under way (drifting, or the estimator
-restarted), so the first DVL ping, not a prior of rest, sets the velocity."""
+START_VELOCITY_SD = 0.25
+"""Velocity SD per axis at the start (m/s), at rest: wide enough that the first DVL ping of a
+vehicle already under way at up to about 1.4 m/s passes its gate (5 SD in 3-D) and sets the
+velocity, narrow enough that the start's velocity counts as good (sqrt(3) 0.25 = 0.43 m/s,
+under NAV_VEL_ERR_MAX's 0.5), so a vehicle at rest may arm at once."""
 NO_HEADING_SD = math.pi
 """Heading SD of a start without a compass in use (COMPASS_USE 0): not known at all."""
 

@@ -62,6 +62,8 @@ def test_no_fix_until_a_position_fix_then_the_start_is_at_that_fix():
     assert source.good_t == fix.t
     est = source.navigator.estimate()
     assert math.sqrt(est.var_x) == pytest.approx(usbl_sd, rel=0.1)
+    health = source.navigator.health()  # good at once: a vehicle at rest may arm
+    assert health.attitude_ok and health.velocity_ok and health.position_ok
 
 
 def test_a_gps_fix_at_the_surface_starts_it_too():
