@@ -1,6 +1,7 @@
 """The autopilot process: the vehicle's core and MAVLink services between two links and a bus.
 
-Composition only: ``Onboard`` holds the core and the protocol services, ``SimulatorLink`` the
+Composition only: ``Onboard`` holds the core and the protocol services (the navigation
+estimator among them, fed by the simulator link in sensor mode), ``SimulatorLink`` the
 simulator's end, a ``MavEndpoint`` the ground station's, ``BusOutput`` the Zenoh topics,
 ``StateDir`` the files, and ``Scheduler`` decides when each runs. One control tick: check the
 failsafes, take the mode's reference, run the four loops, report what the mission and the

@@ -75,7 +75,8 @@ class Onboard:
     sim_t: float = 0.0
     """Simulation time of the newest sample, s: every message's time field."""
     fix: NavFix | None = None
-    """The navigation fix of the last control step, as measured (the depth sensor's depth)."""
+    """The navigation fix of the last control step: as measured with the ideal pose (the
+    depth sensor's depth), the estimator's at the sample time with the navigation sensors."""
     output: ControlOutput | None = None
     """The last control step: the estimate the telemetry reports."""
     thruster_commands: list[float] = field(default_factory=list)
