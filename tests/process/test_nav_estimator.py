@@ -2,19 +2,23 @@
 sensors' real MAVLink bytes (the codec's encoders) in lockstep to a real `autopilot --udp`,
 with bad data among them. The autopilot answers every HIL_SENSOR with its stamp, publishes
 the filter's estimate and each reading's verdict on the bus (recorded, read back, summarised
-by `groundstation log summary`), and its exit line counts what it refused. Simulation time."""
+by `groundstation log summary`), and its exit line counts what it refused. Then the real
+pair, `sitl --nav sensors --lockstep` and `autopilot`, keeps station at 30 m on its estimate.
+Simulation time."""
 
 from __future__ import annotations
 
 import math
+import time
 
 import pytest
 from pymavlink.dialects.v20 import ardupilotmega as apm
 
 from auvlink.mavlink import nav_sensors as codec
+from auvlink.mavlink.modes import Mode
 from auvlink.mavlink.simlink import LOCKSTEP_FLAG, SIM_CLOCK_FLAG, SIM_COMPONENT
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame
-from auvlink.processes import groundstation
+from auvlink.processes import Stack, groundstation
 from tests.support.bus import wait_for
 from tests.support.missions import read_topics
 from tests.support.text import number
@@ -121,3 +125,56 @@ def test_the_autopilot_flies_on_the_filter_and_counts_the_bad_data_it_refused(st
     summary = groundstation("log", "summary", str(log), capture_output=True, timeout=60)
     assert summary.returncode == 0, summary.stderr
     assert "nav/innovations" in summary.stdout
+
+
+# --- with the simulator's sensors (`sitl --nav sensors`) -----------------------------------
+
+HOLD = (5.0, -3.0, 30.0)
+"""The held pose (m, NED): the vehicle starts at the origin at the surface."""
+HOLD_FROM_S, HOLD_TO_S = 150.0, 270.0
+"""The window judged, s of simulation time from the first sample the recorder has."""
+HORIZONTAL_BOUND_M, DEPTH_BOUND_M = 0.5, 0.1
+
+
+def test_station_keeping_at_30_m_on_the_sensors_stays_within_its_bound(tmp_path):
+    """GUIDED to 30 m, then held on the estimate: the truth stays within 0.5 m horizontally and
+    0.1 m in depth of the target from 150 s to 270 s of simulation time (measured: 0.20-0.21 m
+    and 0.02-0.03 m). The compass's hard-iron bias is left uncorrected (COMPASS_OFS 0), the
+    DVL at 50 m above the 80 m seafloor is at the edge of its range, so the USBL's fixes (about
+    0.8 m SD each at this range, 1 Hz) bound the drift; the pressure sensor holds the depth."""
+    stack = Stack(tmp_path, nav="sensors")
+    try:
+        log = tmp_path / "hold.mcap"
+        recorder = stack.recorder(log)
+        stack.wait_bus()
+        stack.sitl("--lockstep")
+        autopilot = stack.autopilot()
+        stack.wait_heartbeat()
+        assert stack.set_mode(Mode.GUIDED).result == 0
+        assert stack.arm(timeout=60.0).result == 0
+        gcs = stack.gcs()
+        for _ in range(3):
+            gcs.mav.set_position_target_local_ned_send(
+                0, stack.sysid, 1, apm.MAV_FRAME_LOCAL_NED, 0b110111111000, *HOLD,
+                0, 0, 0, 0, 0, 0, 0, 0,
+            )  # fmt: skip
+            time.sleep(0.05)
+        start = stack.sim_time()
+        deadline = time.monotonic() + 180.0
+        while stack.sim_time() < start + HOLD_TO_S + 5.0:
+            stack.send_gcs_heartbeat()
+            assert time.monotonic() < deadline, "the flight took too long"
+        assert autopilot.stop() == 0
+        assert recorder.stop() == 0
+        out = autopilot.output()
+    finally:
+        stack.close()
+    topics = read_topics(log)
+    truth = [r for r in topics["sim/truth"] if start + HOLD_FROM_S <= r["t"] <= start + HOLD_TO_S]
+    assert len(truth) > 10_000
+    horizontal = max(math.hypot(r["x"] - HOLD[0], r["y"] - HOLD[1]) for r in truth)
+    depth = max(abs(r["z"] - HOLD[2]) for r in truth)
+    assert horizontal < HORIZONTAL_BOUND_M, (horizontal, out[-1500:])
+    assert depth < DEPTH_BOUND_M, (depth, out[-1500:])
+    filtered = [e for e in topics["nav/estimate"] if e["source"] == "filter"]
+    assert filtered and number(out, "navigation samples") > 100 * HOLD_TO_S
