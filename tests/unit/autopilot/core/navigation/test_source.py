@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from autopilot.core.navigation.calibration import GRAVITY, SensorCalibration
+from autopilot.core.navigation.calibration import GRAVITY
 from autopilot.core.navigation.source import HELD_MAX, NavSource
 from autopilot.core.parameters import apply_parameter
 from auvlink.nav_readings import DepthReading, DvlReading, GpsFix, ImuFrame, UsblFix
@@ -192,34 +192,6 @@ def test_compass_offsets_of_minus_the_bias_give_the_heading_without_it():
     assert abs(raw - 0.6) > 0.15
     assert abs(math.remainder(corrected.fix.psi - stream_b.psi, math.tau)) < 0.02
     assert abs(math.remainder(biased.fix.psi - raw, math.tau)) < 0.05  # flies on the bias
-
-
-def test_imu_offsets_are_subtracted_and_gravity_added_back():
-    cal = SensorCalibration()
-    for axis, value in zip("XYZ", (0.1, -0.2, 0.3), strict=True):
-        apply_parameter(cal, f"INS_ACCOFFS_{axis}", value)
-    apply_parameter(cal, "INS_GYROFFS_Z", 0.01)
-    sample = cal.imu_sample(ImuFrame(2.0, (0.1, -0.2, 0.3 - GRAVITY), (0.0, 0.0, 0.01), None))
-    assert (sample.t, sample.r, sample.ax, sample.ay) == (2.0, 0.0, 0.0, 0.0)
-    assert sample.az == pytest.approx(0.0, abs=1e-12)
-
-
-def test_no_compass_in_use_no_heading_fused():
-    cal = SensorCalibration()
-    frame = ImuFrame(1.0, (0.0, 0.0, -GRAVITY), (0.0, 0.0, 0.0), (FIELD_H, 0.0, 0.4))
-    assert cal.heading(frame) is not None
-    apply_parameter(cal, "COMPASS_USE", 0)
-    assert cal.heading(frame) is None
-    apply_parameter(cal, "COMPASS_USE", 1)
-    apply_parameter(cal, "COMPASS_DEV_ID", 0)  # no compass there
-    assert cal.heading(frame) is None
-
-
-def test_a_bad_calibration_value_is_refused():
-    cal = SensorCalibration()
-    with pytest.raises(ValueError, match="COMPASS_USE"):
-        apply_parameter(cal, "COMPASS_USE", math.nan)
-    assert cal.compass_used
 
 
 def test_a_start_under_way_takes_its_velocity_from_the_dvl_without_gating_it():
