@@ -1,6 +1,7 @@
 """The autopilot process: the vehicle's core and MAVLink services between two links and a bus.
 
-Composition only: ``Onboard`` holds the core and the protocol services, ``SimulatorLink`` the
+Composition only: ``Onboard`` holds the core and the protocol services (the navigation
+estimator among them, fed by the simulator link in sensor mode), ``SimulatorLink`` the
 simulator's end, a ``MavEndpoint`` the ground station's, ``BusOutput`` the Zenoh topics,
 ``StateDir`` the files, and ``Scheduler`` decides when each runs. One control tick: check the
 failsafes, take the mode's reference, run the four loops, report what the mission and the
@@ -115,6 +116,9 @@ class AutopilotProcess:
             on_battery=self._battery_received,
             on_leak=v.failsafes.leak_received,
             on_baro=v.failsafes.baro_received,
+            nav=v.nav_source,
+            origin=s.origin,
+            depth_of=v.depth_sensor.depth_m,
         )
         self.scheduler = Scheduler(self, self.h)
         self._unpublished: tuple[float, ReferenceSample | None, ControlOutput] | None = None
@@ -193,6 +197,8 @@ class AutopilotProcess:
         started = time.monotonic()
         v = self.onboard
         self._check_failsafes(started)
+        nav = v.nav_source
+        v.navigator = nav.navigator if nav.started else None
         fix = self.sim.fix
         if fix is not None:
             c = v.commander
@@ -208,6 +214,8 @@ class AutopilotProcess:
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))
             self._unpublished = (t, ref, out)
+        else:
+            v.output = None  # no estimate (the sensors' estimator not started): no thrust
         self.timer.record(scheduled, started, time.monotonic())
 
     def _answer(self) -> None:
@@ -244,6 +252,10 @@ class AutopilotProcess:
         if self._unpublished_battery is not None:
             reading, self._unpublished_battery = self._unpublished_battery, None
             self.output.publish_power(reading, self.onboard.failsafes.battery.level)
+        verdicts = self.onboard.nav_source.verdicts
+        if verdicts:
+            self.output.publish_innovations(verdicts)
+            verdicts.clear()
         if self._unpublished is None:
             return
         t, ref, out = self._unpublished
@@ -310,6 +322,14 @@ class AutopilotProcess:
 
     # -- the end ------------------------------------------------------------------------------
 
+    def _navigation_line(self) -> str:
+        """The estimator's counts, with the navigation sensors (nothing with the ideal pose)."""
+        if not self.sim.counters.sensor_samples:
+            return ""
+        return f"navigation samples {self.sim.counters.sensor_samples}, " + (
+            f"{self.onboard.nav_source.counts_line()}; "
+        )
+
     def close(self) -> None:
         """Say what happened in one line, send what is held, write what is queued."""
         self._print_log()
@@ -325,7 +345,7 @@ class AutopilotProcess:
             f"failed messages {self.ground.failed}, "
             f"ground link deferred {self.inbox.deferred} dropped {self.gcs_dropped}; "
             f"unsigned or badly signed {signing.reject_count + signing.badsig_count}; "
-            f"published {self.output.counts_line()}",
+            f"{self._navigation_line()}published {self.output.counts_line()}",
             file=sys.stderr,
         )
         self.output.close()
