@@ -216,6 +216,20 @@ class UsblSpec:
 
 
 @dataclass(frozen=True)
+class CalibrationSpec:
+    """The calibration stored in the vehicle's autopilot, as a calibration on deck found it:
+    the defaults of its COMPASS_OFS_* (mGauss, added to the raw field) and INS_ACCOFFS_* and
+    INS_GYROFFS_* (subtracted). A simulated vehicle ships calibrated, so that a ground station
+    finds its sensors calibrated (QGroundControl's Sensors page reads zero offsets as never
+    calibrated) and the estimator starts consistent; the defaults cancel the default sensors'
+    turn-on biases. Setting a parameter overrides its stored value."""
+
+    compass_offsets: Vector3 = bounded((-25.0, 15.0, -40.0), -1800.0, 1800.0, "mGauss")
+    accel_offsets: Vector3 = bounded((0.002, -0.002, 0.01), -3.5, 3.5, "m/s^2")
+    gyro_offsets: Vector3 = bounded((0.0, 0.0, 5e-4), -0.5, 0.5, "rad/s")
+
+
+@dataclass(frozen=True)
 class SensorsSpec:
     """The navigation sensors (``[sensors.*]`` of the vehicle file) and the seafloor the DVL
     sees (m below the surface; a scenario may set its own)."""
@@ -227,10 +241,12 @@ class SensorsSpec:
     dvl: DvlSpec = field(default_factory=DvlSpec)
     gps: GpsSpec = field(default_factory=GpsSpec)
     usbl: UsblSpec = field(default_factory=UsblSpec)
+    calibration: CalibrationSpec = field(default_factory=CalibrationSpec)
 
 
-SENSOR_NAMES = ("imu", "compass", "pressure", "dvl", "gps", "usbl")
-"""The ``[sensors.NAME]`` tables, each a field of SensorsSpec."""
+SENSOR_NAMES = ("imu", "compass", "pressure", "dvl", "gps", "usbl", "calibration")
+"""The ``[sensors.NAME]`` tables, each a field of SensorsSpec (the sensors, and the
+calibration the autopilot stores for them)."""
 SEAFLOOR_LIMITS = (0.0, 12_000.0)
 """Metres: from the surface to the deepest trench."""
 

@@ -32,6 +32,7 @@ from autopilot.core.failsafe import Failsafes
 from autopilot.core.frame import Frame
 from autopilot.core.mission import Mission, MissionLimits, interpret
 from autopilot.core.navigation import Navigator
+from autopilot.core.navigation.calibration import SensorCalibration
 from autopilot.core.navigation.source import NavSource
 from autopilot.core.parameters import ParamSpec
 from autopilot.core.pilot import PilotInput
@@ -113,7 +114,7 @@ class Onboard:
         motion = make_controller(vehicle, controller, rate_hz)
         failsafes = Failsafes(battery=vehicle.battery)
         depth_sensor = DepthSensor()
-        nav_source = NavSource()
+        nav_source = NavSource(calibration=SensorCalibration(vehicle.sensors.calibration))
         pilot = PilotInput()
         commander = Commander(limits, failsafes, pilot, motion.capacity)
         home_item = identity == "ardupilot"

@@ -19,9 +19,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from autopilot.core.parameters import ParamSpec, apply_defaults, declare
 from auvlink.nav_readings import HeadingReading, ImuFrame, ImuSample
+
+if TYPE_CHECKING:  # the vehicle file's types only (loading one is I/O: pyproject's no-io rule)
+    from auvlink.vehicle import CalibrationSpec
+
+Vector3 = tuple[float, float, float]
 
 GRAVITY = 9.80665
 """Standard gravity (m/s^2): the specific force a level IMU at rest reads on z, negated."""
@@ -58,25 +64,28 @@ class Compass:
     offsets: Offsets = field(default_factory=Offsets)
 
 
-def _offsets(prefix: str, units: str, what: str, bound: float, owner: str) -> tuple[ParamSpec, ...]:
+def _offsets(
+    prefix: str, units: str, what: str, bound: float, owner: str, stored: Vector3
+) -> tuple[ParamSpec, ...]:
     return tuple(
-        declare(f"{prefix}_{axis}", 0.0, -bound, bound, units, f"{what}, body {axis}",
+        declare(f"{prefix}_{axis}", value, -bound, bound, units, f"{what}, body {axis}",
                 field=f"{owner}.{axis.lower()}")
-        for axis in "XYZ"
+        for axis, value in zip("XYZ", stored, strict=True)
     )  # fmt: skip
 
 
 SLOTS = ("first", "second", "third")
 """ArduPilot's three compass slots; their parameters' suffixes are "", "2" and "3"."""
+NO_OFFSETS = (0.0, 0.0, 0.0)
 
 
-def _compass(slot: str, dev_id: int) -> tuple[ParamSpec, ...]:
+def _compass(slot: str, dev_id: int, stored: Vector3) -> tuple[ParamSpec, ...]:
     index = SLOTS.index(slot)
     n = str(index + 1) if index else ""
     what = f"{slot} compass's"
     return (
         *_offsets(f"COMPASS_OFS{n}", "mGauss", f"{what} hard-iron offset added to the raw field",
-                  OFFSET_MAX_MGAUSS, f"compasses.{slot}.offsets"),
+                  OFFSET_MAX_MGAUSS, f"compasses.{slot}.offsets", stored),
         declare(f"COMPASS_DEV_ID{n}", dev_id, 0, DEV_ID_MAX, "",
                 f"{what} device id (bus type, bus, address, type); 0: none there",
                 field=f"compasses.{slot}.dev_id", integer=True, convert=int),
@@ -85,31 +94,41 @@ def _compass(slot: str, dev_id: int) -> tuple[ParamSpec, ...]:
     )  # fmt: skip
 
 
-PARAMETERS = (
-    *_compass("first", SITL_COMPASS_DEV_ID),
-    *_compass("second", 0),
-    *_compass("third", 0),
-    *_offsets("INS_ACCOFFS", "m/s^2", "accelerometer offset subtracted from the reading",
-              ACCEL_OFFSET_MAX, "accel_offsets"),
-    *_offsets("INS_GYROFFS", "rad/s", "gyro offset subtracted from the reading",
-              GYRO_OFFSET_MAX, "gyro_offsets"),
-)  # fmt: skip
+def calibration_parameters(stored: CalibrationSpec | None) -> tuple[ParamSpec, ...]:
+    """The calibration's parameters, defaulting to the vehicle's stored calibration (zero
+    offsets, never calibrated, without one)."""
+    compass, accel, gyro = (
+        (stored.compass_offsets, stored.accel_offsets, stored.gyro_offsets)
+        if stored is not None
+        else (NO_OFFSETS, NO_OFFSETS, NO_OFFSETS)
+    )
+    return (
+        *_compass("first", SITL_COMPASS_DEV_ID, compass),
+        *_compass("second", 0, NO_OFFSETS),
+        *_compass("third", 0, NO_OFFSETS),
+        *_offsets("INS_ACCOFFS", "m/s^2", "accelerometer offset subtracted from the reading",
+                  ACCEL_OFFSET_MAX, "accel_offsets", accel),
+        *_offsets("INS_GYROFFS", "rad/s", "gyro offset subtracted from the reading",
+                  GYRO_OFFSET_MAX, "gyro_offsets", gyro),
+    )  # fmt: skip
 
 
 class SensorCalibration:
-    """The calibration in force: the IMU's offsets and three compass slots.
+    """The calibration in force: the IMU's offsets and three compass slots, starting from the
+    vehicle's stored calibration (``stored``; zero offsets when None).
 
     Only the first compass is fitted (its field comes in HIL_SENSOR); the second and third
     are declared with device id 0, because ArduPilot declares them and QGC reads them."""
 
-    def __init__(self) -> None:
+    def __init__(self, stored: CalibrationSpec | None = None) -> None:
         self.accel_offsets = Offsets()
         self.gyro_offsets = Offsets()
         self.compasses = {slot: Compass() for slot in SLOTS}
+        self._parameters = calibration_parameters(stored)
         apply_defaults(self)
 
     def parameters(self) -> tuple[ParamSpec, ...]:
-        return PARAMETERS
+        return self._parameters
 
     @property
     def compass_used(self) -> bool:

@@ -63,3 +63,22 @@ def test_a_bad_calibration_value_is_refused():
     with pytest.raises(ValueError, match="COMPASS_USE"):
         apply_parameter(cal, "COMPASS_USE", math.nan)
     assert cal.compass_used
+
+
+def test_the_default_vehicle_ships_calibrated_as_a_ground_station_checks_it():
+    """Its stored calibration is the parameters' defaults: the compass offsets cancel the hard
+    iron, and QGroundControl's Sensors page (a fitted compass with an offset of exactly 0, or
+    an accelerometer with all three 0, is "not calibrated") finds both calibrated."""
+    vehicle = load_vehicle("auv")
+    cal = SensorCalibration(vehicle.sensors.calibration)
+    defaults = {spec.name: spec.default for spec in cal.parameters()}
+    ofs = [defaults[f"COMPASS_OFS_{axis}"] for axis in "XYZ"]
+    assert ofs == [-b for b in vehicle.sensors.compass.hard_iron] and 0.0 not in ofs
+    assert any(defaults[f"INS_ACCOFFS_{axis}"] != 0.0 for axis in "XYZ")
+    assert [defaults[f"INS_GYROFFS_{axis}"] for axis in "XYZ"] == list(
+        vehicle.sensors.imu.gyro_bias
+    )
+    frame = ImuFrame(0.0, (0.0, 0.0, -GRAVITY), vehicle.sensors.imu.gyro_bias, None)
+    assert cal.imu_sample(frame).r == 0.0  # the turn-on bias taken off
+    uncalibrated = {s.name: s.default for s in SensorCalibration().parameters()}
+    assert uncalibrated["COMPASS_OFS_X"] == 0.0 and uncalibrated["INS_ACCOFFS_Z"] == 0.0
