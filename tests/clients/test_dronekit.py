@@ -2,7 +2,8 @@
 scripts, against the real `sitl` and `autopilot` with the default (ArduPilot) identity:
 connect with wait_ready=True, parameters read and set, an attribute listener, arm and GUIDED
 with simple_goto to a point, and a mission uploaded with commands.upload() and flown in AUTO
-to its end.
+to its end; with the navigation sensors (`sitl --nav sensors`), the examples' wait
+`while not vehicle.is_armable` and an arm on the estimate.
 
 DroneKit's calls take timeouts (connect's timeout and heartbeat_timeout, upload's and
 wait_for's timeout): every wait here has one. The simulator runs in lockstep; nothing here
@@ -17,19 +18,37 @@ import pytest
 from dronekit import Command, LocationGlobalRelative, VehicleMode, connect
 from pymavlink import mavutil
 
+from tools.stack import Stack
+
 M = mavutil.mavlink
 WAIT_S = 60.0
 """The bound on each wait for the vehicle to do something (wall seconds; lockstep is faster)."""
 
 
-@pytest.fixture
-def vehicle(stack):
+def dronekit_connect(stack):
     """DroneKit's documented connect, listening where the vehicle sends."""
-    v = connect(
+    return connect(
         f"udpin:127.0.0.1:{stack.gcs_port}", wait_ready=True, timeout=60, heartbeat_timeout=30
     )
+
+
+@pytest.fixture
+def vehicle(stack):
+    v = dronekit_connect(stack)
     yield v
     v.close()
+
+
+@pytest.fixture
+def sensor_vehicle(tmp_path):
+    """The vehicle flying on its estimator: the simulator sends the navigation sensors."""
+    stack = Stack(tmp_path, nav="sensors")
+    stack.sitl("--lockstep")
+    stack.autopilot()
+    v = dronekit_connect(stack)
+    yield v
+    v.close()
+    stack.close()
 
 
 def metres_between(a, b) -> float:
@@ -61,7 +80,7 @@ def test_connect_waits_ready_and_reads_what_the_vehicle_is(vehicle):
     assert vehicle.gps_0.fix_type == 0 and vehicle.gps_0.satellites_visible == 0  # no GPS
     assert vehicle.version.autopilot_type == M.MAV_AUTOPILOT_ARDUPILOTMEGA
     assert vehicle.version.vehicle_type == M.MAV_TYPE_SUBMARINE
-    assert vehicle.is_armable is False  # no GPS fix, no EKF report (docs/clients.md)
+    assert vehicle.is_armable is False  # the ideal pose: no GPS (docs/clients.md)
     vehicle.wait_for(lambda: vehicle.location.global_frame.alt is not None, timeout=WAIT_S)
     assert vehicle.location.global_frame.alt == pytest.approx(0.0, abs=0.01)  # at the surface
     assert vehicle.location.global_relative_frame.lat == pytest.approx(36.7, abs=0.01)
@@ -123,3 +142,18 @@ def test_a_mission_uploaded_with_commands_upload_is_flown_in_auto_to_its_end(veh
     vehicle.wait_for(lambda: 4 in reached, timeout=WAIT_S * 3, errmsg="mission not finished")
     end = vehicle.location.global_relative_frame
     assert metres_between(end, points[-1]) < 0.5 and end.alt == pytest.approx(-2.0, abs=0.3)
+
+
+def test_with_the_navigation_sensors_is_armable_returns_at_the_surface_and_the_vehicle_arms(
+    sensor_vehicle,
+):
+    """The examples' arm_and_takeoff: wait until armable, then arm; at the surface the GPS has a
+    fix and the estimate its absolute position (EKF_PRED_POS_HORIZ_ABS)."""
+    v = sensor_vehicle
+    deadline = time.monotonic() + WAIT_S
+    while not v.is_armable:
+        assert time.monotonic() < deadline, "never armable"
+        time.sleep(0.5)
+    assert v.gps_0.fix_type == 3 and v.ekf_ok
+    arm_in(v, "STABILIZE")
+    assert v.armed
