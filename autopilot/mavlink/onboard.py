@@ -131,7 +131,8 @@ class Onboard:
             validate, system_id=sysid, on_change=stored, request_int=not home_item
         )
         frame = Frame(vehicle.frame_config)
-        owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, frame, commander)
+        owners = (motion, failsafes, failsafes.battery, failsafes.enclosure, failsafes.ekf,
+                  frame, commander, commander.arming)  # fmt: skip
         params = ParamService.for_owners(
             (
                 *owners,
@@ -159,6 +160,7 @@ class Onboard:
             nav_source,
             home_item=home_item,
         )
+        failsafes.ekf.navigator_of = lambda: onboard.navigator
         missions.on_set_current = onboard.set_current_item
         missions.warn = onboard.warn
         if home_item:
