@@ -271,9 +271,11 @@ def fly_ensemble(
     rows: list[np.ndarray] = []
     refs: list[tuple] = []
     for tick, t in enumerate(times):
-        for i, event in schedule.get(tick, ()):
-            _apply(event, i, state, current, noise, plant)
-            noisy = [j for j in range(n) if noise[:, j].any()]
+        due = schedule.get(tick)
+        if due:
+            for i, event in due:
+                _apply(event, i, state, current, noise, plant)
+            noisy = np.flatnonzero(noise.any(axis=0)).tolist()
         pose = state[:4].copy()
         if noisy:
             _add_noise(pose, noise, noisy, rngs)

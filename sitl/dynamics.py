@@ -45,11 +45,13 @@ class VehicleState:
 class VehicleModel:
     """Rigid-body model plus thrusters; holds its state and advances it in physics steps."""
 
+    params: VehicleParams
+
     def __init__(self, params: VehicleParams, state: VehicleState | None = None) -> None:
         self.h = 1.0 / params.physics_rate
         s = state or VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._t0, self._steps = s.t, 0
-        self._s = (s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r)
+        self._s: tuple[float, ...] = (s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r)
         self.current = (0.0, 0.0, 0.0)
         n = len(params.thrusters)
         self.thrust_command = [0.0] * n
@@ -152,7 +154,7 @@ class VehicleModel:
         hh, h6 = 0.5 * h, h / 6.0
         x, y, z, p, u, v, w, r = self._s
         f = self._derivative
-        cur = self.current
+        cur: tuple[float, float, float] | None = self.current
         if cur == (0.0, 0.0, 0.0):
             cur = None
         for _ in range(n):
@@ -205,7 +207,10 @@ def _rigid_body_derivative(P: VehicleParams):
     cos, sin, fabs = math.cos, math.sin, abs
     i11, i22, i33, i44 = 1.0 / m11, 1.0 / m22, 1.0 / m33, 1.0 / m44
 
-    def derivative(p, u, v, w, r, X, Y, Z, N, current):
+    def derivative(
+        p: float, u: float, v: float, w: float, r: float,
+        X: float, Y: float, Z: float, N: float, current: tuple[float, float, float] | None,
+    ) -> tuple[float, float, float, float, float, float, float, float]:  # fmt: skip
         """``current`` (north, east, down) or None in still water: the common case skips
         its terms (~4 % of a closed-loop run)."""
         c, s = cos(p), sin(p)
