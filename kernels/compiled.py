@@ -31,6 +31,9 @@ MODULES = (
     "sitl.dynamics",
     "sitl.sensors",
     "sitl.closed_loop",
+    "autopilot.core.thruster_monitor",
+    "sitl.events",
+    "auvlink.records",
 )
 """What is compiled: the in-process loop's hot path, the loop itself included."""
 

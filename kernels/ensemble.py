@@ -31,7 +31,7 @@ from autopilot.core.trajectory import Trajectory
 from auvlink.geo import wrap_angle
 from auvlink.vehicle import VehicleParams
 from sitl.closed_loop import RunLog
-from sitl.dynamics import VehicleModel, VehicleState
+from sitl.dynamics import VehicleModel, VehicleState, _RigidBody
 from sitl.events import TIME_TOLERANCE, Displacement, Event, OceanCurrent, ParameterScale
 from sitl.events import PositionNoise, TimeBase
 
@@ -98,7 +98,7 @@ def wrap(a: np.ndarray) -> np.ndarray:
 
 
 class _Plant:
-    """The lanes' plant constants, as sitl/dynamics.py's ``_rigid_body_derivative`` binds them."""
+    """The lanes' plant constants, read from the scalar model's own (sitl/dynamics.py)."""
 
     def __init__(self, params: list[VehicleParams]) -> None:
         self.params = params
@@ -109,21 +109,13 @@ class _Plant:
 
     def set(self, i: int, p: VehicleParams) -> None:
         self.params[i] = p
-        k = self.k
-        k["m11"][i], k["m22"][i], k["m33"][i], k["m44"][i] = p.m11, p.m22, p.m33, p.m44
-        k["l11"][i], k["q11"][i] = p.d11.linear, p.d11.quadratic
-        k["l22"][i], k["q22"][i] = p.d22.linear, p.d22.quadratic
-        k["l33"][i], k["q33"][i] = p.d33.linear, p.d33.quadratic
-        k["l44"][i], k["q44"][i] = p.d44.linear, p.d44.quadratic
-        k["m21"][i] = p.m22 - p.m11
-        k["i11"][i], k["i22"][i] = 1.0 / p.m11, 1.0 / p.m22
-        k["i33"][i], k["i44"][i] = 1.0 / p.m33, 1.0 / p.m44
-        k["ez"][i] = 0.0 - p.net_buoyancy
+        body = _RigidBody(p)
+        for name in _PLANT_CONSTANTS[:-1]:
+            self.k[name][i] = getattr(body, name)
+        self.k["ez"][i] = 0.0 - p.net_buoyancy
 
 
-_PLANT_CONSTANTS = (
-    "m11 m22 m33 m44 l11 q11 l22 q22 l33 q33 l44 q44 m21 i11 i22 i33 i44 ez".split()
-)
+_PLANT_CONSTANTS = "m11 m22 l11 q11 l22 q22 l33 q33 l44 q44 m21 i11 i22 i33 i44 ez".split()
 
 
 def _derivative(k: dict, cur: np.ndarray, p, u, v, w, r, X, Y, Z, N, out: np.ndarray) -> None:

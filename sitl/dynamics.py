@@ -71,7 +71,7 @@ class VehicleModel:
         self._fold_efficiency()
         tau = params.thruster_time_constant
         self._lag = 1.0 if tau <= 0.0 else 1.0 - math.exp(-self.h / tau)
-        self._derivative = _rigid_body_derivative(params)
+        self._body = _RigidBody(params)
 
     @property
     def t(self) -> float:
@@ -153,7 +153,7 @@ class VehicleModel:
         h = self.h
         hh, h6 = 0.5 * h, h / 6.0
         x, y, z, p, u, v, w, r = self._s
-        f = self._derivative
+        body = self._body
         cur: tuple[float, float, float] | None = self.current
         if cur == (0.0, 0.0, 0.0):
             cur = None
@@ -163,16 +163,16 @@ class VehicleModel:
             Z += lag * (cZ - Z)
             N += lag * (cN - N)
             FX, FY, FZ, FN = X + ex, Y + ey, Z + ez, N + en
-            a1, b1, c1, d1, e1, f1, g1, k1 = f(p, u, v, w, r, FX, FY, FZ, FN, cur)
-            a2, b2, c2, d2, e2, f2, g2, k2 = f(
+            a1, b1, c1, d1, e1, f1, g1, k1 = body.derivative(p, u, v, w, r, FX, FY, FZ, FN, cur)
+            a2, b2, c2, d2, e2, f2, g2, k2 = body.derivative(
                 p + hh * d1, u + hh * e1, v + hh * f1, w + hh * g1, r + hh * k1,
                 FX, FY, FZ, FN, cur,
             )  # fmt: skip
-            a3, b3, c3, d3, e3, f3, g3, k3 = f(
+            a3, b3, c3, d3, e3, f3, g3, k3 = body.derivative(
                 p + hh * d2, u + hh * e2, v + hh * f2, w + hh * g2, r + hh * k2,
                 FX, FY, FZ, FN, cur,
             )  # fmt: skip
-            a4, b4, c4, d4, e4, f4, g4, k4 = f(
+            a4, b4, c4, d4, e4, f4, g4, k4 = body.derivative(
                 p + h * d3, u + h * e3, v + h * f3, w + h * g3, r + h * k3, FX, FY, FZ, FN, cur
             )
             p += h6 * (d1 + 2.0 * (d2 + d3) + d4)
@@ -196,24 +196,27 @@ class VehicleModel:
         return 0.5 * (P.m11 * u * u + P.m22 * v * v + P.m33 * w * w + P.m44 * r * r)
 
 
-def _rigid_body_derivative(P: VehicleParams):
-    """The state derivative with the parameters bound as locals (the hot path's inner call)."""
-    m11, m22, m33, m44 = P.m11, P.m22, P.m33, P.m44
-    l11, q11 = P.d11.linear, P.d11.quadratic
-    l22, q22 = P.d22.linear, P.d22.quadratic
-    l33, q33 = P.d33.linear, P.d33.quadratic
-    l44, q44 = P.d44.linear, P.d44.quadratic
-    m21 = m22 - m11
-    cos, sin, fabs = math.cos, math.sin, abs
-    i11, i22, i33, i44 = 1.0 / m11, 1.0 / m22, 1.0 / m33, 1.0 / m44
+class _RigidBody:
+    """The state derivative, the parameters it reads as plain float attributes: a method on a
+    class of its own compiles (mypyc) to a native call on unboxed floats, where a closure over
+    bound locals stays a Python call; interpreted, both cost the same."""
+
+    def __init__(self, P: VehicleParams) -> None:
+        self.m11, self.m22 = P.m11, P.m22
+        self.l11, self.q11 = P.d11.linear, P.d11.quadratic
+        self.l22, self.q22 = P.d22.linear, P.d22.quadratic
+        self.l33, self.q33 = P.d33.linear, P.d33.quadratic
+        self.l44, self.q44 = P.d44.linear, P.d44.quadratic
+        self.m21 = P.m22 - P.m11
+        self.i11, self.i22, self.i33, self.i44 = 1.0 / P.m11, 1.0 / P.m22, 1.0 / P.m33, 1.0 / P.m44
 
     def derivative(
-        p: float, u: float, v: float, w: float, r: float,
+        self, p: float, u: float, v: float, w: float, r: float,
         X: float, Y: float, Z: float, N: float, current: tuple[float, float, float] | None,
     ) -> tuple[float, float, float, float, float, float, float, float]:  # fmt: skip
         """``current`` (north, east, down) or None in still water: the common case skips
         its terms (~4 % of a closed-loop run)."""
-        c, s = cos(p), sin(p)
+        c, s = math.cos(p), math.sin(p)
         if current is None:
             uc = vc = 0.0
             ur, vr, wr = u, v, w
@@ -227,10 +230,8 @@ def _rigid_body_derivative(P: VehicleParams):
             u * s + v * c,
             w,
             r,
-            (X + m22 * vr * r - (l11 + q11 * fabs(ur)) * ur) * i11 + r * vc,
-            (Y - m11 * ur * r - (l22 + q22 * fabs(vr)) * vr) * i22 - r * uc,
-            (Z - (l33 + q33 * fabs(wr)) * wr) * i33,
-            (N - m21 * ur * vr - (l44 + q44 * fabs(r)) * r) * i44,
+            (X + self.m22 * vr * r - (self.l11 + self.q11 * abs(ur)) * ur) * self.i11 + r * vc,
+            (Y - self.m11 * ur * r - (self.l22 + self.q22 * abs(vr)) * vr) * self.i22 - r * uc,
+            (Z - (self.l33 + self.q33 * abs(wr)) * wr) * self.i33,
+            (N - self.m21 * ur * vr - (self.l44 + self.q44 * abs(r)) * r) * self.i44,
         )
-
-    return derivative
