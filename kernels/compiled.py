@@ -51,10 +51,10 @@ def build(target: Path = DEFAULT_DIR, modules: tuple[str, ...] = MODULES) -> Non
         "from setuptools import setup\n"
         "from mypyc.build import mypycify\n"
         "setup(name='auv-compiled', packages=[],\n"
-        "      ext_modules=mypycify(sys.argv[1:], opt_level='3', target_dir=%r,\n"
+        "      ext_modules=mypycify(sys.argv[1:], opt_level='3', target_dir={!r},\n"
         "                           group_name='auv_compiled'),\n"
-        "      script_args=['build_ext', '--build-lib', %r, '--build-temp', %r])\n"
-    ) % (str(target / "c"), str(target), str(target / "tmp"))
+        "      script_args=['build_ext', '--build-lib', {!r}, '--build-temp', {!r}])\n"
+    ).format(str(target / "c"), str(target), str(target / "tmp"))
     env = {**os.environ, "MYPY_FORCE_COLOR": "0"}
     subprocess.run([sys.executable, "-c", script, *sources], cwd=ROOT, env=env, check=True)
 

@@ -4,7 +4,7 @@ It flies what ``sitl.closed_loop.run_closed_loop`` flies with ``make_controller(
 "ladrc")`` on a reference that is a function of time (the paper's spiral, eq. 36), under the
 events of the paper's robustness case drawn per lane: a parameter scale, a constant current, a
 displacement, position noise. Anything else (a mission flown by guidance, a thruster fault,
-a link fault, a dropout) raises ``Unbatchable``: such a draw is flown by the scalar loop.
+a link fault, a dropout) raises ``UnbatchableError``: such a draw is flown by the scalar loop.
 
 Every operation is the scalar definition's (sitl/dynamics.py, autopilot/core/observer.py,
 ladrc.py, controller.py, allocation.py), in the same order of evaluation: IEEE addition,
@@ -13,7 +13,7 @@ machine NumPy's float64 sin and cos return libm's values, so a lane flies the sc
 floats bit for bit (tests/unit/kernels/test_ensemble.py checks it). The constants (observer
 gains, PD gains, the allocation's pseudo-inverse and columns, the thruster lag) are read from
 the scalar objects, not derived again. The thruster monitor is not flown: it only observes
-until it convicts, and a conviction is what ``Unbatchable`` flights are for.
+until it convicts, and a conviction is what ``UnbatchableError`` flights are for.
 """
 
 from __future__ import annotations
@@ -32,8 +32,15 @@ from auvlink.geo import wrap_angle
 from auvlink.vehicle import VehicleParams
 from sitl.closed_loop import RunLog
 from sitl.dynamics import VehicleModel, VehicleState, _RigidBody
-from sitl.events import TIME_TOLERANCE, Displacement, Event, OceanCurrent, ParameterScale
-from sitl.events import PositionNoise, TimeBase
+from sitl.events import (
+    TIME_TOLERANCE,
+    Displacement,
+    Event,
+    OceanCurrent,
+    ParameterScale,
+    PositionNoise,
+    TimeBase,
+)
 
 BATCHABLE = (ParameterScale, OceanCurrent, Displacement, PositionNoise)
 """The events a lane can carry."""
@@ -41,7 +48,7 @@ BATCHABLE = (ParameterScale, OceanCurrent, Displacement, PositionNoise)
 TWO_PI = 2.0 * math.pi
 
 
-class Unbatchable(ValueError):
+class UnbatchableError(ValueError):
     """A draw the kernel cannot fly; the message says why. Fly it with the scalar loop."""
 
 
@@ -115,7 +122,10 @@ class _Plant:
         self.k["ez"][i] = 0.0 - p.net_buoyancy
 
 
-_PLANT_CONSTANTS = "m11 m22 l11 q11 l22 q22 l33 q33 l44 q44 m21 i11 i22 i33 i44 ez".split()
+_PLANT_CONSTANTS = (
+    *("m11", "m22", "l11", "q11", "l22", "q22", "l33", "q33", "l44", "q44", "m21"),
+    *("i11", "i22", "i33", "i44", "ez"),
+)
 
 
 def _derivative(k: dict, cur: np.ndarray, p, u, v, w, r, X, Y, Z, N, out: np.ndarray) -> None:
@@ -145,7 +155,7 @@ class _Controller:
     def __init__(self, scalar: MotionController, lanes: int) -> None:
         loops = scalar._loops
         if not all(isinstance(loop, LadrcAxis) for loop in loops):
-            raise Unbatchable("the ensemble flies LADRC loops only")
+            raise UnbatchableError("the ensemble flies LADRC loops only")
         eso = [loop.eso for loop in loops]
         self.h = scalar.h
         self.l1 = _column([e.l1 for e in eso])
@@ -225,13 +235,13 @@ def fly_ensemble(
 ) -> EnsembleLog | None:
     """Fly every lane for ``duration`` s; their columns (``record``), else None.
 
-    Raises ``Unbatchable`` for a lane with an event the kernel does not fly."""
+    Raises ``UnbatchableError`` for a lane with an event the kernel does not fly."""
     for lane in lanes:
         for e in lane.events:
             if not isinstance(e, BATCHABLE):
-                raise Unbatchable(f"a {type(e).__name__} event is flown by the scalar loop")
+                raise UnbatchableError(f"a {type(e).__name__} event is flown by the scalar loop")
             if isinstance(e, OceanCurrent) and e.duration is not None:
-                raise Unbatchable("a current that ends is flown by the scalar loop")
+                raise UnbatchableError("a current that ends is flown by the scalar loop")
     n = len(lanes)
     scalar = make_controller(vehicle, "ladrc", rate_hz, gains, detect_failures=False)
     ctrl = _Controller(scalar, n)
@@ -239,7 +249,7 @@ def fly_ensemble(
     h, lag, t0 = model.h, model._lag, initial.t
     k_ctrl = round(vehicle.physics_rate / rate_hz)
     if k_ctrl < 1 or abs(vehicle.physics_rate / rate_hz - k_ctrl) > 1e-9:
-        raise Unbatchable(f"control rate {rate_hz:g} Hz must divide the physics rate")
+        raise UnbatchableError(f"control rate {rate_hz:g} Hz must divide the physics rate")
     n_ticks = int(round(duration * rate_hz))
     times = [t0 + tick * k_ctrl * h for tick in range(n_ticks)]
     schedule = _schedule(lanes, times)
