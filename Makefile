@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 PYTHON ?= python3
 PIP := $(VENV)/bin/pip install -q -c constraints.txt
 
-.PHONY: setup demo test unit lint bench paper lock docs
+.PHONY: setup demo test unit lint bench paper lock docs compiled
 
 setup: $(VENV)/.installed
 
@@ -42,6 +42,12 @@ bench: setup
 	$(PY) -m tools.bench_lockstep
 	$(PY) -m tools.bench_realtime --seconds 60
 	$(PY) -m tools.bench_campaign
+
+# Optional: the scalar core compiled by mypyc into build/compiled (needs a C compiler); chosen
+# by kernels.compiled.activate() (AUV_COMPILED=1), the pure modules otherwise.
+compiled: setup
+	$(PIP) mypy==2.4.1
+	$(PY) -m kernels.compiled
 
 paper: setup
 	$(PY) -m tools.paper_results --markdown docs/paper-results.md

@@ -22,6 +22,9 @@ DEFAULT_DIR = ROOT / "build" / "compiled"
 ENV_VAR = "AUV_COMPILED"
 """Set to a build directory (or 1 for ``DEFAULT_DIR``) to select the compiled modules."""
 
+GROUP = "auv_compiled"
+"""The name of the build's shared library (mypyc's group)."""
+
 MODULES = (
     "auvlink.geo",
     "autopilot.core.observer",
@@ -52,11 +55,16 @@ def build(target: Path = DEFAULT_DIR, modules: tuple[str, ...] = MODULES) -> Non
         "from mypyc.build import mypycify\n"
         "setup(name='auv-compiled', packages=[],\n"
         "      ext_modules=mypycify(sys.argv[1:], opt_level='3', target_dir={!r},\n"
-        "                           group_name='auv_compiled'),\n"
+        "                           group_name={!r}),\n"
         "      script_args=['build_ext', '--build-lib', {!r}, '--build-temp', {!r}])\n"
-    ).format(str(target / "c"), str(target), str(target / "tmp"))
+    ).format(str(target / "c"), GROUP, str(target), str(target / "tmp"))
     env = {**os.environ, "MYPY_FORCE_COLOR": "0"}
     subprocess.run([sys.executable, "-c", script, *sources], cwd=ROOT, env=env, check=True)
+
+
+def loadable(target: Path = DEFAULT_DIR) -> bool:
+    """Whether ``target`` holds a build this interpreter can load."""
+    return (target / f"{GROUP}__mypyc{importlib.machinery.EXTENSION_SUFFIXES[0]}").is_file()
 
 
 def activate(target: Path | None = None) -> None:
