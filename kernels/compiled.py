@@ -36,9 +36,9 @@ MODULES = (
     "sitl.closed_loop",
     "autopilot.core.thruster_monitor",
     "sitl.events",
-    "auvlink.records",
 )
-"""What is compiled: the in-process loop's hot path, the loop itself included."""
+"""What is compiled: the in-process loop's hot path, the loop itself included. Not the records
+(auvlink/records.py): orjson, which encodes them for the bus, crashes on a compiled dataclass."""
 
 
 def source_of(module: str) -> Path:
