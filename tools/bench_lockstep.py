@@ -10,7 +10,11 @@ Each run is measured after a warm-up longer than the recorder's queue lasts, so 
 falls behind shows in the figure; the recorder's CPU share is printed beside it. With
 ``--calibrate`` the pair also runs beside a plain CPU load of 10 % and 20 % of a core: on a
 machine whose two cores the pair keeps busy, what any other work costs it.
-Targets: 100x real time; recording at most 20 % slower.
+With ``--nav both`` the pair runs alternately with the ideal pose (``sitl --nav ideal``) and
+with the navigation sensors and the autopilot's estimator (``--nav sensors``), no recorder, and
+the cost ratio of the medians is printed: wall time per simulated second, and each process's
+CPU time per simulated second.
+Targets: 100x real time; recording at most 20 % slower; sensors at most 1.30 x ideal's cost.
 """
 
 from __future__ import annotations
@@ -134,24 +138,30 @@ class PairRun:
     """Share of one core used by the recorder (or the calibration load) meanwhile."""
     timing: str
     """The autopilot's control-loop timing line."""
+    pair_cpu: tuple[float, float] = (0.0, 0.0)
+    """CPU seconds of the simulator and of the autopilot per simulated second."""
+
+
+TARGET_NAV_RATIO = 1.30
 
 
 def lockstep_pair(
-    seconds: float, rate: float, record: bool, warmup: float, load: float = 0.0
-) -> PairRun:
+    seconds: float, rate: float, record: bool, warmup: float, load: float = 0.0,
+    nav: str = "ideal",
+) -> PairRun:  # fmt: skip
     """The real pair for ``seconds`` after ``warmup``: long enough for a recorder that falls
     behind to have filled its queue (QUEUE_CAPACITY samples), so that its steady pace is
     what is measured. ``load``: a plain CPU load on the side instead, as that share of one
-    core."""
+    core. ``nav``: the simulator's navigation."""
     tmp = Path(tempfile.mkdtemp(prefix="bench-lockstep-"))
-    stack = Stack(tmp)
+    stack = Stack(tmp, nav=nav)
     clock = SimClock(stack.zenoh, stack.sysid)
     stop = mp.Event()
     other = None
     try:
         if record:
             other = stack.recorder(tmp / "bench.mcap").pid
-        stack.sitl("--lockstep")
+        sim = stack.sitl("--lockstep")
         ap = stack.autopilot("--rate", str(rate))
         stack.wait_heartbeat()
         stack.set_mode(16)
@@ -162,17 +172,53 @@ def lockstep_pair(
             other = hog.pid
         time.sleep(warmup)
         c0 = cpu_seconds(other) if other else 0.0
+        pair0 = cpu_seconds(sim.pid), cpu_seconds(ap.pid)
         t_start, w0 = clock.read(), time.perf_counter()
         time.sleep(seconds)
         t_end, wall = clock.read(), time.perf_counter() - w0
         c1 = cpu_seconds(other) if other else 0.0
+        pair1 = cpu_seconds(sim.pid), cpu_seconds(ap.pid)
     finally:
         stop.set()
         clock.close()
         stack.close()
     timing = next((ln for ln in ap.output().splitlines() if "period" in ln), "")
     shutil.rmtree(tmp, ignore_errors=True)
-    return PairRun((t_end - t_start) / wall, (c1 - c0) / wall, timing)
+    simulated = t_end - t_start
+    pair_cpu = ((pair1[0] - pair0[0]) / simulated, (pair1[1] - pair0[1]) / simulated)
+    return PairRun(simulated / wall, (c1 - c0) / wall, timing, pair_cpu)
+
+
+def compare_navigation(args: argparse.Namespace) -> None:
+    """The pair with the ideal pose and with the sensors, alternately; the cost ratio."""
+    runs: dict[str, list[PairRun]] = {"ideal": [], "sensors": []}
+    for k in range(args.repeats):
+        for nav in runs:
+            runs[nav].append(lockstep_pair(args.seconds, args.rate, False, args.warmup, nav=nav))
+        print(
+            f"run {k + 1}/{args.repeats}: ideal {runs['ideal'][-1].speed:.0f}x, "
+            f"sensors {runs['sensors'][-1].speed:.0f}x",
+            flush=True,
+        )
+    speed = {nav: statistics.median(r.speed for r in rs) for nav, rs in runs.items()}
+    for nav, rs in runs.items():
+        sim = statistics.median(r.pair_cpu[0] for r in rs)
+        autopilot = statistics.median(r.pair_cpu[1] for r in rs)
+        print(
+            f"lockstep pair, --nav {nav}: {speed[nav]:.0f}x real time (median of "
+            f"{args.repeats}); CPU per simulated s: sitl {1e3 * sim:.1f} ms, autopilot "
+            f"{1e3 * autopilot:.1f} ms"
+        )
+    cpu = {nav: statistics.median(sum(r.pair_cpu) for r in rs) for nav, rs in runs.items()}
+    print(
+        f"sensors / ideal, CPU of the pair per simulated s (the figure to trust on a shared "
+        f"machine): {cpu['sensors'] / cpu['ideal']:.2f} of medians"
+    )
+    pairs = [i.speed / s.speed for i, s in zip(runs["ideal"], runs["sensors"], strict=True)]
+    print(
+        f"sensors / ideal, wall per simulated s: {speed['ideal'] / speed['sensors']:.2f} of "
+        f"medians; pairs {min(pairs):.2f}-{max(pairs):.2f} (target at most {TARGET_NAV_RATIO:.2f})"
+    )
 
 
 def main() -> None:
@@ -191,13 +237,22 @@ def main() -> None:
         action="store_true",
         help="also run the pair beside a plain CPU load of 10 %% and 20 %% of a core",
     )
+    ap.add_argument(
+        "--nav",
+        choices=("ideal", "sensors", "both"),
+        default="ideal",
+        help="the simulator's navigation; both: ideal and sensors alternately, their cost ratio",
+    )
     args = ap.parse_args()
+    if args.nav == "both":
+        compare_navigation(args)
+        return
     plain, recorded, timing = [], [], ""
     for k in range(args.repeats):
-        run = lockstep_pair(args.seconds, args.rate, False, args.warmup)
+        run = lockstep_pair(args.seconds, args.rate, False, args.warmup, nav=args.nav)
         plain.append(run.speed)
         timing = run.timing
-        recorded.append(lockstep_pair(args.seconds, args.rate, True, args.warmup))
+        recorded.append(lockstep_pair(args.seconds, args.rate, True, args.warmup, nav=args.nav))
         print(
             f"run {k + 1}/{args.repeats}: {plain[-1]:.0f}x, recording {recorded[-1].speed:.0f}x "
             f"(recorder {100 * recorded[-1].other_cpu:.0f} % of a core)",
