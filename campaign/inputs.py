@@ -17,6 +17,9 @@ from campaign.spec_errors import SpecFieldError
 from sitl.scenario import EVENT_TYPES, EventFieldError, parse_event
 
 INITIAL_KEYS = ("dx", "dy", "dz", "dpsi_deg")
+OWN_PROBABILITY = ("usbl-outliers",)
+"""Event types with a field of their own named ``probability`` (the share of outliers): their
+presence in a draw is given as ``presence`` instead."""
 
 
 @dataclass(frozen=True)
@@ -82,20 +85,22 @@ def parse_events(tables: Any, vehicle: VehicleParams, inputs: list[Input]) -> li
                 ("event", n, "type"),
                 f"must be one of {', '.join(EVENT_TYPES)}, got {kind!r}",
             )
-        probability = table.pop("probability", 1.0)
+        key = "presence" if kind in OWN_PROBABILITY else "probability"
+        if key == "probability" and "presence" in table:
+            raise SpecFieldError(
+                ("event", n, "presence"), f"is for {', '.join(OWN_PROBABILITY)}: use probability"
+            )
+        probability = table.pop(key, 1.0)
         if (
             isinstance(probability, bool)
             or not isinstance(probability, int | float)
             or not 0.0 < probability <= 1.0
         ):
-            raise SpecFieldError(
-                ("event", n, "probability"), f"must be in (0, 1], got {probability!r}"
-            )
+            own = f" ({kind}'s presence in a draw)" if key == "presence" else ""
+            raise SpecFieldError(("event", n, key), f"must be in (0, 1]{own}, got {probability!r}")
         label = f"event{n}.{kind}"
         if probability < 1.0:
-            inputs.append(
-                Input(f"{label}.present", ("event", n, "probability"), None, float(probability))
-            )
+            inputs.append(Input(f"{label}.present", ("event", n, key), None, float(probability)))
         drawn = []
         for key, value in table.items():
             for path, dist in walk(value, ("event", n, key)):

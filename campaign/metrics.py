@@ -2,9 +2,12 @@
 not the run's columns.
 
 Errors are reference minus truth at every control tick (``RunLog.tracking_error``), counted over
-the whole run. Bands are the paper table's (``auvlink.metrics``): 5 cm per axis, 0.01 rad for
-yaw, 5 cm for the 3-D path error. A time that never happens (never settled, never recovered,
-never detected) is None, as is a time that does not apply (no event to recover from).
+the whole run; it splits into the control error (reference minus the fix flown on) and the
+navigation error (the fix minus truth), whose RMS and max are given too (the navigation
+error is the measurement noise with the ideal pose, the estimator's error with the sensors).
+Bands are the paper table's (``auvlink.metrics``): 5 cm per axis, 0.01 rad for yaw, 5 cm for
+the 3-D path error. A time that never happens (never settled, never recovered, never detected)
+is None, as is a time that does not apply (no event to recover from).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ METRIC_NAMES = (
     "convicted",
     "false_convictions",
     "detection_delay_s",
+    *(f"{k}_{a}" for k in ("control_rms", "nav_rms", "nav_max") for a in AXES),
 )
 """Every key ``run_metrics`` returns, in table order."""
 
@@ -70,6 +74,11 @@ def run_metrics(log: RunLog, scenario: Scenario, thruster_names: tuple[str, ...]
     h = float(t[1] - t[0]) if t.size > 1 else 0.0
     out["saturated_s"] = float(np.count_nonzero(log.saturated) * h)
     out.update(_convictions(log, scenario, thruster_names))
+    control, navigation = np.abs(log.control_error()), np.abs(log.navigation_error())
+    for i, axis in enumerate(AXES):
+        out[f"control_rms_{axis}"] = float(np.sqrt(np.mean(control[:, i] ** 2)))
+        out[f"nav_rms_{axis}"] = float(np.sqrt(np.mean(navigation[:, i] ** 2)))
+        out[f"nav_max_{axis}"] = float(np.max(navigation[:, i]))
     return out
 
 

@@ -35,7 +35,9 @@ from auvlink.mavlink.spiral import paper_spiral_mission
 from auvlink.vehicle import VehicleParams, parse_vehicle
 from campaign.metrics import run_digest, run_metrics
 from campaign.sampling import Draw
+from campaign.sensors import vehicle_with
 from campaign.spec import CampaignSpec
+from campaign.survey import START_POSE, lawnmower
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleState
 from sitl.scenario import ScenarioError, parse_scenario
@@ -62,8 +64,10 @@ class Case:
     scenario: str
     """The draw's scenario file (TOML), as ``sitl --scenario`` reads it."""
     vehicle: str
-    """The vehicle file's text."""
+    """The vehicle file's text (with the draw's sensor fields)."""
     gains: tuple[tuple[str, str, float], ...] = ()
+    nav: str = "ideal"
+    """The navigation flown on: "ideal" or "sensors" (sitl/closed_loop.py)."""
 
 
 def run_id(draw: int, point: int, controller: str) -> str:
@@ -102,9 +106,10 @@ def scenario_toml(spec: CampaignSpec, draw: Draw) -> str:
     inputs = ", ".join(
         f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}" for k, v in draw.inputs.items()
     )
+    nav = " --nav sensors --vehicle THE_DRAWS_VEHICLE" if spec.nav == "sensors" else ""
     header = [
         f"# Draw {draw.index} of campaign {spec.name} (spec sha256 {spec.digest[:16]}).",
-        f"# Fly it again: sitl --lockstep --scenario THIS_FILE --seed {draw.seed}",
+        f"# Fly it again: sitl --lockstep --scenario THIS_FILE --seed {draw.seed}{nav}",
     ]
     if inputs:
         header.append(f"# Inputs: {inputs}")
@@ -114,10 +119,11 @@ def scenario_toml(spec: CampaignSpec, draw: Draw) -> str:
 def build_cases(spec: CampaignSpec, all_draws: list[Draw]) -> list[Case]:
     """Every run of the campaign, draw by draw (a draw's controllers and gain points side by
     side, so that an interrupted campaign has whole pairs)."""
-    vehicle = vehicle_text(spec)
+    base_vehicle = vehicle_text(spec)
     cases = []
     for draw in all_draws:
         scenario = scenario_toml(spec, draw)
+        vehicle = vehicle_with(base_vehicle, draw.sensors)
         for point in spec.gain_points:
             for controller in spec.controllers:
                 cases.append(
@@ -132,6 +138,7 @@ def build_cases(spec: CampaignSpec, all_draws: list[Draw]) -> list[Case]:
                         scenario=scenario,
                         vehicle=vehicle,
                         gains=point.values,
+                        nav=spec.nav,
                     )
                 )
     return cases
@@ -164,6 +171,8 @@ def reference_for(case: Case, vehicle: VehicleParams):
         p = spiral.sample(0.0).pos
         return spiral, VehicleState(0.0, p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0)
     limits = MissionLimits.for_vehicle(vehicle)
+    if case.mission == "survey":
+        return Guidance(lawnmower(), START_POSE, limits), None
     depth = min(spiral_depth(case.duration), limits.max_depth)
     mission = interpret(paper_spiral_mission(depth=depth), GeoOrigin(), limits)
     return Guidance(mission, (0.0, 0.0, 0.0, 0.0), limits), None
@@ -208,8 +217,9 @@ def fly_case(case: Case) -> dict:
         return {**result, "status": "refused", "reason": str(exc)}
     source, initial = reference_for(case, vehicle)
     log = run_closed_loop(
-        vehicle, controller, source, case.duration, initial, scenario, seed=case.seed
-    )
+        vehicle, controller, source, case.duration, initial, scenario, seed=case.seed,
+        nav=case.nav,
+    )  # fmt: skip
     names = tuple(t.name for t in vehicle.thrusters)
     finite = bool(np.isfinite(log.truth).all() and np.isfinite(log.thrust).all())
     result["status"] = "ok" if finite else "diverged"

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -27,6 +27,7 @@ from scipy.stats import qmc
 
 from campaign.distributions import Distribution, substitute
 from campaign.inputs import Input
+from campaign.sensors import concrete
 from campaign.spec import CampaignSpec
 
 _EDGE = 1e-12
@@ -87,6 +88,8 @@ class Draw:
     events: tuple[dict, ...]
     """Concrete scenario event tables: the base scenario's events are not among them."""
     initial: dict[str, float]
+    sensors: dict = field(default_factory=dict)
+    """The vehicle's sensor fields of this draw (campaign/sensors.py), concrete."""
 
 
 def draws(spec: CampaignSpec) -> list[Draw]:
@@ -116,7 +119,8 @@ def _draw(spec: CampaignSpec, index: int, point: np.ndarray) -> Draw:
             }
         )
     initial = {k: float(substitute(v, values, ("initial", k))) for k, v in spec.initial.items()}
-    return Draw(index, run_seed(spec.seed, index), named, tuple(events), initial)
+    sensors = concrete(spec.sensors, values)
+    return Draw(index, run_seed(spec.seed, index), named, tuple(events), initial, sensors)
 
 
 def _value(inp: Input, u: float) -> float | str:

@@ -11,9 +11,14 @@ field, as scenario files do, so a typo never becomes a thousand runs of another 
     sampling = "lhs"              # "random" (default), "lhs" (Latin hypercube) or "sobol"
     controllers = ["ladrc", "pid"]  # default both, flown paired on the same draws
     duration = 400.0              # simulated seconds per run
-    mission = "spiral"            # "spiral" (default) or "eq36", see below
+    mission = "spiral"            # "spiral" (default), "eq36" or "survey", see below
+    nav = "ideal"                 # "ideal" (default: the true pose) or "sensors" (the
+                                  # simulated sensors and the estimator in the loop)
     vehicle = "auv"               # bundled name or a vehicle file
     scenario = "current-0.3"      # optional base scenario: its events, as they are, in every run
+
+    [sensors.usbl]                # nav = "sensors" only: the vehicle's sensors, any field drawn
+    noise = { uniform = [0.3, 1.0] }  # (campaign/sensors.py)
 
     [initial]                     # a displacement at arming: dx, dy, dz (m), dpsi_deg
     dx = { uniform = [-1.0, 1.0] }
@@ -24,6 +29,7 @@ field, as scenario files do, so a typo never becomes a thousand runs of another 
     speed = { uniform = [0.0, 0.3] }  # ... where any field may be drawn
     towards_deg = { uniform = [0.0, 360.0] }
     probability = 0.5             # optional: the event happens in this share of the draws
+                                  # ("presence" for usbl-outliers, whose probability is its own)
 
     [gains.all]                   # a grid: every list is swept, the product of all of them
     wc = [1.0, 2.0, 4.0]          # rad/s, closed-loop bandwidth
@@ -40,7 +46,13 @@ field's valid values is refused then, not a thousand times later.
 Missions: ``spiral`` is the paper's spiral (eq. 36) as the MAVLink mission ``groundstation
 spiral`` uploads, flown by the autopilot's guidance from rest at the origin, as the processes
 fly it (``campaign run --stack`` re-flies runs so); ``eq36`` tracks eq. 36 as a function of
-time from its start point, as the paper's own runs do (tools/paper_results.py).
+time from its start point, as the paper's own runs do (tools/paper_results.py); ``survey`` is
+the lawnmower at 30 m depth of campaign/survey.py, from rest at the surface at the origin.
+
+Navigation: with ``nav = "sensors"`` the runs fly on the autopilot's estimator fed by the
+simulated sensors (sitl/closed_loop.py), and the scenario events of the sensors (DVL lock loss,
+compass bias, GPS loss, USBL outliers and dropout, IMU bias drift) may be drawn; the events
+that act on the ideal fix alone (nav-noise, nav-bias) are refused then.
 """
 
 from __future__ import annotations
@@ -58,12 +70,17 @@ from auvlink.toml_lines import TomlLines
 from auvlink.vehicle import VehicleFileError, VehicleParams, load_vehicle
 from campaign.gains import GainPoint, parse_gains
 from campaign.inputs import EventTemplate, Input, parse_events, parse_initial
+from campaign.sensors import parse_sensors
 from campaign.spec_errors import SpecError, SpecFieldError, name_path
+from sitl.closed_loop import IDEAL_FIX_EVENTS as IDEAL_FIX_EVENT_CLASSES
 from sitl.scenario import Scenario, ScenarioError, load_scenario
 
 SAMPLINGS = ("random", "lhs", "sobol")
 CONTROLLERS = ("ladrc", "pid")
-MISSIONS = ("spiral", "eq36")
+MISSIONS = ("spiral", "eq36", "survey")
+NAVS = ("ideal", "sensors")
+IDEAL_FIX_EVENTS = ("nav-noise", "nav-bias")
+"""Event types that act on the ideal fix alone: refused with nav = "sensors"."""
 MAX_RUNS = 10_000_000
 """More runs than this is a typo (a grid too fine), not a campaign."""
 
@@ -76,6 +93,8 @@ _TOP_LEVEL = (
     "controllers",
     "duration",
     "mission",
+    "nav",
+    "sensors",
     "vehicle",
     "scenario",
     "initial",
@@ -108,6 +127,9 @@ class CampaignSpec:
     text: str = field(repr=False)
     digest: str = ""
     """SHA-256 of everything the results depend on: the spec, its base scenario and vehicle."""
+    nav: str = "ideal"
+    sensors: dict = field(default_factory=dict)
+    """The [sensors] table: fields of the vehicle's sensors, numbers or Distributions."""
 
     @property
     def runs(self) -> int:
@@ -203,6 +225,11 @@ def _build(doc: dict, text: str, source: str, base_dir: Path | None) -> Campaign
     mission = doc.get("mission", "spiral")
     if mission not in MISSIONS:
         raise SpecFieldError(("mission",), f"must be one of {', '.join(MISSIONS)}, got {mission!r}")
+    nav = doc.get("nav", "ideal")
+    if nav not in NAVS:
+        raise SpecFieldError(("nav",), f"must be one of {', '.join(NAVS)}, got {nav!r}")
+    if "sensors" in doc and nav != "sensors":
+        raise SpecFieldError(("sensors",), 'draws the sensors: it needs nav = "sensors"')
     vehicle_name = _string(doc, "vehicle", "auv")
     try:
         vehicle = load_vehicle(_beside(vehicle_name, base_dir))
@@ -218,6 +245,11 @@ def _build(doc: dict, text: str, source: str, base_dir: Path | None) -> Campaign
     inputs: list[Input] = []
     initial = parse_initial(doc.get("initial", {}), inputs)
     events = parse_events(doc.get("event", []), vehicle, inputs)
+    sensors = {}
+    if nav == "sensors":
+        _ideal_fix_refused(events, base)
+        vehicle_text = _vehicle_text(_beside(vehicle_name, base_dir))
+        sensors = parse_sensors(doc.get("sensors", {}), vehicle_text, inputs)
     gain_points = parse_gains(doc.get("gains", {}))
     runs = draws * len(gain_points) * len(controllers)
     if runs > MAX_RUNS:
@@ -247,7 +279,27 @@ def _build(doc: dict, text: str, source: str, base_dir: Path | None) -> Campaign
         source=source,
         text=text,
         digest=digest.hexdigest(),
+        nav=nav,
+        sensors=sensors,
     )
+
+
+def _ideal_fix_refused(events: list[EventTemplate], base: Scenario | None) -> None:
+    """With the sensors, no event may act on the ideal fix alone (its effect would be none)."""
+    for e in events:
+        if e.kind in IDEAL_FIX_EVENTS:
+            raise SpecFieldError(
+                ("event", e.number, "type"),
+                f'{e.kind} acts on the ideal fix only; with nav = "sensors" draw the sensors\' '
+                "noise ([sensors]) and faults instead",
+            )
+    for event in base.events if base is not None else ():
+        if isinstance(event, IDEAL_FIX_EVENT_CLASSES):
+            raise SpecFieldError(
+                ("scenario",),
+                f"its {type(event).__name__} at {event.t:g} s acts on the ideal fix only "
+                '(nav = "sensors")',
+            )
 
 
 def _vehicle_text(name: str) -> str:

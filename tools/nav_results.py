@@ -7,8 +7,8 @@ for the PID baseline built as tools/paper_results.py builds both:
 - spiral: eq. (36) from rest at its start point, over a site whose bottom is 30 m under the
   spiral's end (the DVL has bottom lock in its last 20 m only; above that the USBL, whose
   noise grows with the range, bounds the position);
-- survey: a lawnmower at 30 m depth over a 60 m deep site (the DVL 30 m above the bottom):
-  dive from the surface at the origin, LEGS legs of LEG_M m, SPACING_M m apart, at 1 m/s.
+- survey: the lawnmower at 30 m depth of campaign/survey.py over a 60 m deep site (the DVL
+  30 m above the bottom), dived to from the surface at the origin.
 
 The tracking error splits into the control error (reference minus the estimate flown on) and
 the navigation error (the estimate minus truth), per axis; RMS and max over the samples after
@@ -33,10 +33,18 @@ from tqdm import tqdm  # noqa: E402
 
 from autopilot.core.controller import make_controller  # noqa: E402
 from autopilot.core.guidance.executor import Guidance  # noqa: E402
-from autopilot.core.mission.items import ChangeSpeed, Mission, Waypoint  # noqa: E402
 from autopilot.core.mission.limits import MissionLimits  # noqa: E402
 from autopilot.core.trajectory import PaperSpiral  # noqa: E402
 from auvlink.vehicle import VehicleParams, load_vehicle  # noqa: E402
+from campaign.survey import (  # noqa: E402
+    LEG_M,
+    LEGS,
+    SPACING_M,
+    START_POSE,
+    SURVEY_DEPTH_M,
+    SURVEY_SPEED,
+    lawnmower,
+)
 from sitl.closed_loop import RunLog, run_closed_loop  # noqa: E402
 from sitl.dynamics import VehicleState  # noqa: E402
 
@@ -44,8 +52,7 @@ AXES = ("x", "y", "z", "psi")
 CONTROLLERS = ("ladrc", "pid")
 MISSIONS = ("spiral", "survey")
 SETTLE_S = 30.0
-SURVEY_DEPTH_M, SURVEY_SITE_M = 30.0, 60.0
-LEGS, LEG_M, SPACING_M, SURVEY_SPEED = 4, 60.0, 10.0, 1.0
+SURVEY_SITE_M = 60.0
 SPIRAL_BOTTOM_BELOW_END_M = 30.0
 FIGURE_DPI = 80
 DEFAULT_DURATION = {"spiral": 300.0, "survey": 400.0}
@@ -57,17 +64,6 @@ def with_seafloor(vehicle: VehicleParams, depth: float) -> VehicleParams:
     """The vehicle with the DVL's seafloor at ``depth`` m."""
     sensors = dataclasses.replace(vehicle.sensors, seafloor_depth=depth)
     return dataclasses.replace(vehicle, sensors=sensors)
-
-
-def lawnmower() -> Mission:
-    """Down to SURVEY_DEPTH_M at the origin, then LEGS legs north, each SPACING_M further east."""
-    items: list = [ChangeSpeed(0, SURVEY_SPEED), Waypoint(1, (0.0, 0.0, SURVEY_DEPTH_M), 0.0, 1.0)]
-    for leg in range(LEGS):
-        east = leg * SPACING_M
-        ends = (0.0, LEG_M) if leg % 2 == 0 else (LEG_M, 0.0)
-        for north in ends:
-            items.append(Waypoint(len(items), (north, east, SURVEY_DEPTH_M), 0.0, 1.0))
-    return Mission(tuple(items))
 
 
 def fly(mission: str, kind: str, duration: float, seed: int, progress=None) -> RunLog:
@@ -82,8 +78,8 @@ def fly(mission: str, kind: str, duration: float, seed: int, progress=None) -> R
         reference = spiral
     else:
         plant = with_seafloor(vehicle, SURVEY_SITE_M)
-        start = VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        reference = Guidance(lawnmower(), (0.0, 0.0, 0.0, 0.0), MissionLimits.for_vehicle(plant))
+        start = VehicleState(0.0, *START_POSE, 0.0, 0.0, 0.0, 0.0)
+        reference = Guidance(lawnmower(), START_POSE, MissionLimits.for_vehicle(plant))
     controller = make_controller(plant, kind)
     log = run_closed_loop(
         plant, controller, reference, duration, start, seed=seed, progress=progress,
