@@ -35,7 +35,7 @@ from auvlink.vehicle import VehicleParams
 from sitl.dynamics import VehicleModel, VehicleState
 from sitl.link_impairment import LinkImpairment
 from sitl.nav_sensors.faults import NavFaults
-from sitl.nav_sensors.readings import DvlPing, GpsReading, PressureReading, UsblReading
+from sitl.nav_sensors.readings import DvlPing, PressureReading
 from sitl.nav_sensors.schedule import NavSensors
 
 ESTIMATE_EVERY = 10
@@ -76,13 +76,6 @@ class SensorNavigation:
         self._countdown = 0
         self._depth_m = DepthSensor().depth_m
         self._last_frame_t = -float("inf")
-        take = self.source.take
-        self._hand_over = {
-            PressureReading: lambda r: take(DepthReading(r.t, self._depth_m(r.pressure_hpa))),
-            DvlPing: lambda r: take(r.reading),
-            GpsReading: lambda r: take(r.fix),
-            UsblReading: lambda r: take(r.fix),
-        }
 
     def measure(self, state: VehicleState, model: VehicleModel) -> NavFix | None:
         """Sample the sensors at ``state`` (the model's now); the estimator's fix after that
@@ -106,15 +99,21 @@ class SensorNavigation:
         return fix
 
     def _deliver(self, readings: list) -> NavFix | None:
+        """Each aiding reading held as the link decodes it, each IMU frame sampled."""
         fix = None
-        hand_over = self._hand_over
+        source = self.source
         for reading in readings:
-            if type(reading) is ImuFrame:
+            kind = type(reading)
+            if kind is ImuFrame:
                 if reading.t <= self._last_frame_t:
                     self.stale_frames += 1
                     continue
                 self._last_frame_t = reading.t
-                fix = self.source.sample(reading)
-            else:
-                hand_over[type(reading)](reading)
+                fix = source.sample(reading)
+            elif kind is PressureReading:
+                source.take(DepthReading(reading.t, self._depth_m(reading.pressure_hpa)))
+            elif kind is DvlPing:
+                source.take(reading.reading)
+            else:  # GpsReading, UsblReading
+                source.take(reading.fix)
         return fix

@@ -54,7 +54,9 @@ MISSIONS = ("spiral", "survey")
 SETTLE_S = 30.0
 SURVEY_SITE_M = 60.0
 SPIRAL_BOTTOM_BELOW_END_M = 30.0
-FIGURE_DPI = 80
+FIGURE_DPI = 72
+MAX_POINTS = 3000
+"""Samples drawn per line at most: the figures stay small PNGs."""
 DEFAULT_DURATION = {"spiral": 300.0, "survey": 400.0}
 PAGE = "navigation-results.md"
 FIGURES = "figures"
@@ -136,10 +138,18 @@ def markdown(rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+def thinned(log: RunLog) -> RunLog:
+    """Every k-th sample of the columns plotted, at most MAX_POINTS of them."""
+    k = max(1, len(log.t) // MAX_POINTS)
+    columns = ("t", "truth", "reference", "fix")
+    return dataclasses.replace(log, **{c: getattr(log, c)[::k] for c in columns})
+
+
 def plot_trajectory(mission: str, logs: dict[str, RunLog], path: Path) -> None:
     """Truth, estimate flown on and reference, top view and depth over time (LADRC's run, and
     PID's truth)."""
     fig, (top, depth) = plt.subplots(1, 2, figsize=(8, 3.6))
+    logs = {kind: thinned(log) for kind, log in logs.items()}
     log = logs["ladrc"]
     top.plot(log.reference[:, 1], log.reference[:, 0], "k--", lw=1, label="reference")
     top.plot(log.fix[:, 1], log.fix[:, 0], color="tab:orange", lw=0.8, label="estimate (LADRC)")
@@ -166,6 +176,7 @@ def plot_trajectory(mission: str, logs: dict[str, RunLog], path: Path) -> None:
 def plot_split(mission: str, logs: dict[str, RunLog], path: Path) -> None:
     """Control error and navigation error over time, per axis, for each controller."""
     fig, axes = plt.subplots(4, 1, figsize=(8, 6.4), sharex=True)
+    logs = {kind: thinned(log) for kind, log in logs.items()}
     colours = {"ladrc": "tab:blue", "pid": "tab:red"}
     for kind, log in logs.items():
         control, navigation = log.control_error(), log.navigation_error()
