@@ -1,6 +1,7 @@
 """The autopilot process: the vehicle's core and MAVLink services between two links and a bus.
 
-Composition only: ``Onboard`` holds the core and the protocol services, ``SimulatorLink`` the
+Composition only: ``Onboard`` holds the core and the protocol services (the navigation
+estimator among them, fed by the simulator link in sensor mode), ``SimulatorLink`` the
 simulator's end, a ``MavEndpoint`` the ground station's, ``BusOutput`` the Zenoh topics,
 ``StateDir`` the files, and ``Scheduler`` decides when each runs. One control tick: check the
 failsafes, take the mode's reference, run the four loops, report what the mission and the
@@ -196,6 +197,8 @@ class AutopilotProcess:
         started = time.monotonic()
         v = self.onboard
         self._check_failsafes(started)
+        nav = v.nav_source
+        v.navigator = nav.navigator if nav.started else None
         fix = self.sim.fix
         if fix is not None:
             c = v.commander
@@ -207,8 +210,6 @@ class AutopilotProcess:
             v.output = out
             v.fix = fix
             v.sim_t = t
-            nav = v.nav_source
-            v.navigator = nav.navigator if nav.started else None
             c.observe(out.position)
             self._send(reports.mission_progress(v))
             self._send(reports.thruster_failures(v))

@@ -14,24 +14,30 @@ number or a distribution::
 A draw's vehicle is the vehicle file with these values put in (``vehicle_with``), so a worker
 flies it from its text as every other case. When the spec loads, the vehicle is built with
 each drawn field at each end of its range, the others at their first: a range that leaves the
-field's bounds (auvlink/vehicle.py SENSOR_LIMITS) is refused then, with the vehicle file's own
-message.
+field's bounds (each sensor spec's in auvlink/vehicle.py) is refused then, with the vehicle
+file's own message.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import tomllib
 from typing import Any
 
 import tomli_w
 
-from auvlink.vehicle import SENSOR_LIMITS, VehicleFileError, parse_vehicle
+from auvlink.vehicle import SENSOR_NAMES, SensorsSpec, VehicleFileError, parse_vehicle
 from campaign.distributions import Distribution, substitute, unknown_distribution, walk
 from campaign.inputs import Input
 from campaign.spec_errors import SpecFieldError
 
 SEAFLOOR = "seafloor_depth"
+FIELDS = {
+    name: tuple(f.name for f in dataclasses.fields(getattr(SensorsSpec(), name)))
+    for name in SENSOR_NAMES
+}
+"""Each sensor's fields, as its vehicle-file table has them."""
 
 
 def parse_sensors(table: Any, vehicle_text: str, inputs: list[Input]) -> dict:
@@ -43,14 +49,14 @@ def parse_sensors(table: Any, vehicle_text: str, inputs: list[Input]) -> dict:
         if key == SEAFLOOR:
             _field(("sensors", key), value, drawn)
             continue
-        if key not in SENSOR_LIMITS:
-            known = ", ".join((SEAFLOOR, *SENSOR_LIMITS))
+        if key not in FIELDS:
+            known = ", ".join((SEAFLOOR, *FIELDS))
             raise SpecFieldError(("sensors", key), f"is not a sensor or field ({known})")
         if not isinstance(value, dict):
             raise SpecFieldError(("sensors", key), f"must be a table like [sensors.{key}]")
         for name, field_value in value.items():
-            if name not in SENSOR_LIMITS[key]:
-                known = ", ".join(SENSOR_LIMITS[key])
+            if name not in FIELDS[key]:
+                known = ", ".join(FIELDS[key])
                 raise SpecFieldError(("sensors", key, name), f"is not a field of {key} ({known})")
             _field(("sensors", key, name), field_value, drawn)
     inputs.extend(Input(".".join(path), path, dist) for path, dist in drawn)
