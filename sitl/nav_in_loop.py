@@ -35,7 +35,7 @@ from auvlink.vehicle import VehicleParams
 from sitl.dynamics import VehicleModel, VehicleState
 from sitl.link_impairment import LinkImpairment
 from sitl.nav_sensors.faults import NavFaults
-from sitl.nav_sensors.readings import DvlPing, PressureReading
+from sitl.nav_sensors.readings import PressureReading
 from sitl.nav_sensors.schedule import NavSensors
 
 ESTIMATE_EVERY = 10
@@ -112,8 +112,6 @@ class SensorNavigation:
                 fix = source.sample(reading)
             elif kind is PressureReading:
                 source.take(DepthReading(reading.t, self._depth_m(reading.pressure_hpa)))
-            elif kind is DvlPing:
+            else:  # DvlPing, GpsReading, UsblReading: the shared record they carry
                 source.take(reading.reading)
-            else:  # GpsReading, UsblReading
-                source.take(reading.fix)
         return fix
