@@ -47,6 +47,7 @@ from campaign.survey import (  # noqa: E402
 )
 from sitl.closed_loop import RunLog, run_closed_loop  # noqa: E402
 from sitl.dynamics import VehicleState  # noqa: E402
+from tools.paper_results import markdown  # noqa: E402
 
 AXES = ("x", "y", "z", "psi")
 CONTROLLERS = ("ladrc", "pid")
@@ -130,12 +131,6 @@ HEADER = [
     "navigation max",
     "samples",
 ]
-
-
-def markdown(rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(HEADER) + " |", "|" + "---|" * len(HEADER)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
 
 
 def thinned(log: RunLog) -> RunLog:
@@ -266,7 +261,7 @@ def main() -> None:
                 completed = {True: ", mission completed", False: ", mission NOT completed"}
                 done_text = completed.get(log.meta.get("completed"), "")
                 counts.append(f"{mission}, {kind}{done_text}: {log.meta['nav_counts']}")
-    table = markdown(rows)
+    table = markdown(rows, HEADER)
     print(table)
     print()
     print("\n".join(counts))
