@@ -172,6 +172,19 @@ def test_a_compass_bias_step_turns_the_heading_and_its_end_returns_it(clean):
     _recovered(log)
 
 
+def test_a_large_compass_bias_step_is_gated_while_the_gyro_holds_the_heading(clean):
+    """20 mGauss is 0.087 rad of heading, past the compass gate (5 SD of 0.01 rad): the biased
+    readings are gated (but the few the noise brings inside), the gyro holds the heading, and
+    the unbiased ones fuse again."""
+    log = hold([CompassBias(FAULT[0], 0.0, 20.0, 0.0, FAULT[1])])
+    during = readings(log, "compass", START + 1.0, END)
+    gated = readings(log, "compass", START + 1.0, END, "gated")
+    assert len(during) > 1000 and len(gated) >= 0.99 * len(during)
+    assert np.abs(log.navigation_error()[window(log, START, END), 3]).max() < HEADING_RAD
+    assert not readings(log, "compass", END + 1.0, DURATION, "gated")
+    _recovered(log)
+
+
 def test_imu_bias_drift_shows_in_the_depth_and_is_recovered_from(clean):
     log = hold([ImuBiasDrift(FAULT[0], (0.0, 0.0, 1e-4), (0.0, 0.0, 2e-3), FAULT[1])])
     assert _rms(log, 2, START, END) > 2.0 * _rms(clean, 2, START, END)
