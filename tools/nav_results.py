@@ -198,8 +198,33 @@ def plot_split(mission: str, logs: dict[str, RunLog], path: Path) -> None:
     plt.close(fig)
 
 
-def page(table: str, durations: dict[str, float], seed: int, counts: list[str]) -> str:
+def horizontal_drift(logs: dict[str, RunLog]) -> float:
+    """The largest horizontal navigation error (m) after SETTLE_S over the runs given."""
+    return max(
+        float(np.hypot(*log.navigation_error()[log.t >= SETTLE_S, :2].T).max(initial=0.0))
+        for log in logs.values()
+    )
+
+
+def smaller_control_error(logs: dict[str, RunLog]) -> str:
+    """The controller whose horizontal control error after SETTLE_S has the smaller RMS."""
+
+    def rms(log: RunLog) -> float:
+        return _rms(log.control_error()[log.t >= SETTLE_S, :2].ravel())
+
+    return min(logs, key=lambda kind: rms(logs[kind]))
+
+
+def page(
+    table: str, durations: dict[str, float], seed: int, counts: list[str],
+    drift: dict[str, float], smaller: dict[str, str],
+) -> str:  # fmt: skip
     """The docs page: what was flown, the table, the figures."""
+    better = " ".join(
+        f"On the {m}, {smaller[m].upper()}'s horizontal control error is the smaller (RMS of x "
+        "and y)."
+        for m in MISSIONS
+    )
     figures = "\n".join(
         f"![{m}: trajectories]({FIGURES}/nav-{m}-trajectory.png)\n"
         f"![{m}: error split]({FIGURES}/nav-{m}-errors.png)\n"
@@ -223,6 +248,16 @@ RMS and max over the samples after {SETTLE_S:g} s (the estimator's start and the
 seconds of the dive), at 100 Hz; x, y, z in mm, psi in mrad.
 
 {table}
+
+On the survey the horizontal navigation error (the distance between the estimate and the
+truth) stays under {drift["survey"]:.2f} m after {SETTLE_S:g} s: the DVL's velocity keeps the
+dead reckoning tight and the USBL's fixes, 0.8-1.2 m SD over its ranges, bound its drift. On the
+spiral it reaches {drift["spiral"]:.2f} m: without bottom lock the position rests on the USBL,
+whose fixes are 0.5 + 0.01 x range m per axis (3.5 m at 300 m), and the estimate wanders
+about one fix SD. When the DVL finds the bottom near the end, the estimate moves onto the
+truth within seconds, and the controllers fly that move as a step (the spike in the control
+error and the heading there): the navigation error becomes control error, as it would on a
+vehicle. {better}
 
 What the estimator did with each sensor's readings (fused / gated / refused):
 
@@ -271,7 +306,10 @@ def main() -> None:
         for mission in MISSIONS:
             plot_trajectory(mission, logs[mission], figures / f"nav-{mission}-trajectory.png")
             plot_split(mission, logs[mission], figures / f"nav-{mission}-errors.png")
-        (args.docs / PAGE).write_text(page(table, durations, args.seed, counts))
+        drift = {mission: horizontal_drift(logs[mission]) for mission in MISSIONS}
+        smaller = {mission: smaller_control_error(logs[mission]) for mission in MISSIONS}
+        text = page(table, durations, args.seed, counts, drift, smaller)
+        (args.docs / PAGE).write_text(text)
         print(f"wrote {args.docs / PAGE} and its figures under {figures}")
 
 
