@@ -28,11 +28,13 @@ from sitl.events import (
     DvlLockLoss,
     GpsLoss,
     ImuBiasDrift,
+    LinkFault,
     NavDropout,
     PositionNoise,
     UsblDropout,
     UsblOutliers,
 )
+from sitl.link_impairment import LinkSettings
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -198,6 +200,21 @@ def test_a_navigation_dropout_leaves_only_the_imu_and_is_recovered_from(clean):
         assert readings(log, sensor, START + 20.0, DURATION, "fused")
     assert readings(log, "compass", START, START + 20.0, "fused")
     assert _rms(log, 2, START, START + 20.0) > 3.0 * _rms(clean, 2, START, START + 20.0)
+    _recovered(log)
+
+
+def test_a_lossy_link_drops_and_reorders_readings_and_the_estimate_holds(clean):
+    """20 % of the datagrams lost, 10 % duplicated, 10 % reordered on their way to the
+    autopilot: frames that arrive after a newer one are dropped, duplicated readings refused
+    as going backwards, and the fix stays within the fault-free bounds."""
+    settings = LinkSettings(loss=0.2, duplicate=0.1, reorder=0.1)
+    log = hold([LinkFault(FAULT[0], settings, "to-autopilot", FAULT[1])])
+    assert log.meta["stale_frames"] > 0
+    assert "backwards" in log.meta["nav_counts"].split("refused ")[-1]
+    fused = len(readings(log, "dvl", START, END, "fused"))
+    assert 0 < fused < 0.9 * len(readings(clean, "dvl", START, END, "fused"))
+    nav = np.abs(log.navigation_error()[window(log, START, END)])
+    assert nav[:, :2].max() < HORIZONTAL_M and nav[:, 3].max() < HEADING_RAD
     _recovered(log)
 
 
