@@ -202,7 +202,7 @@ class VehicleModel:
         X, Y, Z, N = self._tau
         ex, ey, ez, en = self.external_force
         cur = None if self.current == (0.0, 0.0, 0.0) else self.current
-        _, _, _, _, du, dv, dw, _ = self._derivative(
+        _, _, _, _, du, dv, dw, _ = self._body.derivative(
             p, u, v, w, r, X + ex, Y + ey, Z + ez - self.params.net_buoyancy, N + en, cur
         )
         return (du - r * v, dv + r * u, dw - GRAVITY)

@@ -26,6 +26,7 @@ a covariance sync, about a third of the estimator's own work per sample, so not 
 from __future__ import annotations
 
 from autopilot.core.depth_sensor import DepthSensor
+from autopilot.core.navigation.calibration import SensorCalibration
 from autopilot.core.navigation.estimator import NavEstimate
 from autopilot.core.navigation.source import NavSource
 from auvlink.nav_readings import DepthReading, ImuFrame
@@ -43,11 +44,10 @@ ESTIMATE_EVERY = 10
 
 
 def calibrated_source(vehicle: VehicleParams) -> NavSource:
-    """A NavSource whose first compass's offsets cancel the vehicle's hard-iron bias."""
-    source = NavSource()
-    offsets = source.calibration.compasses["first"].offsets
-    offsets.x, offsets.y, offsets.z = (-b for b in vehicle.sensors.compass.hard_iron)
-    return source
+    """A NavSource with the calibration the vehicle's autopilot stores (its parameters'
+    defaults in the autopilot process too): the default vehicle's cancels its hard iron and
+    the IMU's turn-on biases."""
+    return NavSource(calibration=SensorCalibration(vehicle.sensors.calibration))
 
 
 class SensorNavigation:
