@@ -30,6 +30,7 @@ from tools.qgc_connect import (
     param_request_list,
     request_message,
 )
+from tools.stack import Stack
 
 mav = mavutil.mavlink
 QGC_SUB_PAGE_PARAMETERS = {
@@ -121,3 +122,45 @@ def test_every_parameter_qgroundcontrols_sub_pages_read_is_there_with_ardusubs_m
         if expected is not None:
             assert listed[name][0] == expected, (name, listed[name])
             assert listed[name][1] == mav.MAV_PARAM_TYPE_INT32, name  # ArduSub's are integers
+
+
+def sensors_page_needs_calibration(params: dict[str, float]) -> dict[str, bool]:
+    """What QGroundControl's Sensors page decides from the parameters
+    (src/AutoPilotPlugins/APM/APMSensorsComponent.cc, compassSetupNeeded and
+    accelSetupNeeded): a compass that is there (COMPASS_DEV_IDn not 0) and used
+    (COMPASS_USEn) needs calibration if any of its COMPASS_OFSn_X/Y/Z is exactly 0; the
+    accelerometer if INS_ACCOFFS_X, _Y and _Z are all 0. Every parameter read must exist."""
+    compass = False
+    for n in ("", "2", "3"):
+        if params[f"COMPASS_DEV_ID{n}"] != 0 and params[f"COMPASS_USE{n}"] != 0:
+            compass |= any(params[f"COMPASS_OFS{n}_{axis}"] == 0.0 for axis in "XYZ")
+    accel = all(params[f"INS_ACCOFFS_{axis}"] == 0.0 for axis in "XYZ")
+    return {"compass": compass, "accel": accel}
+
+
+def test_with_the_navigation_sensors_qgroundcontrol_finds_them_calibrated_and_hears_no_alarm(
+    tmp_path,
+):
+    """The default simulator (the navigation sensors): the connect's parameter download holds
+    every parameter the Sensors page reads, its compass is there and calibrated, its
+    accelerometer calibrated (so QGC opens no setup page), and nothing is said above INFO."""
+    stack = Stack(tmp_path, nav="sensors")
+    try:
+        stack.sitl("--lockstep")
+        ap = stack.autopilot()
+        link = stack.gcs()
+        texts: list[tuple[int, str]] = []
+        link.message_hooks.append(
+            lambda _, m: m.get_type() == "STATUSTEXT" and texts.append((m.severity, m.text))
+        )
+        stack.wait_heartbeat()
+        stack.send_gcs_heartbeat()
+        download = FtpClient(link, stack.sysid).download()
+        assert download.error == "", download
+        params = {e.name: e.value for e in decode_param_pck(download.data).params}
+        assert params["COMPASS_DEV_ID"] != 0 and params["COMPASS_USE"] == 1
+        assert sensors_page_needs_calibration(params) == {"compass": False, "accel": False}
+        assert not [t for t in texts if t[0] <= mav.MAV_SEVERITY_NOTICE], texts
+        assert ap.alive()
+    finally:
+        stack.close()
