@@ -64,9 +64,9 @@ class Lane:
 @dataclass
 class EnsembleLog:
     """Columns at every control tick: ``t`` (n,), ``reference`` (n, 4), and per lane
-    ``columns`` (n, 33, lanes) in the order of ``sitl.closed_loop``'s rows after the
-    reference: truth pose, body velocity, estimate, estimated velocity, disturbance, body
-    force, saturated, thrust."""
+    ``columns`` (n, 37, lanes) in the order of ``sitl.closed_loop``'s rows after the
+    reference: truth pose, body velocity, the fix flown on, estimate, estimated velocity,
+    disturbance, body force, saturated, thrust."""
 
     t: np.ndarray
     reference: np.ndarray
@@ -87,12 +87,13 @@ class EnsembleLog:
             truth_velocity=truth_vel,
             reference=self.reference,
             reference_velocity=self.reference_velocity,
-            estimate=c[:, 8:12].copy(),
-            estimate_velocity=c[:, 12:16].copy(),
-            disturbance=c[:, 16:20].copy(),
-            force=c[:, 20:24].copy(),
-            saturated=c[:, 24].astype(bool),
-            thrust=c[:, 25:].copy(),
+            fix=c[:, 8:12].copy(),
+            estimate=c[:, 12:16].copy(),
+            estimate_velocity=c[:, 16:20].copy(),
+            disturbance=c[:, 20:24].copy(),
+            force=c[:, 24:28].copy(),
+            saturated=c[:, 28].astype(bool),
+            thrust=c[:, 29:].copy(),
             meta=dict(self.meta),
         )
 
@@ -289,7 +290,9 @@ def fly_ensemble(
             tau_cmd += col * cmd[i]
         if record:
             z = ctrl.z
-            rows.append(np.concatenate((state, z[0], z[1], z[2], force, saturated[None], thrust)))
+            rows.append(
+                np.concatenate((state, pose, z[0], z[1], z[2], force, saturated[None], thrust))
+            )
             refs.append((*ref.pos, *ref.vel))
         for _ in range(k_ctrl):
             tau += lag * (tau_cmd - tau)

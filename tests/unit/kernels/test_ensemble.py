@@ -20,7 +20,7 @@ from sitl.events import (
 )
 
 COLUMNS = (
-    "t", "truth", "truth_velocity", "reference", "reference_velocity", "estimate",
+    "t", "truth", "truth_velocity", "reference", "reference_velocity", "fix", "estimate",
     "estimate_velocity", "disturbance", "force", "thrust", "saturated",
 )  # fmt: skip
 
@@ -62,7 +62,7 @@ def test_every_lane_flies_the_scalar_runs_floats_bit_for_bit():
         for name in COLUMNS:
             assert np.array_equal(getattr(flown, name), getattr(scalar, name)), (i, name)
         assert run_digest(flown) == run_digest(scalar)
-    assert batch.columns[:, 24, :].any(), "no lane saturated: the allocation's limits untested"
+    assert batch.columns[:, 28, :].any(), "no lane saturated: the allocation's limits untested"
 
 
 def test_a_draw_the_kernel_cannot_batch_is_refused_before_flying():
