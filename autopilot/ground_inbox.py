@@ -72,16 +72,17 @@ class GroundInbox(Generic[Message]):
             return None
         return max(0.0, -self._refill() / self.share)
 
-    def fill(self, read: Callable[[], list[Message]]) -> None:
+    def fill(self, read: Callable[[], list[Message] | None]) -> None:
         """Read datagrams into the backlog while it has room: ``read`` gives one datagram's
-        messages (empty when none is left); at most ``DATAGRAMS_PER_TURN``, and none after
+        messages (empty for a datagram without a valid one, so junk does not end the turn's
+        reading; None when none is left); at most ``DATAGRAMS_PER_TURN``, and none after
         the turn's share of reading is spent."""
         start = self.clock()
         for _ in range(DATAGRAMS_PER_TURN):
             if not self.has_room:
                 return
             msgs = read()
-            if not msgs:
+            if msgs is None:
                 return
             self._backlog.extend(msgs)
             if self.clock() - start > self.turn_budget:

@@ -18,7 +18,6 @@ import sys
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -102,8 +101,8 @@ class AutopilotProcess:
         self._stats = self.timer.stats()
         host, port = s.sim
         self.gcs = MavEndpoint(s.gcs, s.sysid, 1)
-        self._gcs_datagram = partial(self.gcs.recv, limit=1)
-        """One ground datagram's messages: the inbox's reader, made once, not every turn."""
+        self._gcs_datagram = self.gcs.recv_datagram
+        """One ground datagram's messages, None when none waits: the inbox's reader."""
         if s.signing_key:
             setup_signing(self.gcs.mav, s.signing_key)
         self.bus = bus

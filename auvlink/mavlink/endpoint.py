@@ -146,6 +146,18 @@ class MavEndpoint:
             out.extend(self._accept(data, sender))
         return out
 
+    def recv_datagram(self) -> list[mavlink.MAVLink_message] | None:
+        """One datagram's valid messages without waiting (empty for one with none, junk
+        included); None when no datagram waits."""
+        while True:
+            try:
+                data, sender = self.sock.recvfrom(65535, socket.MSG_DONTWAIT)
+            except (BlockingIOError, InterruptedError):
+                return None
+            except OSError:
+                continue
+            return self._accept(data, sender)
+
     def wait_recv(
         self, timeout: float = WAIT_SLICE, spin: float = 0.0
     ) -> list[mavlink.MAVLink_message]:

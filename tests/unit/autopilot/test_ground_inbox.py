@@ -21,9 +21,9 @@ class Link:
             n += size
         self.parsed = 0
 
-    def read(self) -> list[int]:
+    def read(self) -> list[int] | None:
         if not self.queue:
-            return []
+            return None
         self.parsed += 1
         return self.queue.pop(0)
 
@@ -100,3 +100,13 @@ def test_a_turn_reads_a_bounded_number_of_datagrams_and_stops_once_reading_took_
     inbox = GroundInbox(PERIOD, share=0.25, clock=clock.now)
     link.fill(inbox, slow_read)
     assert len(inbox) == 2  # 4 ms of reading is past the 2.5 ms of a turn
+
+
+def test_datagrams_without_a_valid_message_do_not_end_the_turns_reading():
+    """Junk (a datagram whose parse gives nothing) is read and passed over in the same turn,
+    up to DATAGRAMS_PER_TURN; only an empty socket ends the reading."""
+    clock = FakeClock()
+    inbox = GroundInbox(PERIOD, clock=clock.now)
+    link = Link(0, 0, 0, 2, 0, 1)
+    link.fill(inbox)
+    assert link.parsed == 6 and len(inbox) == 3

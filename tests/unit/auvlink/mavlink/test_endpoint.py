@@ -106,3 +106,24 @@ def test_a_partial_frame_ends_with_its_datagram():
         vehicle.close()
         gcs.close()
         _stranger.close()
+
+
+def test_one_datagram_at_a_time_junk_is_an_empty_one_and_none_is_nothing_left():
+    vehicle, gcs, stranger = _link()
+    try:
+        for data in (b"garbage" * 3, _heartbeat()):
+            gcs.sendto(data, vehicle.sock.getsockname())
+        assert select.select([vehicle.sock], [], [], 5.0)[0]
+        got = []
+        for _ in range(200):  # both are on their way on loopback
+            msgs = vehicle.recv_datagram()
+            if msgs is not None:
+                got.append([m.get_type() for m in msgs])
+            if len(got) == 2:
+                break
+            select.select([vehicle.sock], [], [], 0.05)
+        assert got == [[], ["HEARTBEAT"]]
+        assert vehicle.recv_datagram() is None and vehicle.bad_datagrams == 1
+    finally:
+        for s in (vehicle.sock, gcs, stranger):
+            s.close()
