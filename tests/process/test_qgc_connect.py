@@ -71,7 +71,9 @@ PARAM_KINDS = {mav.MAV_PARAM_TYPE_INT32: 3, mav.MAV_PARAM_TYPE_REAL32: 4}
 """PARAM_VALUE's type and the AP_Param type param.pck gives the same parameter."""
 
 
-def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_transfer(stack):
+def connect(stack: Stack):
+    """The pair started in lockstep and a ground station heard by the vehicle: (autopilot,
+    link, every STATUSTEXT the link hears from now on as (severity, text))."""
     stack.sitl("--lockstep")
     ap = stack.autopilot()
     link = stack.gcs()
@@ -81,6 +83,11 @@ def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_tr
     )
     stack.wait_heartbeat()
     stack.send_gcs_heartbeat()
+    return ap, link, texts
+
+
+def test_qgroundcontrol_connects_quietly_and_loads_every_parameter_in_one_ftp_transfer(stack):
+    ap, link, texts = connect(stack)
 
     ack, version = request_message(
         link, stack.sysid, mav.MAVLINK_MSG_ID_AUTOPILOT_VERSION, "AUTOPILOT_VERSION"
@@ -146,15 +153,7 @@ def test_with_the_navigation_sensors_qgroundcontrol_finds_them_calibrated_and_he
     accelerometer calibrated (so QGC opens no setup page), and nothing is said above INFO."""
     stack = Stack(tmp_path, nav="sensors")
     try:
-        stack.sitl("--lockstep")
-        ap = stack.autopilot()
-        link = stack.gcs()
-        texts: list[tuple[int, str]] = []
-        link.message_hooks.append(
-            lambda _, m: m.get_type() == "STATUSTEXT" and texts.append((m.severity, m.text))
-        )
-        stack.wait_heartbeat()
-        stack.send_gcs_heartbeat()
+        ap, link, texts = connect(stack)
         download = FtpClient(link, stack.sysid).download()
         assert download.error == "", download
         params = {e.name: e.value for e in decode_param_pck(download.data).params}
