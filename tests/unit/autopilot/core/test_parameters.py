@@ -45,14 +45,21 @@ def takes(spec, value) -> bool:
     return True
 
 
+def _nearest_first(spec):
+    """The whole numbers in the declared range other than the default, nearest first (the
+    lower of two at the same distance first): a 24-bit device id's range is not listed."""
+    low, high, default = int(spec.min), int(spec.max), int(spec.default)
+    for distance in range(1, high - low + 1):
+        for v in (default - distance, default + distance):
+            if low <= v <= high:
+                yield v
+
+
 def other_valid_value(spec):
     """A value within the declared range that is not the default, and that its converter takes
     (an enum may have holes: ArduSub's button functions the vehicle lacks)."""
     if spec.integer:
-        others = sorted(
-            range(int(spec.min), int(spec.max) + 1), key=lambda v: abs(v - spec.default)
-        )
-        return next(v for v in others if v != spec.default and takes(spec, v))
+        return next(v for v in _nearest_first(spec) if takes(spec, v))
     if spec.default < spec.max:
         return spec.default + 0.1 * (spec.max - spec.default)
     return spec.default - 0.1 * (spec.default - spec.min)
