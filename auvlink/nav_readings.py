@@ -4,6 +4,10 @@ The simulator's sensors make them, the simulator link carries them
 (auvlink/mavlink/nav_sensors.py) and the autopilot's estimator takes them. Local NED (x north,
 y east, z down, m), heading psi from north (rad), body axes u forward, v right, w down; 4 DOF
 (roll = pitch = 0). A field a sensor did not measure is NaN, and such a reading is refused.
+
+Slotted, not frozen: an IMU frame and its calibrated sample are built a hundred times a second
+on both ends of the link, and a frozen dataclass costs three to four times as much to build.
+Nothing changes a reading after it is made.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class ImuFrame:
     """One raw IMU sample as the sensor gives it, before calibration: the specific force
     (m/s^2, body FRD; at rest z = -g), the angular rate (rad/s, body FRD) and, when the
@@ -23,7 +27,7 @@ class ImuFrame:
     mag: tuple[float, float, float] | None = None
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class ImuSample:
     """Yaw rate r (rad/s) and the body-frame accelerations (m/s^2, gravity removed), each the
     mean over the interval that ends at t, as a delta-angle / delta-velocity IMU gives them."""
@@ -35,7 +39,7 @@ class ImuSample:
     az: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class HeadingReading:
     """Compass / AHRS heading (rad): the true heading plus a slowly varying hard-iron offset."""
 
@@ -43,7 +47,7 @@ class HeadingReading:
     psi: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class DepthReading:
     """Pressure depth z (m, positive down)."""
 
@@ -51,7 +55,7 @@ class DepthReading:
     z: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class DvlReading:
     """Body-frame velocity over the bottom (m/s); ``valid`` is False without bottom lock (above
     the DVL's range or below its minimum altitude)."""
@@ -63,7 +67,7 @@ class DvlReading:
     valid: bool = True
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class GpsFix:
     """Horizontal position (m, local NED), near the surface only."""
 
@@ -72,7 +76,7 @@ class GpsFix:
     y: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class UsblFix:
     """Acoustic position fix (m, local NED) measured at ``t`` and delivered later, after the
     acoustic travel time; ``slant_range`` (m) is the transceiver's range to the vehicle, which

@@ -7,9 +7,11 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
+
 from auvlink.vehicle import CompassSpec
 from sitl.nav_sensors.faults import NavFaults, Vector3
-from sitl.nav_sensors.normal import StandardNormal
+from sitl.nav_sensors.normal import NormalRows
 
 GAUSS_PER_MGAUSS = 1e-3
 
@@ -21,17 +23,21 @@ class Compass:
         self.earth_field = spec.earth_field
         self.hard_iron = tuple(b * GAUSS_PER_MGAUSS for b in spec.hard_iron)
         self._sd = spec.noise * GAUSS_PER_MGAUSS
-        self._normal = StandardNormal(rng)
+        self._noise = NormalRows(rng, 3, self._block)
+
+    def _block(self, draws: np.ndarray) -> list[list[float]]:
+        """Per measurement: its noise on x, y and z (gauss)."""
+        return (draws * self._sd).tolist()
 
     def measure(self, psi: float, faults: NavFaults) -> Vector3:
         n, e, d = self.earth_field
         c, s = math.cos(psi), math.sin(psi)
         bx, by, bz = self.hard_iron
         fx, fy, fz = faults.compass_bias
-        draw, sd = self._normal, self._sd
+        nx, ny, nz = self._noise()
         k = GAUSS_PER_MGAUSS
         return (
-            c * n + s * e + bx + fx * k + sd * draw(),
-            c * e - s * n + by + fy * k + sd * draw(),
-            d + bz + fz * k + sd * draw(),
+            c * n + s * e + bx + fx * k + nx,
+            c * e - s * n + by + fy * k + ny,
+            d + bz + fz * k + nz,
         )

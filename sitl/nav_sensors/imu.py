@@ -6,9 +6,15 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
+
 from auvlink.vehicle import ImuSpec
 from sitl.nav_sensors.faults import NavFaults, Vector3
-from sitl.nav_sensors.normal import StandardNormal
+from sitl.nav_sensors.normal import NormalRows
+
+NOISE_DRAWS = 6
+"""Draws of a sample's white noise: gyro x, y, z, then accelerometer x, y, z; a walking bias
+draws three more per sensor after them (gyro's first)."""
 
 
 class Imu:
@@ -18,41 +24,49 @@ class Imu:
 
     def __init__(self, spec: ImuSpec, period: float, rng: random.Random) -> None:
         root = math.sqrt(period)
-        self._gyro_sd = spec.gyro_noise / root
-        self._accel_sd = spec.accel_noise / root
-        self._gyro_step = spec.gyro_bias_walk * root
-        self._accel_step = spec.accel_bias_walk * root
-        self.gyro_bias = list(spec.gyro_bias)
+        gyro_sd, accel_sd = spec.gyro_noise / root, spec.accel_noise / root
+        self._scale = np.array((gyro_sd,) * 3 + (accel_sd,) * 3)
+        self._walks = [
+            (axis, step)
+            for axis, step in ((0, spec.gyro_bias_walk * root), (3, spec.accel_bias_walk * root))
+            if step
+        ]
+        """(first bias column, per-sample step) of each walking bias, in draw order."""
+        self._bias = np.array((*spec.gyro_bias, *spec.accel_bias), dtype=float)
+        """Gyro then accelerometer bias at the start of the next block of draws."""
+        self._noise = NormalRows(rng, NOISE_DRAWS + 3 * len(self._walks), self._block)
+
+    @property
+    def gyro_bias(self) -> list[float]:
         """rad/s, body FRD: the bias now (turn-on bias plus its walk so far)."""
-        self.accel_bias = list(spec.accel_bias)
+        return self._noise.peek()[0:3]
+
+    @property
+    def accel_bias(self) -> list[float]:
         """m/s^2, body FRD."""
-        self._normal = StandardNormal(rng)
+        return self._noise.peek()[3:6]
+
+    def _block(self, draws: np.ndarray) -> list[list[float]]:
+        """Per sample: the six biases it reads (before its walk step), then its six noise terms."""
+        n = len(draws)
+        bias = np.zeros((n + 1, 6))
+        bias[0] = self._bias
+        for k, (axis, step) in enumerate(self._walks):
+            first = NOISE_DRAWS + 3 * k
+            bias[1:, axis : axis + 3] = step * draws[:, first : first + 3]
+        np.cumsum(bias, axis=0, out=bias)
+        self._bias = bias[n].copy()
+        return np.hstack((bias[:n], draws[:, :NOISE_DRAWS] * self._scale)).tolist()
 
     def measure(self, r: float, accel: Vector3, faults: NavFaults) -> tuple[Vector3, Vector3]:
         """(specific force, angular rate) read for yaw rate ``r`` (rad/s) and the true specific
         force ``accel`` (m/s^2, body FRD); the biases walk one step after."""
-        n = self._normal
-        gb, ab = self.gyro_bias, self.accel_bias
+        gb0, gb1, gb2, ab0, ab1, ab2, g0, g1, g2, a0, a1, a2 = self._noise()
         gd, ad = faults.gyro_drift, faults.accel_drift
-        sg, sa = self._gyro_sd, self._accel_sd
-        gyro = (
-            gb[0] + gd[0] + sg * n(),
-            gb[1] + gd[1] + sg * n(),
-            r + gb[2] + gd[2] + sg * n(),
-        )
+        gyro = (gb0 + gd[0] + g0, gb1 + gd[1] + g1, r + gb2 + gd[2] + g2)
         force = (
-            accel[0] + ab[0] + ad[0] + sa * n(),
-            accel[1] + ab[1] + ad[1] + sa * n(),
-            accel[2] + ab[2] + ad[2] + sa * n(),
+            accel[0] + ab0 + ad[0] + a0,
+            accel[1] + ab1 + ad[1] + a1,
+            accel[2] + ab2 + ad[2] + a2,
         )
-        if self._gyro_step:
-            step = self._gyro_step
-            gb[0] += step * n()
-            gb[1] += step * n()
-            gb[2] += step * n()
-        if self._accel_step:
-            step = self._accel_step
-            ab[0] += step * n()
-            ab[1] += step * n()
-            ab[2] += step * n()
         return force, gyro

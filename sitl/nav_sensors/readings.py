@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame, UsblFix
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class PressureReading:
     """The external pressure sensor (SCALED_PRESSURE2)."""
 
@@ -32,7 +32,7 @@ class _Carrier:
         return self.reading.t
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class DvlPing(_Carrier):
     """One DVL velocity report with bottom lock (VISION_POSITION_DELTA, DISTANCE_SENSOR)."""
 
@@ -47,7 +47,7 @@ class DvlPing(_Carrier):
     max_altitude: float
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class GpsReading(_Carrier):
     """A GPS fix (GPS_INPUT gps_id 0); ``accuracy`` its horizontal SD per axis, m."""
 
@@ -56,7 +56,7 @@ class GpsReading(_Carrier):
     satellites: int
 
 
-@dataclass(slots=True, frozen=True)
+@dataclass(slots=True)
 class UsblReading(_Carrier):
     """An acoustic fix (GPS_INPUT gps_id 1), delivered after the acoustic travel time;
     ``accuracy`` its SD per axis at this slant range, m."""

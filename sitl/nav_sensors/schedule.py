@@ -16,6 +16,7 @@ next sample.
 from __future__ import annotations
 
 import heapq
+import math
 import random
 
 from auvlink.nav_readings import ImuFrame
@@ -67,15 +68,33 @@ class NavSensors:
         self._in_flight: list[tuple[float, int, NavReading]] = []
         """Readings measured and not yet delivered: (due, order, reading), a heap."""
         self._order = 0
+        self._aiding_next = 0.0
+        """The earliest instant an aiding sensor measures or a reading in flight is due: most
+        samples have neither, and skip every aiding sensor in one comparison."""
         self._out: list[NavReading] = []
 
     def sample(self, state: VehicleState, accel: Vector3) -> list[NavReading]:
         """The readings delivered at ``state.t``: aiding readings, then this sample's IMU frame."""
         t = state.t
         faults = self.faults
-        aiding = not faults.aiding_lost
         out = self._out
         out.clear()
+        if t + TIME_TOLERANCE >= self._aiding_next:
+            self._aiding(state, faults)
+        compass_at = self._compass_at
+        if t + TIME_TOLERANCE >= compass_at.next and compass_at.due(t):
+            mag = self.compass.measure(state.psi, faults)
+        else:
+            mag = None
+        force, gyro = self.imu.measure(state.r, accel, faults)
+        out.append(ImuFrame(t, force, gyro, mag))
+        return out
+
+    def _aiding(self, state: VehicleState, faults: NavFaults) -> None:
+        """The aiding readings due at ``state.t`` into the output, the later ones in flight."""
+        t = state.t
+        aiding = not faults.aiding_lost
+        out = self._out
         flight = self._in_flight
         while flight and flight[0][0] <= t + TIME_TOLERANCE:
             out.append(heapq.heappop(flight)[2])
@@ -95,10 +114,10 @@ class NavSensors:
             acoustic = self.usbl.fix(state, faults)
             if acoustic is not None and aiding:
                 self._deliver(acoustic, t + self.usbl.delay(acoustic.reading.slant_range))
-        mag = self.compass.measure(state.psi, faults) if self._compass_at.due(t) else None
-        force, gyro = self.imu.measure(state.r, accel, faults)
-        out.append(ImuFrame(t, force, gyro, mag))
-        return out
+        self._aiding_next = min(
+            self._pressure_at.next, self._dvl_at.next, self._gps_at.next, self._usbl_at.next,
+            flight[0][0] if flight else math.inf,
+        )  # fmt: skip
 
     def _deliver(self, reading: NavReading, due: float) -> None:
         """List ``reading`` now if due now, else keep it in flight until ``due``."""

@@ -4,11 +4,13 @@ import math
 import random
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from auvlink.vehicle import CompassSpec
 from sitl.nav_sensors.compass import Compass
 from sitl.nav_sensors.faults import NavFaults
+from sitl.nav_sensors.normal import BLOCK_ROWS
 from tests.unit.sitl.nav_sensors.stats import assert_gaussian
 
 
@@ -46,3 +48,18 @@ def test_a_bias_step_adds_its_mgauss():
     assert [a - b for a, b in zip(after, before, strict=True)] == pytest.approx(
         [0.030, -0.010, 0.005]
     )
+
+
+def test_block_drawn_noise_is_that_of_one_draw_at_a_time():
+    """Three draws a measurement, a block of measurements drawn at once: bit for bit the
+    readings of one draw at a time from the same stream, across block boundaries."""
+    spec = CompassSpec()
+    compass = Compass(spec, random.Random(4))
+    stream = np.random.default_rng(random.Random(4).getrandbits(64))
+    noiseless = Compass(replace(spec, noise=0.0), random.Random(4))
+    sd = spec.noise / 1000.0
+    for k in range(BLOCK_ROWS + 5):
+        psi = 0.01 * k
+        clean = noiseless.measure(psi, NavFaults())
+        want = tuple(c + sd * float(stream.standard_normal()) for c in clean)
+        assert compass.measure(psi, NavFaults()) == want, k
