@@ -124,6 +124,8 @@ class SensorCalibration:
         self.accel_offsets = Offsets()
         self.gyro_offsets = Offsets()
         self.compasses = {slot: Compass() for slot in SLOTS}
+        self._first = self.compasses["first"]
+        """The compass whose field the frames carry (looked up once, read every sample)."""
         self._parameters = calibration_parameters(stored)
         apply_defaults(self)
 
@@ -133,7 +135,7 @@ class SensorCalibration:
     @property
     def compass_used(self) -> bool:
         """The first compass is there (a device id) and used for the heading."""
-        first = self.compasses["first"]
+        first = self._first
         return first.dev_id != 0 and first.use != 0
 
     def imu_sample(self, frame: ImuFrame) -> ImuSample:
@@ -150,7 +152,7 @@ class SensorCalibration:
         mag = frame.mag
         if mag is None or not self.compass_used:
             return None
-        ofs = self.compasses["first"].offsets
+        ofs = self._first.offsets
         mx = mag[0] + ofs.x / MILLIGAUSS_PER_GAUSS
         my = mag[1] + ofs.y / MILLIGAUSS_PER_GAUSS
         return HeadingReading(frame.t, math.atan2(-my, mx))

@@ -255,19 +255,21 @@ class Navigator:
     # The tick.
     def predict(self, imu: ImuSample) -> bool:
         """Propagate every filter to imu.t; False (and nothing changed) if the sample is refused."""
-        stats = self.stats[IMU]
         t, r, ax, ay, az = imu.t, imu.r, imu.ax, imu.ay, imu.az
-        if not math.isfinite(t + r + ax + ay + az):
-            return stats.refuse("nonfinite")
         dt = t - self.t
-        if dt <= 0.0:
-            return stats.refuse("backwards")
-        bound = self.accel_bound
-        if abs(r) > self.rate_bound or abs(ax) > bound or abs(ay) > bound or abs(az) > bound:
-            return stats.refuse("jump")
-        stats.fused += 1
+        rate, bound = self.rate_bound, self.accel_bound
+        if not (
+            0.0 < dt < math.inf
+            and -rate <= r <= rate
+            and -bound <= ax <= bound
+            and -bound <= ay <= bound
+            and -bound <= az <= bound
+        ):  # one chain of comparisons on the hot path; NaN fails every one
+            return self._refuse_imu(imu)
+        self.stats[IMU].fused += 1
         heading = self.heading
-        c, s = math.cos(heading.psi), math.sin(heading.psi)
+        psi = heading.psi
+        c, s = math.cos(psi), math.sin(psi)
         an, ae = c * ax - s * ay, s * ax + c * ay
         heading.predict(r, dt)
         self.horizontal.predict(an, ae, dt)
@@ -281,6 +283,15 @@ class Navigator:
             history.checkpoint(t, self.horizontal, self.vertical)
         return True
 
+    def _refuse_imu(self, imu: ImuSample) -> bool:
+        """Count a refused sample under the first check it fails."""
+        stats = self.stats[IMU]
+        if not math.isfinite(imu.t + imu.r + imu.ax + imu.ay + imu.az):
+            return stats.refuse("nonfinite")
+        if imu.t - self.t <= 0.0:
+            return stats.refuse("backwards")
+        return stats.refuse("jump")
+
     def _sync_heading(self) -> None:
         self.heading.sync(self.gyro_noise**2, self.gyro_bias_walk**2, self.compass_offset_walk**2)
 
@@ -289,20 +300,21 @@ class Navigator:
         self.horizontal.sync(q_a)
         self.vertical.sync(q_a, self.accel_bias_walk**2)
 
-    def _admit(self, stats: SensorStats, t: float, *values: float) -> bool:
-        """The checks every reading passes first: finite, after the last fused, not future."""
-        if not math.isfinite(sum(values, t)):
+    def _admit(self, stats: SensorStats, t: float, total: float) -> bool:
+        """The checks every reading passes first: finite (``total``, the sum of its stamp and
+        values, is finite when they all are), after the last fused, not future."""
+        if stats.last_t < t <= self.t + FUTURE_SLACK_S and math.isfinite(total):
+            return True
+        if not math.isfinite(total):
             return stats.refuse("nonfinite")
         if t <= stats.last_t:
             return stats.refuse("backwards")
-        if t > self.t + FUTURE_SLACK_S:
-            return stats.refuse("future")
-        return True
+        return stats.refuse("future")
 
     def fuse_compass(self, reading: HeadingReading) -> bool:
         """Fold in a compass heading; True if fused."""
         stats = self.stats[COMPASS]
-        if not self._admit(stats, reading.t, reading.psi):
+        if not self._admit(stats, reading.t, reading.t + reading.psi):
             return False
         self._sync_heading()
         e, s = self.heading.innovation(reading.psi, self.compass_noise**2)
@@ -315,7 +327,7 @@ class Navigator:
     def fuse_depth(self, reading: DepthReading) -> bool:
         """Fold in a pressure depth; True if fused."""
         stats = self.stats[DEPTH]
-        if not self._admit(stats, reading.t, reading.z):
+        if not self._admit(stats, reading.t, reading.t + reading.z):
             return False
         if reading.z < -SURFACE_MARGIN_M or (
             stats.last_t > -math.inf
@@ -329,7 +341,7 @@ class Navigator:
         """Fold in a DVL velocity, rotated to the earth frame by the heading; True if fused."""
         stats = self.stats[DVL]
         u, v, w = reading.u, reading.v, reading.w
-        if not self._admit(stats, reading.t, u, v, w):
+        if not self._admit(stats, reading.t, reading.t + u + v + w):
             return False
         if not reading.valid:
             return stats.refuse("invalid")
@@ -343,7 +355,7 @@ class Navigator:
     def fuse_gps(self, fix: GpsFix) -> bool:
         """Fold in a GPS horizontal position; True if fused."""
         stats = self.stats[GPS]
-        if not self._admit(stats, fix.t, fix.x, fix.y):
+        if not self._admit(stats, fix.t, fix.t + fix.x + fix.y):
             return False
         return self._fuse_now(GPS, stats, fix.t, (fix.x, fix.y, self.gps_noise**2))
 
@@ -365,7 +377,7 @@ class Navigator:
         """Fold in an acoustic fix at its measurement time fix.t (now or up to NAV_DELAY_MAX
         before); True if fused."""
         stats = self.stats[USBL]
-        if not self._admit(stats, fix.t, fix.x, fix.y, fix.z, fix.slant_range):
+        if not self._admit(stats, fix.t, fix.t + fix.x + fix.y + fix.z + fix.slant_range):
             return False
         history = self.history
         if fix.t < self.t - self.max_delay or fix.t < history.oldest():

@@ -119,21 +119,26 @@ class NavSource:
             return self._start(frame)
         nav = self.navigator
         t = frame.t
-        if not nav.predict(self.calibration.imu_sample(frame)):
+        calibration = self.calibration
+        if not nav.predict(calibration.imu_sample(frame)):
             self._judged(t, IMU, t)
             return self.fix  # the frame refused, its compass too; what is held waits
-        heading = self.calibration.heading(frame)
-        if heading is not None:
-            nav.fuse_compass(heading)
-            self._judged(t, COMPASS, heading.t)
-        aided = False
-        for reading in self._held:
-            kind, fuse = self._fuse[type(reading)]
-            aided = fuse(reading) or aided
-            self._judged(t, kind, reading.t)
-        self._held.clear()
-        if aided:
-            self.good_t = t
+        if frame.mag is not None:
+            heading = calibration.heading(frame)
+            if heading is not None:
+                nav.fuse_compass(heading)
+                self._judged(t, COMPASS, heading.t)
+        held = self._held
+        if held:
+            aided = False
+            fusers = self._fuse
+            for reading in held:
+                kind, fuse = fusers[type(reading)]
+                aided = fuse(reading) or aided
+                self._judged(t, kind, reading.t)
+            held.clear()
+            if aided:
+                self.good_t = t
         self.fix = NavFix(nav.t, nav.horizontal.xn, nav.horizontal.xe, nav.vertical.z,
                           nav.heading.psi)  # fmt: skip
         return self.fix
