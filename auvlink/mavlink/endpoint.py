@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from auvlink.mavlink.frame_codec import FrameCodec
+from auvlink.mavlink.nav_sensors import AIDING_MESSAGES
 
 WAIT_SLICE = 0.005
 """Default longest wait of ``wait_recv``, so callers still look at their clocks."""
@@ -29,11 +30,13 @@ HOT_CODECS = {
         FrameCodec(mavlink.MAVLink_odometry_message),
         FrameCodec(mavlink.MAVLink_hil_sensor_message),
         FrameCodec(mavlink.MAVLink_hil_actuator_controls_message),
+        *(FrameCodec(cls) for cls in AIDING_MESSAGES),
     )
 }
 """The simulator link's messages of every lockstep turn (the sample, ODOMETRY or HIL_SENSOR,
-and its answer), framed without pymavlink's generic path (2.5x faster); every other message,
-and any signed link, goes through pymavlink."""
+and its answer) and the navigation sensors' aiding messages, framed without pymavlink's
+generic path (2-2.5x faster); every other message, and any signed link, goes through
+pymavlink."""
 
 
 class LinkError(ValueError):

@@ -54,6 +54,14 @@ CM_PER_M = 100.0
 COVARIANCE_UNKNOWN = 255
 """DISTANCE_SENSOR's covariance when the sensor does not give one."""
 UINT16_MAX = 0xFFFF
+AIDING_MESSAGES = (
+    mavlink.MAVLink_scaled_pressure2_message,
+    apm.MAVLink_vision_position_delta_message,
+    mavlink.MAVLink_distance_sensor_message,
+    mavlink.MAVLink_gps_input_message,
+)
+"""The aiding sensors' messages: with HIL_SENSOR, the simulator link's hot path framing
+(auvlink/mavlink/endpoint.py), 20 to 40 a second besides the samples."""
 
 
 def stamp_us(t: float) -> int:

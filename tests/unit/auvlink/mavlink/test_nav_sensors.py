@@ -13,6 +13,7 @@ from pymavlink.dialects.v20 import ardupilotmega as apm
 
 from auvlink.geo import GeoOrigin
 from auvlink.mavlink import nav_sensors as codec
+from auvlink.mavlink.endpoint import HOT_CODECS
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame, UsblFix
 
 ORIGIN = GeoOrigin(36.7, -122.1)
@@ -116,3 +117,24 @@ def test_a_latitude_beyond_the_pole_decodes_to_a_refusable_fix():
     msg.lat = 950_000_000
     got = codec.decode_position(wire(msg), ORIGIN)
     assert math.isnan(got.x) and math.isnan(got.y)
+
+
+@given(st.floats(0.0, 1e5), finite, finite, finite, st.floats(0.01, 1.0), st.integers(0, 255))
+def test_the_hot_path_frames_of_every_sensor_message_are_pymavlinks(t, a, b, c, interval, seq):
+    """The endpoint frames the samples and the aiding messages itself (HOT_CODECS): byte for
+    byte pymavlink's frames, read back to pymavlink's fields."""
+    messages = [
+        codec.encode_imu(ImuFrame(t, (a, b, c), (c, b, a), (b, a, c))),
+        codec.encode_pressure(t, 1013.25 + abs(a), b),
+        codec.encode_dvl(DvlReading(t, a, b, c), interval, 0.01),
+        codec.encode_altitude(t, abs(a), 0.05, 50.0),
+        codec.encode_gps(GpsFix(t, a, b), ORIGIN, 2.0),
+        codec.encode_usbl(UsblFix(t, a, b, abs(c), math.sqrt(a * a + b * b + c * c)), ORIGIN, 0.5),
+    ]
+    for msg in messages:
+        hot = HOT_CODECS[msg.get_msgId()]
+        ours, theirs = apm.MAVLink(None, 1, 25), apm.MAVLink(None, 1, 25)
+        ours.seq = theirs.seq = seq
+        frame = hot.pack(msg, ours)
+        assert frame == msg.pack(theirs), msg.get_type()
+        assert repr(hot.unpack(frame).to_dict()) == repr(wire(msg).to_dict())
