@@ -31,6 +31,7 @@ MODULES = (
     "autopilot.core.ladrc",
     "autopilot.core.allocation",
     "autopilot.core.trajectory",
+    "autopilot.core.controller",
     "sitl.dynamics",
     "sitl.sensors",
     "sitl.closed_loop",

@@ -226,8 +226,8 @@ def _estimated(
 
 
 def _deliver(
-    link: LinkImpairment | None, measured: NavFix | None, t: float, last: NavFix
-) -> NavFix:
+    link: LinkImpairment | None, measured: NavFix | None, t: float, last: NavFix | None
+) -> NavFix | None:
     """The fix the controller has at t: the newest to arrive, else the one it had."""
     if link is not None:
         if measured is not None:

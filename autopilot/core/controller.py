@@ -15,6 +15,7 @@ gives every thruster back.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Literal, Protocol
 
@@ -34,7 +35,8 @@ if TYPE_CHECKING:
 class AxisLaw(Protocol):
     """What the controller needs of one axis loop (LadrcAxis and PidAxis both are one)."""
 
-    gains: AxisGains
+    @property
+    def gains(self) -> AxisGains: ...
 
     def compute(self, y: float, r: float, rd: float, rdd: float) -> float: ...
     def applied(self, u: float) -> None: ...
@@ -141,8 +143,13 @@ class MotionController:
 
     def _capacity(self) -> Axes:
         reach = 1e9  # more than any thruster set gives: the allocation scales it to the limit
-        units = ((reach, 0, 0, 0), (0, reach, 0, 0), (0, 0, reach, 0), (0, 0, 0, reach))
-        return tuple(abs(self.allocator.allocate(u).force[i]) for i, u in enumerate(units))
+        allocate = self.allocator.allocate
+        return (
+            abs(allocate((reach, 0.0, 0.0, 0.0)).force[0]),
+            abs(allocate((0.0, reach, 0.0, 0.0)).force[1]),
+            abs(allocate((0.0, 0.0, reach, 0.0)).force[2]),
+            abs(allocate((0.0, 0.0, 0.0, reach)).force[3]),
+        )
 
     def reset(self, fix: NavFix) -> None:
         """Start every observer at the measured pose, at rest."""
@@ -182,12 +189,13 @@ class MotionController:
         fz = lz.compute(fix.z, p[2], v[2], a[2])
         fn = lp.compute(fix.psi, p[3], v[3], a[3])
         out = self._apply(fix, (fx, fy, fz, fn))
-        if self.monitor is not None:
+        monitor = self.monitor
+        if monitor is not None:
             self._flying = True
             self._countdown -= 1
             if self._countdown <= 0:  # the monitor samples every few ticks (its due())
-                self._countdown = self.monitor.ticks_per_sample
-                self._watch(fix, ref, out)
+                self._countdown = monitor.ticks_per_sample
+                self._watch(monitor, fix, ref, out)
         return out
 
     def _update_mixed(self, fix: NavFix, ref: ReferenceSample, pilot: Axes) -> ControlOutput:
@@ -221,7 +229,7 @@ class MotionController:
     def _pause_monitor(self) -> None:
         """The thruster monitor judges flight the loops plan; its windows must not span
         anything else (a pause, the pilot's forces)."""
-        if self._flying:
+        if self._flying and self.monitor is not None:  # only a monitor's loops fly
             self._flying = False
             self.monitor.restart()
 
@@ -247,7 +255,9 @@ class MotionController:
         lp.applied(N)
         return self._output(fix.t, request, alloc.force, alloc.thrust, alloc.saturated)
 
-    def _watch(self, fix: NavFix, ref: ReferenceSample, out: ControlOutput) -> None:
+    def _watch(
+        self, monitor: ThrusterMonitor, fix: NavFix, ref: ReferenceSample, out: ControlOutput
+    ) -> None:
         """Give the monitor its sample: the thrust and the disturbance in body-frame force units.
 
         The observers see x and y in the earth frame with b0 = 1/m11 and 1/m22; their
@@ -268,7 +278,7 @@ class MotionController:
             zz / lz.gains.b0,
             zn / lp.gains.b0,
         )
-        failure = self.monitor.sample(fix.t, out.thrust, d, fix.psi, ref)
+        failure = monitor.sample(fix.t, out.thrust, d, fix.psi, ref)
         if failure is not None:
             self.failures.append(failure)
             self._unreported.append(failure)
@@ -276,7 +286,9 @@ class MotionController:
             healthy[failure.index] = False
             self.allocator.set_health(healthy)
 
-    def _output(self, t, request, body, thrust, saturated) -> ControlOutput:
+    def _output(
+        self, t: float, request: Axes, body: Axes, thrust: tuple[float, ...], saturated: bool
+    ) -> ControlOutput:
         lx, ly, lz, lp = self._loops
         x1, x2, x3 = lx.estimate
         y1, y2, y3 = ly.estimate
@@ -294,6 +306,13 @@ def thruster_geometry(vehicle: VehicleParams) -> list[ThrusterGeometry]:
     ]
 
 
+AXIS_LAWS: dict[str, Callable[[AxisGains, float, bool], AxisLaw]] = {
+    "ladrc": LadrcAxis,
+    "pid": PidAxis,
+}
+"""Each controller kind's axis loop, made from (gains, h, angular)."""
+
+
 def make_controller(
     vehicle: VehicleParams,
     kind: ControllerKind = "ladrc",
@@ -309,10 +328,10 @@ def make_controller(
     """
     h = 1.0 / rate_hz
     gains = gains or nominal_gains(vehicle)
-    law = {"ladrc": LadrcAxis, "pid": PidAxis}.get(kind)
+    law = AXIS_LAWS.get(kind)
     if law is None:
         raise ValueError(f"unknown controller '{kind}': choose ladrc or pid")
-    axes = {a: law(gains[a], h, angular=(a == "psi")) for a in AXES}
+    axes = {a: law(gains[a], h, a == "psi") for a in AXES}
     geometry = thruster_geometry(vehicle)
     monitor = None
     if detect_failures and kind == "ladrc":
