@@ -37,7 +37,7 @@ from autopilot.core.controller import ControlOutput, MotionController
 from autopilot.core.navigation.estimator import NavEstimate
 from autopilot.core.navigation.source import NavSource
 from autopilot.core.thruster_monitor import ThrusterFailure
-from autopilot.core.trajectory import ReferenceSource, Trajectory, reference_of
+from autopilot.core.trajectory import ReferenceSample, ReferenceSource, Trajectory, reference_of
 from auvlink.records import NavFix
 from auvlink.topics import NavInnovation
 from auvlink.vehicle import VehicleParams
@@ -148,7 +148,7 @@ def run_closed_loop(
     k_ctrl = _rate_divisor(vehicle.physics_rate, control_rate, "control")
     k_sens = _rate_divisor(vehicle.physics_rate, sensor_rate or control_rate, "sensor")
     n_ticks = int(round(duration * control_rate))
-    rows: list[tuple] = []
+    rows: list[float] = []
     sensing: SensorNavigation | None = None
     fix: NavFix | None = None
     if nav == "sensors":
@@ -182,7 +182,7 @@ def run_closed_loop(
                 model.command_thrust(thrust)
         else:
             model.command_thrust(out.thrust)
-        rows.append(_row(state, ref, fix, out))
+        _record(rows, state, ref, fix, out)
         if k_sens >= k_ctrl:  # no fix between control ticks: the steps in one go
             model.run_steps(k_ctrl)
             step += k_ctrl
@@ -201,7 +201,7 @@ def run_closed_loop(
     meta = {"vehicle": vehicle.name, "duration": duration, "nav": nav}
     if not rows:
         raise ValueError(f"the estimator had no position fix in {duration:g} s: nothing flown")
-    log = _to_log(rows, meta=meta)
+    log = _to_log(rows, RECORDED + len(controller.allocator.thrusters), meta)
     log.thruster_failures = list(controller.failures)
     if sensing is not None:
         log.innovations = sensing.innovations
@@ -237,34 +237,30 @@ def _deliver(
     return last if measured is None else measured
 
 
-def _row(s: VehicleState, ref, fix: NavFix, out: ControlOutput) -> tuple:
-    return (
-        s.t,
-        s.x,
-        s.y,
-        s.z,
-        s.psi,
-        s.u,
-        s.v,
-        s.w,
-        s.r,
-        *ref.pos,
-        *ref.vel,
-        fix.x,
-        fix.y,
-        fix.z,
-        fix.psi,
-        *out.position,
-        *out.velocity,
-        *out.disturbance,
-        *out.force_body,
-        out.saturated,
-        *out.thrust,
-    )
+RECORDED = 38
+"""Columns of a tick before the thrusts: time, state (8), reference pose and velocity (8), fix
+(4), the observers' position, velocity and disturbance (12), body force (4), saturated."""
 
 
-def _to_log(rows: list[tuple], meta: dict) -> RunLog:
-    a = np.array(rows, dtype=float)
+def _record(
+    rows: list[float], s: VehicleState, ref: ReferenceSample, fix: NavFix, out: ControlOutput
+) -> None:
+    """Append one tick's columns to the flat ``rows``: one list of floats, where a tuple a
+    tick would be an object for the garbage collector to track and numpy to unpack."""
+    rows.extend((s.t, s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r))
+    rows.extend(ref.pos)
+    rows.extend(ref.vel)
+    rows.extend((fix.x, fix.y, fix.z, fix.psi))
+    rows.extend(out.position)
+    rows.extend(out.velocity)
+    rows.extend(out.disturbance)
+    rows.extend(out.force_body)
+    rows.append(1.0 if out.saturated else 0.0)
+    rows.extend(out.thrust)
+
+
+def _to_log(rows: list[float], width: int, meta: dict) -> RunLog:
+    a = np.array(rows, dtype=float).reshape(-1, width)
     t = a[:, 0]
     truth = a[:, 1:5]
     u, v, w, r = a[:, 5], a[:, 6], a[:, 7], a[:, 8]

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 from auvlink.geo import wrap_angle
 from auvlink.vehicle import VehicleParams
@@ -30,19 +29,32 @@ GRAVITY = 9.80665
 """m/s^2, standard gravity: what an accelerometer at rest reads, upwards (z = -g in FRD)."""
 
 
-@dataclass(slots=True)
 class VehicleState:
-    """Ground truth: earth-frame pose (NED, z down, yaw from north) and body-frame velocity."""
+    """Ground truth: earth-frame pose (NED, z down, yaw from north) and body-frame velocity.
 
-    t: float
-    x: float
-    y: float
-    z: float
-    psi: float
-    u: float
-    v: float
-    w: float
-    r: float
+    Made on every control tick: a slotted class with its own ``__init__``, not a dataclass,
+    whose generated ``__init__`` mypyc calls as a Python function; interpreted, both cost the
+    same."""
+
+    __slots__ = ("t", "x", "y", "z", "psi", "u", "v", "w", "r")
+
+    def __init__(
+        self, t: float, x: float, y: float, z: float, psi: float,
+        u: float, v: float, w: float, r: float,
+    ) -> None:  # fmt: skip
+        self.t = t
+        self.x = x
+        self.y = y
+        self.z = z
+        self.psi = psi
+        self.u = u
+        self.v = v
+        self.w = w
+        self.r = r
+
+
+StateVector = tuple[float, float, float, float, float, float, float, float]
+"""The integrated state x, y, z, psi, u, v, w, r (a fixed-length tuple: compiled, unboxed)."""
 
 
 class VehicleModel:
@@ -54,7 +66,7 @@ class VehicleModel:
         self.h = 1.0 / params.physics_rate
         s = state or VehicleState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._t0, self._steps = s.t, 0
-        self._s: tuple[float, ...] = (s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r)
+        self._s: StateVector = (s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r)
         self.current = (0.0, 0.0, 0.0)
         n = len(params.thrusters)
         self.thrust_command = [0.0] * n
@@ -83,7 +95,8 @@ class VehicleModel:
 
     @property
     def state(self) -> VehicleState:
-        return VehicleState(self.t, *self._s)
+        x, y, z, p, u, v, w, r = self._s
+        return VehicleState(self.t, x, y, z, p, u, v, w, r)
 
     def set_state(self, state: VehicleState) -> None:
         self._t0, self._steps = state.t, 0
@@ -91,8 +104,8 @@ class VehicleModel:
 
     def displace(self, dx: float = 0.0, dy: float = 0.0, dz: float = 0.0, dpsi: float = 0.0):
         """Move the vehicle instantly (the paper's 15 m heave step)."""
-        x, y, z, p, *vel = self._s
-        self._s = (x + dx, y + dy, z + dz, wrap_angle(p + dpsi), *vel)
+        x, y, z, p, u, v, w, r = self._s
+        self._s = (x + dx, y + dy, z + dz, wrap_angle(p + dpsi), u, v, w, r)
 
     def command_thrust(self, newtons: Sequence[float]) -> None:
         """Set each thruster's commanded thrust (N), clamped to its limit."""

@@ -15,23 +15,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
+Column = tuple[float, float, float, float]
+"""Four Python floats (X, Y, Z, N): a fixed-length tuple, unboxed where compiled."""
+
 
 @dataclass(frozen=True)
 class ThrusterGeometry:
     """What the autopilot knows of one thruster: its allocation column and thrust limit."""
 
-    column: tuple[float, float, float, float]
+    column: Column
     max_thrust: float
     vertical: bool
 
 
-@dataclass(slots=True)
 class Allocation:
-    """Result of one allocation: thrust per thruster (N) and the force it produces."""
+    """Result of one allocation: thrust per thruster (N) and the force it produces.
 
-    thrust: tuple[float, ...]
-    force: tuple[float, float, float, float]
-    saturated: bool
+    Made on every control tick: a slotted class, not a dataclass (as sitl's VehicleState)."""
+
+    __slots__ = ("thrust", "force", "saturated")
+
+    def __init__(self, thrust: tuple[float, ...], force: Column, saturated: bool) -> None:
+        self.thrust = thrust
+        self.force = force
+        self.saturated = saturated
+
+
+def _column(values: np.ndarray) -> Column:
+    a, b, c, d = (float(v) for v in values)
+    return a, b, c, d
 
 
 class ThrustAllocator:
@@ -62,8 +74,8 @@ class ThrustAllocator:
         b = self._b * mask
         pinv = np.linalg.pinv(b, rcond=1e-9)
         pinv[~np.array(self.healthy)] = 0.0
-        self._pinv_rows = [tuple(float(v) for v in row) for row in pinv]
-        self._b_cols = [tuple(float(v) for v in col) for col in b.T]
+        self._pinv_rows: list[Column] = [_column(row) for row in pinv]
+        self._b_cols: list[Column] = [_column(col) for col in b.T]
         self.rank = int(np.linalg.matrix_rank(b))
 
     def allocate(self, force: tuple[float, float, float, float]) -> Allocation:

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Literal, Protocol
+from dataclasses import replace
+from typing import TYPE_CHECKING, Literal
 
 from autopilot.core.allocation import ThrustAllocator, ThrusterGeometry
 from autopilot.core.defaults import AXES, nominal_gains
-from autopilot.core.ladrc import AxisGains, LadrcAxis
+from autopilot.core.ladrc import AxisGains, AxisLaw, LadrcAxis
 from autopilot.core.parameters import ParamSpec, declare
 from autopilot.core.pid import PidAxis
 from autopilot.core.thruster_monitor import MonitorSettings, ThrusterFailure, ThrusterMonitor
@@ -32,33 +32,28 @@ if TYPE_CHECKING:
     from auvlink.vehicle import VehicleParams  # the type only: loading a vehicle is I/O
 
 
-class AxisLaw(Protocol):
-    """What the controller needs of one axis loop (LadrcAxis and PidAxis both are one)."""
-
-    @property
-    def gains(self) -> AxisGains: ...
-
-    def compute(self, y: float, r: float, rd: float, rdd: float) -> float: ...
-    def applied(self, u: float) -> None: ...
-    def reset(self, y: float) -> None: ...
-    def retune(self, gains: AxisGains) -> None: ...
-
-    @property
-    def estimate(self) -> tuple[float, float, float]: ...
-
-
-@dataclass(slots=True)
 class ControlOutput:
-    """What one control step decided: forces, thrusts, and the observers' view."""
+    """What one control step decided: forces, thrusts, and the observers' view.
 
-    t: float
-    force_request: Axes
-    force_body: Axes
-    thrust: tuple[float, ...]
-    saturated: bool
-    position: Axes
-    velocity: Axes
-    disturbance: Axes
+    Made on every control tick: a slotted class, not a dataclass (as sitl's VehicleState)."""
+
+    __slots__ = (
+        "t", "force_request", "force_body", "thrust", "saturated",
+        "position", "velocity", "disturbance",
+    )  # fmt: skip
+
+    def __init__(
+        self, t: float, force_request: Axes, force_body: Axes, thrust: tuple[float, ...],
+        saturated: bool, position: Axes, velocity: Axes, disturbance: Axes,
+    ) -> None:  # fmt: skip
+        self.t = t
+        self.force_request = force_request
+        self.force_body = force_body
+        self.thrust = thrust
+        self.saturated = saturated
+        self.position = position
+        self.velocity = velocity
+        self.disturbance = disturbance
 
 
 ControllerKind = Literal["ladrc", "pid"]
@@ -122,7 +117,7 @@ class MotionController:
         if set(axes) != set(AXES):
             raise ValueError(f"need one loop per axis {AXES}")
         self.axes = axes
-        self._loops = [axes[a] for a in AXES]
+        self._loops = (axes["x"], axes["y"], axes["z"], axes["psi"])
         self.allocator = allocator
         self.h = h
         self.monitor = monitor

@@ -45,7 +45,35 @@ def check_closed_loop(wc: float, h: float) -> None:
         )
 
 
-class LadrcAxis:
+class AxisLaw:
+    """What the controller needs of one axis loop (LadrcAxis and PidAxis are one). A base
+    class, not a Protocol: compiled, the controller calls its methods natively on unboxed
+    floats, where a Protocol's are Python calls."""
+
+    @property
+    def gains(self) -> AxisGains:
+        raise NotImplementedError
+
+    def compute(self, y: float, r: float, rd: float, rdd: float) -> float:
+        """Correct on the measurement ``y``; the force that tracks r, r', r''."""
+        raise NotImplementedError
+
+    def applied(self, u: float) -> None:
+        """The force really applied over this sample."""
+        raise NotImplementedError
+
+    def reset(self, y: float) -> None:
+        raise NotImplementedError
+
+    def retune(self, gains: AxisGains) -> None:
+        raise NotImplementedError
+
+    @property
+    def estimate(self) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+
+class LadrcAxis(AxisLaw):
     """One LADRC loop. ``compute`` corrects and returns the force; ``applied`` then predicts."""
 
     def __init__(self, gains: AxisGains, h: float, angular: bool = False) -> None:

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import math
 
-from autopilot.core.ladrc import AxisGains, check_closed_loop
+from autopilot.core.ladrc import AxisGains, AxisLaw, check_closed_loop
 from auvlink.geo import wrap_angle
 
 
-class PidAxis:
+class PidAxis(AxisLaw):
     """One PID loop on a filtered position/velocity estimate."""
 
     def __init__(self, gains: AxisGains, h: float, angular: bool = False) -> None:

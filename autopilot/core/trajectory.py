@@ -18,14 +18,18 @@ Axes = tuple[float, float, float, float]
 ZERO: Axes = (0.0, 0.0, 0.0, 0.0)
 
 
-@dataclass(slots=True)
 class ReferenceSample:
-    """Reference of x, y, z (NED, m) and psi (rad) with first and second time derivatives."""
+    """Reference of x, y, z (NED, m) and psi (rad) with first and second time derivatives.
 
-    t: float
-    pos: Axes
-    vel: Axes = ZERO
-    acc: Axes = ZERO
+    Made on every control tick: a slotted class, not a dataclass (as VehicleState)."""
+
+    __slots__ = ("t", "pos", "vel", "acc")
+
+    def __init__(self, t: float, pos: Axes, vel: Axes = ZERO, acc: Axes = ZERO) -> None:
+        self.t = t
+        self.pos = pos
+        self.vel = vel
+        self.acc = acc
 
 
 class Trajectory(Protocol):
