@@ -2,16 +2,22 @@
 
 ``build`` compiles ``MODULES`` from the repository's own files into a directory of its own
 (``build/compiled`` by default), never next to the sources, so the pure modules stay what an
-install without a compiler imports. ``activate`` puts that directory in front of each
-package's search path before the modules are first imported; a module with no compiled form
-there (or a build for another Python) is imported pure. ``loaded`` says which form of each
-module runs. Needs mypy (which brings mypyc) and a C compiler only to build.
+install without a compiler imports, and records the sources' digest beside it. ``activate``
+puts that directory in front of each package's search path before the modules are first
+imported, if the build is for this Python and of these sources (a build older than an edit
+would fly other code than the source says); otherwise the pure modules are imported.
+``select`` is the entry points' choice: the compiled modules whenever such a build exists,
+``AUV_COMPILED=0`` for the pure ones; it returns the line that says which form runs.
+``loaded`` says which form of each module runs. Needs mypy (which brings mypyc) and a C
+compiler only to build.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import importlib.machinery
+import importlib.util
 import os
 import subprocess
 import sys
@@ -20,7 +26,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DIR = ROOT / "build" / "compiled"
 ENV_VAR = "AUV_COMPILED"
-"""Set to a build directory (or 1 for ``DEFAULT_DIR``) to select the compiled modules."""
+"""A build directory (or 1 for ``DEFAULT_DIR``) selects the compiled modules; 0 the pure ones
+(``select``: the default build when there is one)."""
+DIGEST_FILE = "sources.sha256"
+"""In a build directory: the digest of the sources it was compiled from."""
 
 GROUP = "auv_compiled"
 """The name of the build's shared library (mypyc's group)."""
@@ -31,6 +40,7 @@ MODULES = (
     "autopilot.core.ladrc",
     "autopilot.core.allocation",
     "autopilot.core.trajectory",
+    "autopilot.core.pid",
     "autopilot.core.controller",
     "sitl.dynamics",
     "sitl.sensors",
@@ -46,9 +56,19 @@ def source_of(module: str) -> Path:
     return ROOT / (module.replace(".", "/") + ".py")
 
 
+def sources_digest(modules: tuple[str, ...] = MODULES) -> str:
+    """SHA-256 over the names and contents of ``modules``' source files."""
+    h = hashlib.sha256()
+    for m in modules:
+        h.update(m.encode() + b"\0" + source_of(m).read_bytes() + b"\0")
+    return h.hexdigest()
+
+
 def build(target: Path = DEFAULT_DIR, modules: tuple[str, ...] = MODULES) -> None:
     """Compile ``modules`` into ``target`` (a subprocess: mypyc's setup runs in a clean one)."""
     target.mkdir(parents=True, exist_ok=True)
+    (target / DIGEST_FILE).unlink(missing_ok=True)
+    digest = sources_digest(modules)
     sources = [str(source_of(m).relative_to(ROOT)) for m in modules]
     script = (
         "import sys\n"
@@ -61,29 +81,79 @@ def build(target: Path = DEFAULT_DIR, modules: tuple[str, ...] = MODULES) -> Non
     ).format(str(target / "c"), GROUP, str(target), str(target / "tmp"))
     env = {**os.environ, "MYPY_FORCE_COLOR": "0"}
     subprocess.run([sys.executable, "-c", script, *sources], cwd=ROOT, env=env, check=True)
+    (target / DIGEST_FILE).write_text(digest + "\n")
+
+
+def _library(target: Path) -> Path:
+    return target / f"{GROUP}__mypyc{importlib.machinery.EXTENSION_SUFFIXES[0]}"
 
 
 def loadable(target: Path = DEFAULT_DIR) -> bool:
     """Whether ``target`` holds a build this interpreter can load."""
-    return (target / f"{GROUP}__mypyc{importlib.machinery.EXTENSION_SUFFIXES[0]}").is_file()
+    return _library(target).is_file()
 
 
-def activate(target: Path | None = None) -> None:
+def why_not(target: Path = DEFAULT_DIR) -> str | None:
+    """Why the build in ``target`` cannot run here (None: it can). All or nothing: once one
+    of ``MODULES`` is imported pure, the rest stay pure (a compiled class cannot derive from
+    a pure one)."""
+    imported = [m for m in MODULES if m in sys.modules and loaded()[m] == "pure"]
+    if imported:
+        return f"{imported[0]} was imported before the choice"
+    if not loadable(target):
+        return f"no build for this Python in {target} (make compiled)"
+    recorded = target / DIGEST_FILE
+    if not recorded.is_file() or recorded.read_text().strip() != sources_digest():
+        return f"the build in {target} is not of these sources (make compiled)"
+    return None
+
+
+def activate(target: Path | None = None) -> bool:
     """Prefer the compiled modules in ``target`` (default: ``$AUV_COMPILED``, else nothing)
-    for every module not yet imported. Call before the first import of ``MODULES``."""
+    for every module not yet imported; False, with nothing changed, if there is no such
+    build or it is not of these sources (``why_not``). Call before the first import of
+    ``MODULES``."""
     if target is None:
         chosen = os.environ.get(ENV_VAR, "")
-        if not chosen:
-            return
+        if chosen in ("", "0"):
+            return False
         target = DEFAULT_DIR if chosen == "1" else Path(chosen)
     target = target.resolve()
-    if str(target) not in sys.path:
-        sys.path.append(str(target))  # the group's shared library, imported by name
+    if why_not(target) is not None:
+        return False
+    name = _library(target).name.partition(".")[0]
+    if name not in sys.modules:  # loaded by its path: a directory on sys.path could shadow
+        spec = importlib.util.spec_from_file_location(name, _library(target))  # packages
+        assert spec is not None and spec.loader is not None
+        library = importlib.util.module_from_spec(spec)
+        sys.modules[name] = library
+        spec.loader.exec_module(library)
     for package in sorted({m.rpartition(".")[0] for m in MODULES}):
         pkg = importlib.import_module(package)
         folder = str(target / package.replace(".", "/"))
         if folder not in pkg.__path__:
             pkg.__path__.insert(0, folder)
+    return True
+
+
+def choice() -> tuple[Path | None, str]:
+    """What ``select`` takes in this environment: ``$AUV_COMPILED`` if set (0: pure), else
+    the default build when it can run. The build (None: pure) and what runs, for a start-up
+    line: "compiled" or "pure" with the reason."""
+    chosen = os.environ.get(ENV_VAR, "")
+    if chosen == "0":
+        return None, f"pure ({ENV_VAR}=0)"
+    target = (DEFAULT_DIR if chosen in ("", "1") else Path(chosen)).resolve()
+    reason = why_not(target)
+    return (target, "compiled") if reason is None else (None, f"pure ({reason})")
+
+
+def select() -> str:
+    """Take ``choice`` for this process (before the core is imported); what runs."""
+    target, runs = choice()
+    if target is not None and not activate(target):
+        return f"pure ({why_not(target)})"
+    return runs
 
 
 def loaded() -> dict[str, str]:

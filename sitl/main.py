@@ -23,6 +23,9 @@ the pair), and free-runs holding zero thrust while no autopilot answers.
 
 from __future__ import annotations
 
+from kernels import chosen  # first: it picks the compiled or the pure core before its import
+
+# isort: split
 import math
 import random
 import select
@@ -538,7 +541,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(
             f"sitl: vehicle '{vehicle.name}' on udp 127.0.0.1:{port}, "
             f"{'lockstep' if args.lockstep else f'real time x{args.speedup:g}'}, nav {args.nav}"
-            f"{f', scenario {scenario.name}' if scenario else ''}",
+            f"{f', scenario {scenario.name}' if scenario else ''}, core {chosen.RUNS}",
             file=sys.stderr,
             flush=True,
         )

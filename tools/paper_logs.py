@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from auvlink.processes import fly_spiral, groundstation
+from kernels import compiled
 
 OUT = Path("out/paper")
 CASES = {"spiral": (), "robust": ("--scenario", "paper-robustness")}
@@ -39,6 +40,7 @@ def main() -> int:
         help="spiral depth, m (650 covers the 300 s step and the 500 s noise)",
     )
     args = ap.parse_args()
+    print(f"paper_logs: sitl's core {compiled.choice()[1]}", file=sys.stderr)
     for case in CASES:
         logs = [fly(case, controller, args.depth) for controller in ("ladrc", "pid")]
         compared = groundstation(

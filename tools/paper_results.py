@@ -11,8 +11,12 @@ after the 15 m heave displacement and the RMS error during the noise segment.
 
 from __future__ import annotations
 
+from kernels import chosen  # first: it picks the compiled or the pure core before its import
+
+# isort: split
 import argparse
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -120,6 +124,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=700.0, help="seconds per run (>= 600)")
     ap.add_argument("--markdown", type=Path, help="also write the table to this file")
     args = ap.parse_args()
+    print(f"paper_results: core {chosen.RUNS}", file=sys.stderr)
     runs = [(c, k, lim) for c in CASES for lim in (False, True) for k in ("ladrc", "pid")]
     rows: list[list[str]] = []
     iae: dict[tuple, float] = {}

@@ -1,9 +1,13 @@
-"""The compiled modules are chosen only when built, say which form runs, and fly the pure
-modules' floats (each case in a fresh interpreter: a module is imported once per process)."""
+"""The compiled modules are chosen only when built of these sources, say which form runs, and
+fly the pure modules' floats (each case in a fresh interpreter: a module is imported once per
+process)."""
 
 import json
+import os
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -60,3 +64,63 @@ def test_the_compiled_modules_fly_the_pure_modules_floats_bit_for_bit():
     pure = _fly("")
     assert set(native["loaded"].values()) == {"compiled"}
     assert native["digest"] == pure["digest"]
+
+
+CHOICE = """
+import json, sys
+if sys.argv[1:] == ["core-first"]:
+    import sitl.dynamics
+from kernels import chosen, compiled
+import sitl.closed_loop
+print(json.dumps({"runs": chosen.RUNS, "loaded": compiled.loaded()}))
+"""
+
+
+def _choose(cwd: Path, env_value: str | None, *args: str) -> dict:
+    """An entry point's choice, made in a fresh interpreter started in ``cwd``."""
+    env = {k: v for k, v in os.environ.items() if k != compiled.ENV_VAR}
+    if env_value is not None:
+        env[compiled.ENV_VAR] = env_value
+    done = subprocess.run(
+        [sys.executable, "-c", CHOICE, *args],
+        capture_output=True, text=True, check=True, cwd=cwd, env=env, timeout=120,
+    )  # fmt: skip
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_the_choice_says_pure_and_why_without_a_build_or_when_asked(tmp_path):
+    asked = _choose(tmp_path, "0")
+    assert asked["runs"] == "pure (AUV_COMPILED=0)"
+    assert set(asked["loaded"].values()) == {"pure"}
+    empty = _choose(tmp_path, str(tmp_path))
+    assert (
+        empty["runs"] == f"pure (no build for this Python in {tmp_path.resolve()} (make compiled))"
+    )
+    assert set(empty["loaded"].values()) == {"pure"}
+
+
+def test_a_core_imported_before_the_choice_keeps_every_module_pure(tmp_path):
+    late = _choose(tmp_path, "1", "core-first")
+    assert late["runs"].startswith("pure (") and "imported before the choice" in late["runs"]
+    assert set(late["loaded"].values()) == {"pure"}
+
+
+@pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
+def test_an_entry_point_started_anywhere_takes_the_build_by_default(tmp_path):
+    if compiled.why_not(compiled.DEFAULT_DIR) is not None:
+        pytest.skip(f"no usable build: {compiled.why_not(compiled.DEFAULT_DIR)}")
+    chosen = _choose(tmp_path, None)  # outside the repository: the installed packages
+    assert chosen["runs"] == "compiled"
+    assert set(chosen["loaded"].values()) == {"compiled"}
+
+
+@pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
+def test_a_build_of_other_sources_is_refused(tmp_path):
+    if compiled.why_not(compiled.DEFAULT_DIR) is not None:
+        pytest.skip(f"no usable build: {compiled.why_not(compiled.DEFAULT_DIR)}")
+    stale = tmp_path / "stale"
+    shutil.copytree(compiled.DEFAULT_DIR, stale, ignore=shutil.ignore_patterns("c", "tmp"))
+    (stale / compiled.DIGEST_FILE).write_text("0" * 64 + "\n")
+    refused = _choose(tmp_path, str(stale))
+    assert refused["runs"] == f"pure (the build in {stale} is not of these sources (make compiled))"
+    assert set(refused["loaded"].values()) == {"pure"}
