@@ -43,8 +43,8 @@ bench: setup
 	$(PY) -m tools.bench_realtime --seconds 60
 	$(PY) -m tools.bench_campaign
 
-# Optional: the scalar core compiled by mypyc into build/compiled (needs a C compiler); chosen
-# by kernels.compiled.activate() (AUV_COMPILED=1), the pure modules otherwise.
+# Optional: the scalar core compiled by mypyc into build/compiled (needs a C compiler). sitl and
+# the paper tools take it while it is of the current sources (AUV_COMPILED=0: the pure modules).
 compiled: setup
 	$(PIP) mypy==2.4.1
 	$(PY) -m kernels.compiled

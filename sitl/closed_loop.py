@@ -27,6 +27,7 @@ fix) and ``navigation_error`` (fix minus truth).
 from __future__ import annotations
 
 import random
+from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal, get_args
@@ -148,7 +149,7 @@ def run_closed_loop(
     k_ctrl = _rate_divisor(vehicle.physics_rate, control_rate, "control")
     k_sens = _rate_divisor(vehicle.physics_rate, sensor_rate or control_rate, "sensor")
     n_ticks = int(round(duration * control_rate))
-    rows: list[float] = []
+    rows = array("d")
     sensing: SensorNavigation | None = None
     fix: NavFix | None = None
     if nav == "sensors":
@@ -243,24 +244,25 @@ RECORDED = 38
 
 
 def _record(
-    rows: list[float], s: VehicleState, ref: ReferenceSample, fix: NavFix, out: ControlOutput
+    rows: array[float], s: VehicleState, ref: ReferenceSample, fix: NavFix, out: ControlOutput
 ) -> None:
-    """Append one tick's columns to the flat ``rows``: one list of floats, where a tuple a
-    tick would be an object for the garbage collector to track and numpy to unpack."""
-    rows.extend((s.t, s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r))
-    rows.extend(ref.pos)
-    rows.extend(ref.vel)
-    rows.extend((fix.x, fix.y, fix.z, fix.psi))
-    rows.extend(out.position)
-    rows.extend(out.velocity)
-    rows.extend(out.disturbance)
-    rows.extend(out.force_body)
-    rows.append(1.0 if out.saturated else 0.0)
+    """Append one tick's columns to ``rows``: doubles in one flat array, where a tuple a tick
+    kept 46 Python floats alive (150 MB for a 1000 s run) for numpy to unpack at the end."""
+    p, v = ref.pos, ref.vel
+    e, d, z, f = out.position, out.velocity, out.disturbance, out.force_body
+    rows.extend((
+        s.t, s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r,
+        p[0], p[1], p[2], p[3], v[0], v[1], v[2], v[3],
+        fix.x, fix.y, fix.z, fix.psi,
+        e[0], e[1], e[2], e[3], d[0], d[1], d[2], d[3], z[0], z[1], z[2], z[3],
+        f[0], f[1], f[2], f[3],
+        1.0 if out.saturated else 0.0,
+    ))  # fmt: skip
     rows.extend(out.thrust)
 
 
-def _to_log(rows: list[float], width: int, meta: dict) -> RunLog:
-    a = np.array(rows, dtype=float).reshape(-1, width)
+def _to_log(rows: array[float], width: int, meta: dict) -> RunLog:
+    a = np.frombuffer(rows, dtype=float).reshape(-1, width)
     t = a[:, 0]
     truth = a[:, 1:5]
     u, v, w, r = a[:, 5], a[:, 6], a[:, 7], a[:, 8]
