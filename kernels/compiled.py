@@ -100,6 +100,12 @@ def why_not(target: Path = DEFAULT_DIR) -> str | None:
     imported = [m for m in MODULES if m in sys.modules and loaded()[m] == "pure"]
     if imported:
         return f"{imported[0]} was imported before the choice"
+    return build_problem(target)
+
+
+def build_problem(target: Path = DEFAULT_DIR) -> str | None:
+    """What is wrong with the build in ``target`` for this Python and these sources (None:
+    nothing)."""
     if not loadable(target):
         return f"no build for this Python in {target} (make compiled)"
     recorded = target / DIGEST_FILE

@@ -107,8 +107,8 @@ def test_a_core_imported_before_the_choice_keeps_every_module_pure(tmp_path):
 
 @pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
 def test_an_entry_point_started_anywhere_takes_the_build_by_default(tmp_path):
-    if compiled.why_not(compiled.DEFAULT_DIR) is not None:
-        pytest.skip(f"no usable build: {compiled.why_not(compiled.DEFAULT_DIR)}")
+    if compiled.build_problem() is not None:
+        pytest.skip(f"no usable build: {compiled.build_problem()}")
     chosen = _choose(tmp_path, None)  # outside the repository: the installed packages
     assert chosen["runs"] == "compiled"
     assert set(chosen["loaded"].values()) == {"compiled"}
@@ -116,8 +116,8 @@ def test_an_entry_point_started_anywhere_takes_the_build_by_default(tmp_path):
 
 @pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
 def test_a_build_of_other_sources_is_refused(tmp_path):
-    if compiled.why_not(compiled.DEFAULT_DIR) is not None:
-        pytest.skip(f"no usable build: {compiled.why_not(compiled.DEFAULT_DIR)}")
+    if compiled.build_problem() is not None:
+        pytest.skip(f"no usable build: {compiled.build_problem()}")
     stale = tmp_path / "stale"
     shutil.copytree(compiled.DEFAULT_DIR, stale, ignore=shutil.ignore_patterns("c", "tmp"))
     (stale / compiled.DIGEST_FILE).write_text("0" * 64 + "\n")
