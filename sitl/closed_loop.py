@@ -27,6 +27,7 @@ fix) and ``navigation_error`` (fix minus truth).
 from __future__ import annotations
 
 import random
+from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal, get_args
@@ -37,7 +38,7 @@ from autopilot.core.controller import ControlOutput, MotionController
 from autopilot.core.navigation.estimator import NavEstimate
 from autopilot.core.navigation.source import NavSource
 from autopilot.core.thruster_monitor import ThrusterFailure
-from autopilot.core.trajectory import ReferenceSource, Trajectory, reference_of
+from autopilot.core.trajectory import ReferenceSample, ReferenceSource, Trajectory, reference_of
 from auvlink.records import NavFix
 from auvlink.topics import NavInnovation
 from auvlink.vehicle import VehicleParams
@@ -148,7 +149,7 @@ def run_closed_loop(
     k_ctrl = _rate_divisor(vehicle.physics_rate, control_rate, "control")
     k_sens = _rate_divisor(vehicle.physics_rate, sensor_rate or control_rate, "sensor")
     n_ticks = int(round(duration * control_rate))
-    rows: list[tuple] = []
+    rows = array("d")
     sensing: SensorNavigation | None = None
     fix: NavFix | None = None
     if nav == "sensors":
@@ -182,7 +183,7 @@ def run_closed_loop(
                 model.command_thrust(thrust)
         else:
             model.command_thrust(out.thrust)
-        rows.append(_row(state, ref, fix, out))
+        _record(rows, state, ref, fix, out)
         if k_sens >= k_ctrl:  # no fix between control ticks: the steps in one go
             model.run_steps(k_ctrl)
             step += k_ctrl
@@ -201,7 +202,7 @@ def run_closed_loop(
     meta = {"vehicle": vehicle.name, "duration": duration, "nav": nav}
     if not rows:
         raise ValueError(f"the estimator had no position fix in {duration:g} s: nothing flown")
-    log = _to_log(rows, meta=meta)
+    log = _to_log(rows, RECORDED + len(controller.allocator.thrusters), meta)
     log.thruster_failures = list(controller.failures)
     if sensing is not None:
         log.innovations = sensing.innovations
@@ -226,8 +227,8 @@ def _estimated(
 
 
 def _deliver(
-    link: LinkImpairment | None, measured: NavFix | None, t: float, last: NavFix
-) -> NavFix:
+    link: LinkImpairment | None, measured: NavFix | None, t: float, last: NavFix | None
+) -> NavFix | None:
     """The fix the controller has at t: the newest to arrive, else the one it had."""
     if link is not None:
         if measured is not None:
@@ -237,34 +238,31 @@ def _deliver(
     return last if measured is None else measured
 
 
-def _row(s: VehicleState, ref, fix: NavFix, out: ControlOutput) -> tuple:
-    return (
-        s.t,
-        s.x,
-        s.y,
-        s.z,
-        s.psi,
-        s.u,
-        s.v,
-        s.w,
-        s.r,
-        *ref.pos,
-        *ref.vel,
-        fix.x,
-        fix.y,
-        fix.z,
-        fix.psi,
-        *out.position,
-        *out.velocity,
-        *out.disturbance,
-        *out.force_body,
-        out.saturated,
-        *out.thrust,
-    )
+RECORDED = 38
+"""Columns of a tick before the thrusts: time, state (8), reference pose and velocity (8), fix
+(4), the observers' position, velocity and disturbance (12), body force (4), saturated."""
 
 
-def _to_log(rows: list[tuple], meta: dict) -> RunLog:
-    a = np.array(rows, dtype=float)
+def _record(
+    rows: array[float], s: VehicleState, ref: ReferenceSample, fix: NavFix, out: ControlOutput
+) -> None:
+    """Append one tick's columns to ``rows``: doubles in one flat array, where a tuple a tick
+    kept 46 Python floats alive (150 MB for a 1000 s run) for numpy to unpack at the end."""
+    p, v = ref.pos, ref.vel
+    e, d, z, f = out.position, out.velocity, out.disturbance, out.force_body
+    rows.extend((
+        s.t, s.x, s.y, s.z, s.psi, s.u, s.v, s.w, s.r,
+        p[0], p[1], p[2], p[3], v[0], v[1], v[2], v[3],
+        fix.x, fix.y, fix.z, fix.psi,
+        e[0], e[1], e[2], e[3], d[0], d[1], d[2], d[3], z[0], z[1], z[2], z[3],
+        f[0], f[1], f[2], f[3],
+        1.0 if out.saturated else 0.0,
+    ))  # fmt: skip
+    rows.extend(out.thrust)
+
+
+def _to_log(rows: array[float], width: int, meta: dict) -> RunLog:
+    a = np.frombuffer(rows, dtype=float).reshape(-1, width)
     t = a[:, 0]
     truth = a[:, 1:5]
     u, v, w, r = a[:, 5], a[:, 6], a[:, 7], a[:, 8]
