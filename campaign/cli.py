@@ -122,7 +122,8 @@ def _run(args: argparse.Namespace) -> int:
     print(
         f"{PROG}: {_count(outcome.flown, 'run')} flown ({statuses}), {outcome.skipped} already "
         f"done, of {outcome.total}; {outcome.wall_s:.1f} s wall, {outcome.cpu_s:.1f} s CPU in "
-        f"runs; {_count(len(outcome.workers), 'worker')} checked; table {outcome.tables.written[0]}"
+        f"runs; {_count(len(outcome.workers), 'worker')} checked ({_forms(outcome.workers)}); "
+        f"table {outcome.tables.written[0]}"
     )
     for line in outcome.tables.skipped:
         print(f"{PROG}: {line}", file=sys.stderr, flush=True)
@@ -132,6 +133,12 @@ def _run(args: argparse.Namespace) -> int:
         for line in refly_worst(spec, folder, args.stack, args.stack_by):
             print(f"{PROG}: {line}", flush=True)
     return 0
+
+
+def _forms(workers: dict[str, dict]) -> str:
+    """How many workers fly each form of the core: "2 compiled", "1 compiled, 1 pure"."""
+    forms = [info.get("form", "pure") for info in workers.values()]
+    return ", ".join(f"{forms.count(f)} {f}" for f in sorted(set(forms))) or "none"
 
 
 def _count(n: int, thing: str) -> str:

@@ -12,8 +12,11 @@ lands: the caller journals each at once.
 
 Before the campaign every worker flies the reference run (``campaign.runs.reference_case``)
 and must give the digest this process gives: a worker with another NumPy, SciPy or libm would
-fly other numbers. Each result carries its worker's reference digest too, so a worker that
-joins later (a restarted one, a new machine) is checked by its first result.
+fly other numbers, and a compiled worker must fly the pure modules' floats. A local cluster's
+workers fly the compiled build when this interpreter can load one (``AUV_COMPILED``, else
+``build/compiled``: ``kernels.compiled.choice_for_workers``); each says which form it runs.
+Each result carries its worker's reference digest and form too, so a worker that joins later
+(a restarted one, a new machine) is checked by its first result.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ import traceback
 from collections.abc import Iterable, Iterator
 from contextlib import suppress
 
-from campaign.runs import Case, environment, fly_case, reference_digest, worker_check
+from campaign.runs import Case, core_form, environment, fly_case, reference_digest, worker_check
+from kernels import compiled
 
 RETRIES = 2
 """Times a run (in its worker) or a task (by Dask) that raised is tried again."""
@@ -137,6 +141,7 @@ class DaskEngine:
                     dashboard_address="127.0.0.1:0",  # its HTTP server listens anyway
                     worker_dashboard_address=None,
                     silence_logs=logging.ERROR,
+                    env={compiled.ENV_VAR: compiled.choice_for_workers()},
                 )
                 self.client = Client(self.cluster)
             else:
@@ -210,9 +215,10 @@ class DaskEngine:
 
 def mismatch(worker: str, info: dict) -> str:
     """The message for a worker whose reference digest differs from this process's."""
-    here = environment()
-    theirs = ", ".join(f"{k} {info.get(k)}" for k in ("python", "numpy", "scipy", "machine"))
-    ours = ", ".join(f"{k} {here[k]}" for k in ("python", "numpy", "scipy", "machine"))
+    here = {**environment(), "form": core_form()}
+    keys = ("python", "numpy", "scipy", "machine", "form")
+    theirs = ", ".join(f"{k} {info.get(k)}" for k in keys)
+    ours = ", ".join(f"{k} {here[k]}" for k in keys)
     return (
         f"worker {worker} flies the reference run to digest {info.get('digest')}, this "
         f"process to {reference_digest()}: its numbers differ ({theirs}; here {ours})"

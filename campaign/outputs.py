@@ -39,6 +39,7 @@ RESULT_COLUMNS = (
     "reason",
     "digest",
     "worker",
+    "form",
     "wall_s",
     "cpu_s",
 )

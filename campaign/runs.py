@@ -38,6 +38,7 @@ from campaign.sampling import Draw
 from campaign.sensors import vehicle_with
 from campaign.spec import CampaignSpec
 from campaign.survey import START_POSE, lawnmower
+from kernels import compiled
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleState
 from sitl.scenario import ScenarioError, parse_scenario
@@ -188,6 +189,16 @@ def worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def core_form() -> str:
+    """Which form of the compiled modules this process flies: "compiled", "pure", or
+    "compiled K of N" when its build lacks some of them (``kernels.compiled.loaded``)."""
+    forms = list(compiled.loaded().values())
+    done = forms.count("compiled")
+    if done == 0:
+        return "pure"
+    return "compiled" if done == len(forms) else f"compiled {done} of {len(forms)}"
+
+
 def fly_case(case: Case) -> dict:
     """Fly one case in process; its result (a JSON-ready dict, see the module doc).
 
@@ -202,6 +213,7 @@ def fly_case(case: Case) -> dict:
         "controller": case.controller,
         "seed": case.seed,
         "worker": worker_name(),
+        "form": core_form(),
         "reference": reference_digest(),
     }
     vehicle = _vehicle(case.vehicle)
@@ -287,5 +299,6 @@ def environment() -> dict[str, str]:
 
 
 def worker_check() -> dict[str, str]:
-    """What a worker says before the campaign: its reference digest and its environment."""
-    return {"digest": reference_digest(), **environment()}
+    """What a worker says before the campaign: its reference digest, the form of the core it
+    flies and its environment."""
+    return {"digest": reference_digest(), "form": core_form(), **environment()}

@@ -10,8 +10,9 @@ module runs. Needs mypy (which brings mypyc) and a C compiler only to build.
 
 from __future__ import annotations
 
-import importlib
+import importlib.abc
 import importlib.machinery
+import importlib.util
 import os
 import subprocess
 import sys
@@ -20,7 +21,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_DIR = ROOT / "build" / "compiled"
 ENV_VAR = "AUV_COMPILED"
-"""Set to a build directory (or 1 for ``DEFAULT_DIR``) to select the compiled modules."""
+"""Set to a build directory (or 1 for ``DEFAULT_DIR``) to select the compiled modules; 0 or
+empty selects the pure ones."""
 
 GROUP = "auv_compiled"
 """The name of the build's shared library (mypyc's group)."""
@@ -36,9 +38,14 @@ MODULES = (
     "sitl.closed_loop",
     "autopilot.core.thruster_monitor",
     "sitl.events",
+    "autopilot.core.guidance.profile",
+    "autopilot.core.guidance.paths",
+    "campaign.metrics",
 )
-"""What is compiled: the in-process loop's hot path, the loop itself included. Not the records
-(auvlink/records.py): orjson, which encodes them for the bus, crashes on a compiled dataclass."""
+"""What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
+mission (guidance's paths and profiles, three quarters of its time in the spiral mission) and a
+campaign run's figures. Not the records (auvlink/records.py): orjson, which encodes them for
+the bus, crashes on a compiled dataclass."""
 
 
 def source_of(module: str) -> Path:
@@ -67,22 +74,51 @@ def loadable(target: Path = DEFAULT_DIR) -> bool:
     return (target / f"{GROUP}__mypyc{importlib.machinery.EXTENSION_SUFFIXES[0]}").is_file()
 
 
+class _BuildFinder(importlib.abc.MetaPathFinder):
+    """Finds ``MODULES`` (and the group's shared library) in a build directory, ahead of the
+    pure modules; nothing else. No package is imported and nothing goes on sys.path: a build
+    folder on the path would stand in for a package that this project's installed finder
+    provides (a namespace package of the build's folders, in a Dask worker)."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+
+    def find_spec(
+        self, name: str, path: object = None, target: object = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if name == f"{GROUP}__mypyc":
+            base = self.target / name
+        elif name in MODULES:
+            base = self.target / name.replace(".", "/")
+        else:
+            return None
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            file = base.with_name(base.name + suffix)
+            if file.is_file():
+                return importlib.util.spec_from_file_location(name, file)
+        return None
+
+
 def activate(target: Path | None = None) -> None:
     """Prefer the compiled modules in ``target`` (default: ``$AUV_COMPILED``, else nothing)
     for every module not yet imported. Call before the first import of ``MODULES``."""
     if target is None:
         chosen = os.environ.get(ENV_VAR, "")
-        if not chosen:
+        if chosen in ("", "0"):
             return
         target = DEFAULT_DIR if chosen == "1" else Path(chosen)
     target = target.resolve()
-    if str(target) not in sys.path:
-        sys.path.append(str(target))  # the group's shared library, imported by name
-    for package in sorted({m.rpartition(".")[0] for m in MODULES}):
-        pkg = importlib.import_module(package)
-        folder = str(target / package.replace(".", "/"))
-        if folder not in pkg.__path__:
-            pkg.__path__.insert(0, folder)
+    if not any(isinstance(f, _BuildFinder) and f.target == target for f in sys.meta_path):
+        sys.meta_path.insert(0, _BuildFinder(target))
+
+
+def choice_for_workers() -> str:
+    """What ``ENV_VAR`` a campaign's local workers get: this process's, else ``DEFAULT_DIR``
+    when this interpreter can load the build there, else 0 (the pure modules)."""
+    chosen = os.environ.get(ENV_VAR, "")
+    if chosen:
+        return chosen
+    return str(DEFAULT_DIR) if loadable(DEFAULT_DIR) else "0"
 
 
 def loaded() -> dict[str, str]:

@@ -44,9 +44,9 @@ class StraightLeg:
         n = self.length
         if n == 0.0:
             return PathPoint(self.start, ORIGIN3, ORIGIN3)
-        d = tuple((e - b) / n for b, e in zip(self.start, self.end, strict=True))
-        pos = tuple(b + di * s for b, di in zip(self.start, d, strict=True))
-        return PathPoint(pos, d, ORIGIN3)
+        (bx, by, bz), (ex, ey, ez) = self.start, self.end
+        dx, dy, dz = (ex - bx) / n, (ey - by) / n, (ez - bz) / n
+        return PathPoint((bx + dx * s, by + dy * s, bz + dz * s), (dx, dy, dz), ORIGIN3)
 
     def heading(self, s: float) -> tuple[float, float] | None:
         """Path direction (rad) and its rate per metre; None when too short to have one."""
@@ -141,8 +141,9 @@ class Traverse:
         """Position, velocity and acceleration: p(s), p' s_dot, p'' s_dot^2 + p' s_ddot."""
         s, sd, sdd = self.progress(t)
         pt = self.path.at(s)
-        vel = tuple(d * sd for d in pt.tangent)
-        acc = tuple(c * sd * sd + d * sdd for c, d in zip(pt.curvature, pt.tangent, strict=True))
+        (dx, dy, dz), (cx, cy, cz) = pt.tangent, pt.curvature
+        vel = (dx * sd, dy * sd, dz * sd)
+        acc = (cx * sd * sd + dx * sdd, cy * sd * sd + dy * sdd, cz * sd * sd + dz * sdd)
         return pt.pos, vel, acc
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 from kernels import compiled
 if sys.argv[1]:
     compiled.activate(Path(sys.argv[1]))
+import autopilot.core.guidance  # the mission's legs: compiled too, not flown here
 from autopilot.core.controller import make_controller
 from autopilot.core.trajectory import PaperSpiral
 from auvlink.vehicle import load_vehicle
