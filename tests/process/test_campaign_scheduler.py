@@ -11,10 +11,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from auvlink.instances import claim
 from campaign.execute import plan
 from campaign.runs import fly_case
 from campaign.spec import load_spec
+from kernels import compiled
 from tests.support.bus import wait_for
 from tests.support.processes import instance_tcp_port, listening_addresses, tcp_listening
 
@@ -51,21 +54,21 @@ class Cluster:
         self._start("scheduler", "--host", "127.0.0.1", "--port", str(self.port), *LOOPBACK_HTTP)
         assert wait_for(lambda: tcp_listening(self.port), 30), "the scheduler did not listen"
 
-    def _start(self, kind: str, *args: str) -> subprocess.Popen:
+    def _start(self, kind: str, *args: str, env: dict | None = None) -> subprocess.Popen:
         log = open(self.tmp / f"dask-{kind}-{len(self.processes)}.log", "w")  # noqa: SIM115
         p = subprocess.Popen(
             [str(BIN / "dask"), kind, *args], stdout=log, stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL, cwd=HERE.parents[1],
+            stdin=subprocess.DEVNULL, cwd=HERE.parents[1], env={**os.environ, **(env or {})},
         )  # fmt: skip
         log.close()
         self.processes.append(p)
         return p
 
-    def worker(self, *extra: str) -> subprocess.Popen:
+    def worker(self, *extra: str, env: dict | None = None) -> subprocess.Popen:
         """A worker without a nanny: killed, it stays dead (a nanny would restart it)."""
         return self._start(
             "worker", self.address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny",
-            *LOOPBACK_HTTP, *extra,
+            *LOOPBACK_HTTP, *extra, env=env,
         )  # fmt: skip
 
     def close(self) -> None:
@@ -150,5 +153,35 @@ def test_a_worker_with_other_numbers_is_refused_before_anything_is_written(tmp_p
         assert last.startswith("campaign: error: worker tcp://127.0.0.1:")
         assert "flies the reference run to digest 0123456789abcdef" in last
         assert not (tmp_path / "out").exists()
+    finally:
+        cluster.close()
+
+
+@pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
+def test_a_compiled_worker_and_a_pure_one_fly_the_same_digests(tmp_path):
+    if not compiled.loadable(compiled.DEFAULT_DIR):
+        pytest.skip("no compiled build (make compiled)")
+    cluster = Cluster(tmp_path)
+    try:
+        pure = cluster.worker(env={compiled.ENV_VAR: "0"})
+        native = cluster.worker(env={compiled.ENV_VAR: str(compiled.DEFAULT_DIR)})
+        spec_file = tmp_path / "remote.toml"
+        spec_file.write_text(SPEC.replace("draws = 20", "draws = 6"))
+        done = subprocess.run(
+            [str(BIN / "campaign"), "run", str(spec_file), "--scheduler", cluster.address,
+             "--no-progress"],
+            cwd=tmp_path, capture_output=True, text=True, timeout=200,
+            env={**os.environ, compiled.ENV_VAR: "0"},
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        assert "2 workers checked (1 compiled, 1 pure)" in done.stdout
+        results = _journal(tmp_path / "out" / "campaigns" / "remote" / "journal.jsonl")
+        form = {str(pure.pid): "pure", str(native.pid): "compiled"}
+        assert {r["form"] for r in results} == {"pure", "compiled"}
+        assert all(r["form"] == form[r["worker"].rsplit(":", 1)[1]] for r in results)
+        _, cases = plan(load_spec(spec_file))
+        by_run = {r["run"]: r for r in results}
+        for case in cases:  # the same digests serially, in this process
+            assert fly_case(case)["digest"] == by_run[case.run]["digest"]
     finally:
         cluster.close()
