@@ -13,6 +13,9 @@ swings 3-4x between sessions on a shared machine):
   times: the best runs per second of each, and their ratio.
 - bundled: the first ``--bundled-draws`` paired draws of `paper-robustness-mc` on 1 and 2
   workers; wall time, and the whole campaign's (1000 draws) extrapolated from it.
+
+The workers fly the compiled core when there is a build (``kernels.compiled``); each line says
+which form they flew. tools/bench_campaign_throughput.py compares the forms' CPU per run.
 """
 
 from __future__ import annotations
@@ -98,6 +101,7 @@ def measure(spec, workers: int, root: Path, limit: int | None = None) -> dict:
         "own_cpu_s": own,
         "overhead": (engine.window_cpu - own) / own if own else float("nan"),
         "runs_per_s": outcome.flown / engine.window_wall,
+        "forms": sorted({info.get("form", "pure") for info in outcome.workers.values()}),
     }
 
 
@@ -105,7 +109,8 @@ def _line(m: dict) -> str:
     return (
         f"{m['workers']} worker(s): {m['runs']} runs ({m['failed']} not ok) in {m['wall_s']:.1f} s "
         f"wall = {m['runs_per_s']:.2f} runs/s; CPU {m['cpu_s']:.1f} s, of it the runs' own "
-        f"{m['own_cpu_s']:.1f} s: overhead {m['overhead']:.1%}; start-up {m['startup_s']:.1f} s"
+        f"{m['own_cpu_s']:.1f} s: overhead {m['overhead']:.1%}; start-up {m['startup_s']:.1f} s; "
+        f"workers {'+'.join(m['forms'])}"
     )
 
 
