@@ -40,10 +40,11 @@ MODULES = (
     "sitl.events",
     "autopilot.core.guidance.profile",
     "autopilot.core.guidance.paths",
+    "autopilot.core.guidance.executor",
     "campaign.metrics",
 )
 """What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
-mission (guidance's paths and profiles, three quarters of its time in the spiral mission) and a
+mission (guidance's executor, paths and profiles: most of its time in the spiral mission) and a
 campaign run's figures. Not the records (auvlink/records.py): orjson, which encodes them for
 the bus, crashes on a compiled dataclass."""
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from autopilot.core.geometry import ORIGIN3, Vec3
-from autopilot.core.guidance.do_items import DO_ITEMS, warn_skipped
+from autopilot.core.guidance.do_items import DO_ITEMS, DoHandler, warn_skipped
 from autopilot.core.guidance.heading import (
     FixedHeading,
     HeadingPlan,
@@ -19,7 +19,7 @@ from autopilot.core.guidance.heading import (
     PathHeading,
     WpYawBehavior,
 )
-from autopilot.core.guidance.nav_items import NAV_ITEMS
+from autopilot.core.guidance.nav_items import NAV_ITEMS, NavHandler
 from autopilot.core.guidance.paths import Traverse, at_rest
 from autopilot.core.guidance.reports import MissionProgress, MissionReport, ReachedItem, ReportKind
 from autopilot.core.guidance.state import FlightState, RunningItem
@@ -33,7 +33,7 @@ from auvlink.records import NavFix
 MAX_ITEMS_PER_ADVANCE = 255
 """DO and CONDITION items one advance may pass over: AP_Mission's guard against do-only loops."""
 
-ITEMS = {**NAV_ITEMS, **DO_ITEMS}
+ITEMS: dict[type, NavHandler | DoHandler] = {**NAV_ITEMS, **DO_ITEMS}
 
 
 class Guidance:
@@ -127,9 +127,11 @@ class Guidance:
     def sample(self, t: float) -> ReferenceSample:
         """The reference at ``t`` as planned, without advancing the items."""
         st = self.state
+        heading = st.heading
+        assert heading is not None  # planned when the mission starts, before any sample
         active = next((tr for tr in st.traverses if t <= tr.t_end), st.traverses[-1])
         pos, vel, acc = active.sample(t)
-        psi, rate, yaw_acc = st.heading.at(t)
+        psi, rate, yaw_acc = heading.at(t)
         return ReferenceSample(t, (*pos, psi), (*vel, rate), (*acc, yaw_acc))
 
     def emit(
@@ -252,8 +254,10 @@ class Guidance:
         item = running.item
         self.emit(t, ReportKind.ITEM_STARTED, item.seq, f"mission item {item.seq} started")
         st = self.state
+        heading = st.heading
+        assert heading is not None  # planned when the mission starts
         here = st.traverses[-1].end
-        psi, rate, _ = st.heading.at(t)
+        psi, rate, _ = heading.at(t)
         legs = running.handler.start(self, t, item, here, psi)
         st.traverses = legs.traverses
         st.nav = legs.target
@@ -262,8 +266,8 @@ class Guidance:
         target = self._heading_target(psi, legs.heading_leg, item)
         keep = (
             isinstance(target, FixedHeading)
-            and isinstance(st.heading.target, FixedHeading)
-            and target.psi == st.heading.target.psi
+            and isinstance(heading.target, FixedHeading)
+            and target.psi == heading.target.psi
         )
         if not keep:  # a turn in progress onto the same heading (a CONDITION_YAW) goes on
             st.heading = HeadingPlan.onto(target, psi, t, self.limits, rate)

@@ -57,8 +57,11 @@ its mode context, which AUTO hands to guidance when it is entered)."""
 class HeadingTarget(Protocol):
     """Where the heading should point: angle, rate and acceleration at a time, and bounds."""
 
-    max_rate: float
-    max_acc: float
+    @property
+    def max_rate(self) -> float: ...
+
+    @property
+    def max_acc(self) -> float: ...
 
     def at(self, t: float) -> tuple[float, float, float]: ...
 
