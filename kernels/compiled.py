@@ -3,9 +3,9 @@
 ``build`` compiles ``MODULES`` from the repository's own files into a directory of its own
 (``build/compiled`` by default), never next to the sources, so the pure modules stay what an
 install without a compiler imports, and records the sources' digest beside it. ``activate``
-puts that directory in front of each package's search path before the modules are first
-imported, if the build is for this Python and of these sources (a build older than an edit
-would fly other code than the source says); otherwise the pure modules are imported.
+puts a finder for that directory's modules in front of the import system before the modules
+are first imported, if the build is for this Python and of these sources (a build older than
+an edit would fly other code than the source says); otherwise the pure modules are imported.
 ``select`` is the entry points' choice: the compiled modules whenever such a build exists,
 ``AUV_COMPILED=0`` for the pure ones; it returns the line that says which form runs.
 ``loaded`` says which form of each module runs. Needs mypy (which brings mypyc) and a C
@@ -15,7 +15,7 @@ compiler only to build.
 from __future__ import annotations
 
 import hashlib
-import importlib
+import importlib.abc
 import importlib.machinery
 import importlib.util
 import os
@@ -47,9 +47,15 @@ MODULES = (
     "sitl.closed_loop",
     "autopilot.core.thruster_monitor",
     "sitl.events",
+    "autopilot.core.guidance.profile",
+    "autopilot.core.guidance.paths",
+    "autopilot.core.guidance.executor",
+    "campaign.metrics",
 )
-"""What is compiled: the in-process loop's hot path, the loop itself included. Not the records
-(auvlink/records.py): orjson, which encodes them for the bus, crashes on a compiled dataclass."""
+"""What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
+mission (guidance's executor, paths and profiles: most of its time in the spiral mission) and a
+campaign run's figures. Not the records (auvlink/records.py): orjson, which encodes them for
+the bus, crashes on a compiled dataclass."""
 
 
 def source_of(module: str) -> Path:
@@ -114,6 +120,31 @@ def build_problem(target: Path = DEFAULT_DIR) -> str | None:
     return None
 
 
+class _BuildFinder(importlib.abc.MetaPathFinder):
+    """Finds ``MODULES`` (and the group's shared library) in a build directory, ahead of the
+    pure modules; nothing else. No package is imported and nothing goes on sys.path: a build
+    folder on the path would stand in for a package that this project's installed finder
+    provides (a namespace package of the build's folders, in a Dask worker)."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+
+    def find_spec(
+        self, name: str, path: object = None, target: object = None
+    ) -> importlib.machinery.ModuleSpec | None:
+        if name == f"{GROUP}__mypyc":
+            base = self.target / name
+        elif name in MODULES:
+            base = self.target / name.replace(".", "/")
+        else:
+            return None
+        for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+            file = base.with_name(base.name + suffix)
+            if file.is_file():
+                return importlib.util.spec_from_file_location(name, file)
+        return None
+
+
 def activate(target: Path | None = None) -> bool:
     """Prefer the compiled modules in ``target`` (default: ``$AUV_COMPILED``, else nothing)
     for every module not yet imported; False, with nothing changed, if there is no such
@@ -127,18 +158,8 @@ def activate(target: Path | None = None) -> bool:
     target = target.resolve()
     if why_not(target) is not None:
         return False
-    name = _library(target).name.partition(".")[0]
-    if name not in sys.modules:  # loaded by its path: a directory on sys.path could shadow
-        spec = importlib.util.spec_from_file_location(name, _library(target))  # packages
-        assert spec is not None and spec.loader is not None
-        library = importlib.util.module_from_spec(spec)
-        sys.modules[name] = library
-        spec.loader.exec_module(library)
-    for package in sorted({m.rpartition(".")[0] for m in MODULES}):
-        pkg = importlib.import_module(package)
-        folder = str(target / package.replace(".", "/"))
-        if folder not in pkg.__path__:
-            pkg.__path__.insert(0, folder)
+    if not any(isinstance(f, _BuildFinder) and f.target == target for f in sys.meta_path):
+        sys.meta_path.insert(0, _BuildFinder(target))
     return True
 
 
@@ -160,6 +181,15 @@ def select() -> str:
     if target is not None and not activate(target):
         return f"pure ({why_not(target)})"
     return runs
+
+
+def choice_for_workers() -> str:
+    """What ``ENV_VAR`` a campaign's local workers get: this process's, else ``DEFAULT_DIR``
+    when the build there can run here (``build_problem``), else 0 (the pure modules)."""
+    chosen = os.environ.get(ENV_VAR, "")
+    if chosen:
+        return chosen
+    return str(DEFAULT_DIR) if build_problem(DEFAULT_DIR) is None else "0"
 
 
 def loaded() -> dict[str, str]:
