@@ -14,12 +14,20 @@ With ``--nav both`` the pair runs alternately with the ideal pose (``sitl --nav 
 with the navigation sensors and the autopilot's estimator (``--nav sensors``), no recorder, and
 the cost ratio of the medians is printed: wall time per simulated second, and each process's
 CPU time per simulated second.
-Targets: 100x real time; recording at most 20 % slower; sensors at most 1.30 x ideal's cost.
+In the same run, the in-process closed loop (sitl/closed_loop.py) flies the same case, station
+keeping at the same control and physics rates, in a fresh process after each pair of runs:
+the pair's speed is printed against it (``pair / in-process``). With ``--baseline DIR`` the
+same runs are made alternately with another tree's code (DIR first on the processes' import
+path, this interpreter and its packages), so each figure is printed against that tree's
+measured in the same session.
+Targets: the pair at 0.6 of the in-process loop's speed; recorded at 0.8 of the plain pair;
+sensors at most 1.30 x ideal's cost.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing as mp
 import os
@@ -28,9 +36,12 @@ import select
 import shutil
 import socket
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import zenoh
@@ -39,6 +50,90 @@ from auvlink.mavlink.simlink import LOCKSTEP_SPIN
 from tools.stack import Stack
 
 FIX_BYTES, ANSWER_BYTES = 244, 93  # ODOMETRY and HIL_ACTUATOR_CONTROLS frames, MAVLink 2
+TARGET_IN_PROCESS_RATIO = 0.6
+TARGET_RECORDED_RATIO = 0.8
+IN_PROCESS_SECONDS = 300.0
+"""Simulated seconds of each in-process run (about a second of CPU on a quiet machine)."""
+TREE_MODULES = ("sitl.main", "autopilot.process", "groundstation.recorder", "sitl.closed_loop")
+"""What a tree's runs must import from that tree (checked before measuring)."""
+
+
+@dataclass(frozen=True)
+class Tree:
+    """The code a run's processes import: this tree (``root`` None), or another checkout put
+    first on their import path, with this interpreter and its installed packages."""
+
+    name: str
+    root: Path | None = None
+
+    def env(self) -> dict[str, str]:
+        """The environment of this tree's processes."""
+        env = dict(os.environ)
+        if self.root is not None:
+            env["PYTHONPATH"] = os.pathsep.join(
+                [str(self.root), *filter(None, [os.environ.get("PYTHONPATH")])]
+            )
+        return env
+
+    @contextlib.contextmanager
+    def imports(self) -> Iterator[None]:
+        """Processes started meanwhile (the stack's) import this tree's code."""
+        saved = os.environ.get("PYTHONPATH")
+        os.environ["PYTHONPATH"] = self.env().get("PYTHONPATH", "")
+        try:
+            yield
+        finally:
+            if saved is None:
+                del os.environ["PYTHONPATH"]
+            else:
+                os.environ["PYTHONPATH"] = saved
+
+    def check(self) -> str:
+        """Where this tree's runs import their modules from; ValueError if not from it."""
+        code = (
+            "import importlib, sys\n"
+            "for m in sys.argv[1:]: print(importlib.import_module(m).__file__)"
+        )
+        done = subprocess.run(
+            [sys.executable, "-P", "-c", code, *TREE_MODULES],
+            env=self.env(), capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        if done.returncode != 0:
+            raise ValueError(f"{self.name}: cannot import its modules: {done.stderr.strip()}")
+        files = [Path(f).resolve() for f in done.stdout.split()]
+        root = (self.root or Path(__file__).resolve().parents[1]).resolve()
+        strays = [str(f) for f in files if not f.is_relative_to(root)]
+        if strays:
+            raise ValueError(f"{self.name}: imports {', '.join(strays)}, not from {root}")
+        return str(root)
+
+
+IN_PROCESS_CODE = """
+import json, sys, time
+from autopilot.core.controller import make_controller
+from autopilot.core.trajectory import HoldPose
+from auvlink.vehicle import load_vehicle
+from sitl.closed_loop import run_closed_loop
+rate, duration = float(sys.argv[1]), float(sys.argv[2])
+vehicle = load_vehicle("auv")
+controller = make_controller(vehicle, "ladrc", rate)
+w0, c0 = time.perf_counter(), time.process_time()
+run_closed_loop(vehicle, controller, HoldPose((0.0, 0.0, 0.0, 0.0)), duration)
+print(json.dumps([time.perf_counter() - w0, time.process_time() - c0]))
+"""
+"""The pair's case in process: station keeping where the vehicle starts, as the pair does in
+POSHOLD, the thruster monitor on; the physics at the vehicle's rate."""
+
+
+def in_process_speed(tree: Tree, rate: float, seconds: float = IN_PROCESS_SECONDS) -> float:
+    """Simulated seconds per wall second of the in-process loop of ``tree``, in a fresh
+    process (wall time: what the pair is measured in)."""
+    done = subprocess.run(
+        [sys.executable, "-P", "-c", IN_PROCESS_CODE, str(rate), str(seconds)],
+        env=tree.env(), capture_output=True, text=True, timeout=600, check=True,
+    )  # fmt: skip
+    wall, _ = json.loads(done.stdout.strip().splitlines()[-1])
+    return seconds / wall
 
 
 def _receive(sock: socket.socket, spin: float) -> tuple[bytes, tuple] | None:
@@ -145,14 +240,78 @@ class PairRun:
 TARGET_NAV_RATIO = 1.30
 
 
+@dataclass
+class Rounds:
+    """One tree's runs: the plain pair, the recorded pair, the in-process loop."""
+
+    plain: list[float] = field(default_factory=list)
+    recorded: list[PairRun] = field(default_factory=list)
+    in_process: list[float] = field(default_factory=list)
+    timing: str = ""
+
+    @property
+    def speed(self) -> float:
+        return statistics.median(self.plain)
+
+    @property
+    def with_record(self) -> float:
+        return statistics.median(r.speed for r in self.recorded)
+
+    @property
+    def in_process_speed(self) -> float:
+        return statistics.median(self.in_process)
+
+    @property
+    def in_process_ratio(self) -> float:
+        """The pair's median speed over the in-process loop's."""
+        return self.speed / self.in_process_speed
+
+    @property
+    def recorded_ratio(self) -> float:
+        """The recorded pair's median speed over the plain pair's."""
+        return self.with_record / self.speed
+
+    def report(self, name: str, rate: float) -> None:
+        n = len(self.plain)
+        print(
+            f"{name}: lockstep pair {self.speed:.0f}x real time (median of {n}; "
+            f"{min(self.plain):.0f}-{max(self.plain):.0f}) at {rate:g} Hz control, physics "
+            f"400 Hz (4 steps per tick); {self.speed * rate:.0f} exchanges/s"
+        )
+        print(
+            f"{name}: in-process loop, the same case: {self.in_process_speed:.0f}x "
+            f"({min(self.in_process):.0f}-{max(self.in_process):.0f}); pair / in-process = "
+            f"{self.in_process_ratio:.2f} (target {TARGET_IN_PROCESS_RATIO:.1f}); pairs "
+            + ", ".join(f"{p / i:.2f}" for p, i in zip(self.plain, self.in_process, strict=True))
+        )
+        speeds = [r.speed for r in self.recorded]
+        cpu = statistics.median(r.other_cpu for r in self.recorded)
+        print(
+            f"{name}: with groundstation record {self.with_record:.0f}x ({min(speeds):.0f}-"
+            f"{max(speeds):.0f}): recorded / plain = {self.recorded_ratio:.2f} (target "
+            f"{TARGET_RECORDED_RATIO:.1f}); pairs "
+            + ", ".join(
+                f"{r.speed / p:.2f}" for p, r in zip(self.plain, self.recorded, strict=True)
+            )
+            + f"; the recorder used {100 * cpu:.0f} % of a core"
+        )
+
+
 def lockstep_pair(
     seconds: float, rate: float, record: bool, warmup: float, load: float = 0.0,
-    nav: str = "ideal",
+    nav: str = "ideal", tree: Tree = Tree("this tree"),
 ) -> PairRun:  # fmt: skip
     """The real pair for ``seconds`` after ``warmup``: long enough for a recorder that falls
     behind to have filled its queue (QUEUE_CAPACITY samples), so that its steady pace is
     what is measured. ``load``: a plain CPU load on the side instead, as that share of one
-    core. ``nav``: the simulator's navigation."""
+    core. ``nav``: the simulator's navigation. ``tree``: the code the processes run."""
+    with tree.imports():
+        return _lockstep_pair(seconds, rate, record, warmup, load, nav)
+
+
+def _lockstep_pair(
+    seconds: float, rate: float, record: bool, warmup: float, load: float, nav: str
+) -> PairRun:
     tmp = Path(tempfile.mkdtemp(prefix="bench-lockstep-"))
     stack = Stack(tmp, nav=nav)
     clock = SimClock(stack.zenoh, stack.sysid)
@@ -243,37 +402,58 @@ def main() -> None:
         default="ideal",
         help="the simulator's navigation; both: ideal and sensors alternately, their cost ratio",
     )
+    ap.add_argument(
+        "--baseline",
+        type=Path,
+        metavar="DIR",
+        help="another checkout of the project (e.g. a worktree of main): its pair, recorder "
+        "and in-process loop measured alternately with this tree's",
+    )
     args = ap.parse_args()
     if args.nav == "both":
         compare_navigation(args)
         return
-    plain, recorded, timing = [], [], ""
+    trees = [Tree("this tree")]
+    if args.baseline is not None:
+        trees.insert(0, Tree(f"baseline {args.baseline}", args.baseline))
+    for tree in trees:
+        try:
+            print(f"{tree.name}: code from {tree.check()}", flush=True)
+        except ValueError as exc:
+            raise SystemExit(f"bench_lockstep: {exc}") from None
+    rounds = {tree.name: Rounds() for tree in trees}
     for k in range(args.repeats):
-        run = lockstep_pair(args.seconds, args.rate, False, args.warmup, nav=args.nav)
-        plain.append(run.speed)
-        timing = run.timing
-        recorded.append(lockstep_pair(args.seconds, args.rate, True, args.warmup, nav=args.nav))
+        for tree in trees:
+            r = rounds[tree.name]
+            run = lockstep_pair(
+                args.seconds, args.rate, False, args.warmup, nav=args.nav, tree=tree
+            )
+            r.plain.append(run.speed)
+            r.timing = run.timing
+            r.recorded.append(
+                lockstep_pair(args.seconds, args.rate, True, args.warmup, nav=args.nav, tree=tree)
+            )
+            r.in_process.append(in_process_speed(tree, args.rate))
+            print(
+                f"run {k + 1}/{args.repeats}, {tree.name}: {r.plain[-1]:.0f}x, recording "
+                f"{r.recorded[-1].speed:.0f}x (recorder {100 * r.recorded[-1].other_cpu:.0f} % "
+                f"of a core); in process {r.in_process[-1]:.0f}x",
+                flush=True,
+            )
+    for tree in trees:
+        rounds[tree.name].report(tree.name, args.rate)
+    if args.baseline is not None:
+        base, this = (rounds[t.name] for t in trees)
         print(
-            f"run {k + 1}/{args.repeats}: {plain[-1]:.0f}x, recording {recorded[-1].speed:.0f}x "
-            f"(recorder {100 * recorded[-1].other_cpu:.0f} % of a core)",
-            flush=True,
+            f"this tree / baseline, medians: pair {this.speed / base.speed:.2f}, recorded "
+            f"{this.with_record / base.with_record:.2f}, in process "
+            f"{this.in_process_speed / base.in_process_speed:.2f}; pair / in-process "
+            f"{this.in_process_ratio:.2f} against {base.in_process_ratio:.2f}, recorded / "
+            f"plain {this.recorded_ratio:.2f} against {base.recorded_ratio:.2f}"
         )
-    speed = statistics.median(plain)
-    with_record = statistics.median(r.speed for r in recorded)
-    recorder_cpu = statistics.median(r.other_cpu for r in recorded)
+    speed, timing = rounds[trees[-1].name].speed, rounds[trees[-1].name].timing
     floor = raw_udp_floor(min(args.seconds, 5.0), LOCKSTEP_SPIN)
     sleeping_floor = raw_udp_floor(min(args.seconds, 5.0), 0.0)
-    print(
-        f"lockstep pair: {speed:.0f}x real time (median of {args.repeats}; "
-        f"{min(plain):.0f}-{max(plain):.0f}) at {args.rate:g} Hz control, physics 400 Hz "
-        f"(4 steps per tick); {speed * args.rate:.0f} exchanges/s; target 100x"
-    )
-    speeds = [r.speed for r in recorded]
-    print(
-        f"with groundstation record: {with_record:.0f}x ({min(speeds):.0f}-{max(speeds):.0f}), "
-        f"{100 * (1 - with_record / speed):.0f} % slower; target at most 20 %; the recorder "
-        f"used {100 * recorder_cpu:.0f} % of a core ({with_record * args.rate * 6:,.0f} msg/s)"
-    )
     if args.calibrate:
         for duty in (0.1, 0.2):
             run = lockstep_pair(args.seconds, args.rate, False, args.warmup, load=duty)
