@@ -68,6 +68,32 @@ def test_actuator_frames_match_pymavlink_also_when_the_payload_is_trimmed(contro
     assert _same(HIL.unpack(frame), mavlink.MAVLink(None).decode(bytearray(frame)))
 
 
+@pytest.mark.parametrize("codec", [ODOMETRY, HIL, SENSOR], ids=lambda c: c.msg_class.msgname)
+def test_a_decoded_message_carries_what_pymavlink_gives_one(codec):
+    """The compiled decoder builds the message without its constructor: it must still have
+    every attribute pymavlink's decoding gives it (those a handler or mavutil may read)."""
+    msg = {
+        "ODOMETRY": _odometry(77, (1.0, 2.0, 3.0), [1.0, 0.0, 0.0, 0.5], [0.25] * 21),
+        "HIL_ACTUATOR_CONTROLS": mavlink.MAVLink_hil_actuator_controls_message(
+            77, [0.5] * 16, 129, 3
+        ),
+        "HIL_SENSOR": mavlink.MAVLink_hil_sensor_message(77, *([0.5] * 13), 7, 2),
+    }[codec.msg_class.msgname]
+    sender = mavlink.MAVLink(None, 4, 9)
+    sender.seq = 200
+    frame = codec.pack(msg, sender)
+    ours, theirs = codec.unpack(frame), mavlink.MAVLink(None).decode(bytearray(frame))
+    assert type(ours) is type(theirs)
+    assert set(vars(ours)) == set(vars(theirs))
+    assert vars(ours._header) == vars(theirs._header)
+    assert (ours.get_type(), ours.get_msgId(), ours.get_seq()) == (
+        theirs.get_type(),
+        theirs.get_msgId(),
+        200,
+    )
+    assert ours._fieldnames == theirs._fieldnames and _same(ours, theirs)
+
+
 def test_zero_thrust_is_trimmed_on_the_wire_and_read_back_as_zeros():
     msg = mavlink.MAVLink_hil_actuator_controls_message(0, [0.0] * 16, 0, 0)
     frame = HIL.pack(msg, mavlink.MAVLink(None, 1, 1))
