@@ -315,7 +315,9 @@ STARTUP_HOLD_S = 2.0
 """Longest the processes hold their first records for subscribers (a recorder started first
 is heard of ~0.3 s after they join)."""
 MATCH_CHECK_S = 0.01
-"""How often a holding publisher asks Zenoh whether its topics have subscribers."""
+"""Wall seconds between two looks of a publisher at which of its topics have subscribers
+(while it holds its first records, and to encode and send only what someone receives): a
+look costs about a microsecond per topic, a record encoded and put two to four."""
 
 
 class BusPublisher:
@@ -333,6 +335,11 @@ class BusPublisher:
     a process joins the bus: with ``hold_for_subscribers`` > 0 the first records wait until
     every topic has one, or for that many seconds at most, so that a recorder started first
     gets a run from its first record.
+
+    After that, a record of a topic nobody subscribes to is counted and dropped unencoded
+    (Zenoh would drop it too): which topics have subscribers is looked at every
+    ``MATCH_CHECK_S``, so a new subscriber gets its first record at most that much later than
+    Zenoh would deliver it. A lockstep pair with nobody listening encodes nothing.
     """
 
     def __init__(
@@ -355,6 +362,9 @@ class BusPublisher:
         self._oldest = 0.0
         self._hold_until = time.monotonic() + hold_for_subscribers if hold_for_subscribers else 0.0
         self._next_match_check = 0.0
+        self._heard: dict[type[Record], bool] = dict.fromkeys(self._publishers, True)
+        """Per topic, whether it had a subscriber at the last look (``MATCH_CHECK_S``)."""
+        self._next_heard_check = 0.0
 
     def publish(self, record: Record) -> None:
         """Put one record on its topic (JSON, non-finite floats as null), or queue it."""
@@ -363,15 +373,26 @@ class BusPublisher:
         except KeyError:
             raise TypeError(f"no publisher declared for {type(record).__name__}") from None
         self.counts[record.TOPIC] += 1
-        if self.batch_window <= 0.0 and not self._pending and self._hold_until == 0.0:
-            publisher.put(record.to_bytes())
-            return
         now = time.monotonic()
+        if self._hold_until == 0.0:
+            if now >= self._next_heard_check:
+                self._look_for_subscribers(now)
+            if not self._heard[record.__class__]:
+                return
+            if self.batch_window <= 0.0 and not self._pending:
+                publisher.put(record.to_bytes())
+                return
         if not self._pending:
             self._oldest = now
         self._pending.append((record.__class__, record.to_bytes()))
         if now - self._oldest >= self.batch_window:
             self.flush()
+
+    def _look_for_subscribers(self, now: float) -> None:
+        self._next_heard_check = now + MATCH_CHECK_S
+        heard = self._heard
+        for record_type, publisher in self._publishers.items():
+            heard[record_type] = publisher.matching_status.matching
 
     def set_blocking(self, block: bool) -> None:
         """Wait (``block``) or drop when Zenoh's send queue is full.
@@ -388,6 +409,7 @@ class BusPublisher:
             rt: self._bus.declare_publisher(rt.key(self.sysid), block) for rt in self._publishers
         }
         self.block = block
+        self._next_heard_check = 0.0
 
     def flush_due(self) -> None:
         """Send the queued records if the oldest has waited ``batch_window``."""
@@ -419,9 +441,13 @@ class BusPublisher:
         return ", ".join(f"{topic} {n}" for topic, n in sorted(self.counts.items()))
 
     def matched(self, record_types: Iterable[type[Record]] | None = None) -> bool:
-        """True when every publisher (or those of ``record_types``) has a subscriber."""
+        """True when every publisher (or those of ``record_types``) has a subscriber (and
+        from now on sends to those it has)."""
         types = self._publishers if record_types is None else record_types
-        return all(self._publishers[rt].matching_status.matching for rt in types)
+        heard = self._heard
+        for rt in types:
+            heard[rt] = self._publishers[rt].matching_status.matching
+        return all(heard[rt] for rt in types)
 
     def wait_matched(
         self, timeout: float, record_types: Iterable[type[Record]] | None = None

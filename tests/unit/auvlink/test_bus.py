@@ -213,6 +213,31 @@ def test_a_batching_publisher_holds_records_until_due_and_loses_none():
             outside.close()
 
 
+def test_records_nobody_subscribes_to_are_counted_and_not_kept_for_a_later_subscriber():
+    """Past the start-up hold a publisher sends only topics that have a subscriber: what it
+    publishes while nobody listens is dropped at once (Zenoh would drop it too), not queued
+    in its batch for whoever subscribes next."""
+    inbox = Inbox()
+    endpoint = free_endpoint()
+    with open_bus(BusConfig(endpoint=endpoint)) as bus:
+        pub = BusPublisher(bus, 6, [SimTruth, VehicleStatus], batch_window=3600.0)
+        for k in range(50):
+            pub.publish(SimTruth(k, k, 0, 0, 0, 0, 0, 0, 0))
+        outside = outside_session(endpoint)
+        try:
+            outside.declare_subscriber("auv/6/sim/truth", inbox)
+            assert pub.wait_matched(10.0, [SimTruth])
+            pub.publish(SimTruth(50, 50, 0, 0, 0, 0, 0, 0, 0))
+            pub.publish(sample(VehicleStatus))  # still nobody's
+            pub.flush()
+            assert wait_for(lambda: inbox.items, 10.0)
+            time.sleep(0.2)
+            assert [json.loads(p)["t"] for _, p in inbox.items] == [50]
+            assert pub.counts == {SimTruth.TOPIC: 51, VehicleStatus.TOPIC: 1}
+        finally:
+            outside.close()
+
+
 @pytest.mark.parametrize("hold", [0.0, 10.0])
 def test_a_holding_publisher_keeps_its_first_records_for_a_subscriber_that_comes_late(hold):
     """The hold is long enough to outlast opening the outside session on a loaded machine
