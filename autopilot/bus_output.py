@@ -37,6 +37,8 @@ from auvlink.topics import (
 
 POSE_PERIOD_S = 0.1
 """The Foxglove pose at 10 Hz of simulation time: enough for a 3D view, a tenth of the load."""
+TICK_RECORDS = (NavEstimate, ControlDisturbance, ControlCommand, ControlSetpoint, VehicleStatus)
+"""What every tick publishes (and the pose when it is due)."""
 
 
 class BusOutput:
@@ -64,6 +66,14 @@ class BusOutput:
         v: Onboard,
         stats: TimingStats,
     ) -> None:
+        """The tick's records; counted but not built while nobody subscribes to any topic
+        (the bus's share of a lockstep tick is then a few lookups)."""
+        pose_due = t >= self._next_pose_t
+        if pose_due:
+            self._next_pose_t = t + POSE_PERIOD_S
+        if not self.publisher.heard():
+            self.publisher.count((*TICK_RECORDS, PoseInFrame) if pose_due else TICK_RECORDS)
+            return
         pub = self.publisher.publish
         x, y, z, psi = out.position
         if v.navigator is None:
@@ -92,9 +102,8 @@ class BusOutput:
                 v.failed_thrusters,
             )
         )
-        if t >= self._next_pose_t:
+        if pose_due:
             pub(PoseInFrame.from_ned(t, x, y, z, psi))
-            self._next_pose_t = t + POSE_PERIOD_S
         if not self.lockstep:
             self.publisher.flush()  # real time: the tick's records leave together, now
 

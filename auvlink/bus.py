@@ -388,6 +388,23 @@ class BusPublisher:
         if now - self._oldest >= self.batch_window:
             self.flush()
 
+    def heard(self) -> bool:
+        """True when a record published now may be sent: while holding for subscribers, or
+        when a topic had one at the last look. When not, callers may count their records
+        (``count``) instead of building them."""
+        if self._hold_until:
+            return True
+        now = time.monotonic()
+        if now >= self._next_heard_check:
+            self._look_for_subscribers(now)
+        return any(self._heard.values())
+
+    def count(self, record_types: Iterable[type[Record]]) -> None:
+        """Count one record of each type as published without building it (nobody hears)."""
+        counts = self.counts
+        for record_type in record_types:
+            counts[record_type.TOPIC] += 1
+
     def _look_for_subscribers(self, now: float) -> None:
         self._next_heard_check = now + MATCH_CHECK_S
         heard = self._heard

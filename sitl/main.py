@@ -86,6 +86,8 @@ AUTOPILOT_LOST = 1.0
 """Seconds without any answer after which the simulator free-runs with zero thrust."""
 NAV_MODES = ("sensors", "ideal")
 """``--nav``: the navigation sensors' messages, or the ideal fix in ODOMETRY (the paper's)."""
+TRUTH = (SimTruth,)
+"""The record of every sample, counted unbuilt while nobody subscribes (BusPublisher.heard)."""
 LOAD_PERIOD_S = 0.05
 """Simulation seconds between two samples of the thrusters' draw on the battery (and two looks
 at whether the pack still powers them)."""
@@ -313,8 +315,11 @@ class Simulator:
             box = self.player.enclosure
             self._transmit(enclosure.encode_baro(state.t, box.pressure_pa, box.temperature_c))
             self._transmit(enclosure.encode_leak(box.wet))
-        if self.publisher is not None:  # after the fix has gone: off the critical path
-            self.publisher.publish(
+        publisher = self.publisher
+        if publisher is not None and not publisher.heard():
+            publisher.count(TRUTH)
+        elif publisher is not None:  # after the fix has gone: off the critical path
+            publisher.publish(
                 SimTruth(
                     state.t,
                     state.x,
@@ -328,7 +333,7 @@ class Simulator:
                 )
             )
             if not self.lockstep:
-                self.publisher.flush()  # real time: no reason to hold it
+                publisher.flush()  # real time: no reason to hold it
         return stamp
 
     def _ideal_fix(self, state, stamp: int):

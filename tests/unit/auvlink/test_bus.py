@@ -238,6 +238,25 @@ def test_records_nobody_subscribes_to_are_counted_and_not_kept_for_a_later_subsc
             outside.close()
 
 
+def test_a_publisher_says_whether_anyone_hears_it_so_callers_need_not_build_records():
+    endpoint = free_endpoint()
+    with open_bus(BusConfig(endpoint=endpoint)) as bus:
+        held = BusPublisher(bus, 8, [SimTruth], hold_for_subscribers=3600.0)
+        assert held.heard()  # holding: its records wait for the first subscriber
+        pub = BusPublisher(bus, 9, [SimTruth, VehicleStatus])
+        assert not pub.heard()
+        pub.count([SimTruth, VehicleStatus])
+        pub.count([SimTruth])
+        assert pub.counts == {SimTruth.TOPIC: 2, VehicleStatus.TOPIC: 1}
+        outside = outside_session(endpoint)
+        try:
+            outside.declare_subscriber("auv/9/status", Inbox())
+            assert wait_for(pub.heard, 10.0)
+        finally:
+            outside.close()
+        assert wait_for(lambda: not pub.heard(), 10.0)  # gone again
+
+
 @pytest.mark.parametrize("hold", [0.0, 10.0])
 def test_a_holding_publisher_keeps_its_first_records_for_a_subscriber_that_comes_late(hold):
     """The hold is long enough to outlast opening the outside session on a loaded machine
