@@ -3,7 +3,8 @@
 1. Recorder throughput: `groundstation record` runs as its own process; a publisher process
    sends the six topics at a target total rate (default 60,000 msg/s, a lockstep run at 100x)
    for a few seconds; the recording is then stopped by SIGTERM and read back: every message
-   must be there.
+   must be there. The recorder's CPU time while the messages came (its start-up excluded),
+   per message, is the figure that carries over between machines and loads.
 2. Summary time of a synthetic 1-hour, 100 Hz, six-topic log (~2.2 million messages).
 
     .venv/bin/python tools/bench_recorder.py [--rate 60000] [--seconds 5] [--hours 1]
@@ -32,6 +33,7 @@ from auvlink.topics import (
     SimTruth,
     VehicleStatus,
 )
+from tools.bench_lockstep import cpu_seconds
 
 ROOT = Path(__file__).resolve().parents[1]
 GROUNDSTATION = Path(sys.executable).with_name("groundstation")
@@ -88,8 +90,17 @@ def bench_recorder(rate: float, seconds: float) -> None:
             text=True,
         )
         time.sleep(1.5)
+        cpu_before = cpu_seconds(rec.pid)
         pub = subprocess.run(
-            [sys.executable, __file__, "--publisher", endpoint, str(rate), str(seconds)],
+            [
+                sys.executable,
+                "-m",
+                "tools.bench_recorder",
+                "--publisher",
+                endpoint,
+                str(rate),
+                str(seconds),
+            ],
             capture_output=True,
             text=True,
             check=True,
@@ -98,6 +109,7 @@ def bench_recorder(rate: float, seconds: float) -> None:
         sent, elapsed = pub.stdout.split()
         sent, elapsed = int(sent), float(elapsed)
         time.sleep(1.0)
+        cpu = cpu_seconds(rec.pid) - cpu_before
         rec.send_signal(signal.SIGTERM)
         rec.wait(timeout=60)
         with open(out, "rb") as f:
@@ -106,7 +118,8 @@ def bench_recorder(rate: float, seconds: float) -> None:
         print(
             f"recorder: sent {sent} messages in {elapsed:.2f} s ({sent / elapsed:,.0f} msg/s "
             f"offered, target {rate:,.0f}); recorded {got}; lost {sent - got} "
-            f"({100 * (sent - got) / sent:.3f} %); file {out.stat().st_size / 1e6:.1f} MB"
+            f"({100 * (sent - got) / sent:.3f} %); file {out.stat().st_size / 1e6:.1f} MB; "
+            f"the recorder's CPU {1e6 * cpu / sent:.2f} us per message"
         )
 
 
