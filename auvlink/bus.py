@@ -318,6 +318,9 @@ MATCH_CHECK_S = 0.01
 """Wall seconds between two looks of a publisher at which of its topics have subscribers
 (while it holds its first records, and to encode and send only what someone receives): a
 look costs about a microsecond per topic, a record encoded and put two to four."""
+ALL_HEARD_CHECK_S = 1.0
+"""Wall seconds between two such looks while every topic has a subscriber (a recorder): they
+can only notice subscribers leaving then, and noticing late costs a few puts nobody gets."""
 
 
 class BusPublisher:
@@ -406,10 +409,11 @@ class BusPublisher:
             counts[record_type.TOPIC] += 1
 
     def _look_for_subscribers(self, now: float) -> None:
-        self._next_heard_check = now + MATCH_CHECK_S
         heard = self._heard
         for record_type, publisher in self._publishers.items():
             heard[record_type] = publisher.matching_status.matching
+        everyone = all(heard.values())
+        self._next_heard_check = now + (ALL_HEARD_CHECK_S if everyone else MATCH_CHECK_S)
 
     def set_blocking(self, block: bool) -> None:
         """Wait (``block``) or drop when Zenoh's send queue is full.
