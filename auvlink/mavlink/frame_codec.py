@@ -83,17 +83,20 @@ class FrameCodec:
         self.msgid: int = msg_class.id
         wire = msg_class.unpacker
         id_bytes = struct.pack("<HB", self.msgid & 0xFFFF, self.msgid >> 16)
-        values, slices, start = [], {}, 0
+        layout: dict[str, tuple[int, int]] = {}
+        """Each field's first item in the wire tuple and its array length (0: a scalar)."""
+        values, start = [], 0
         for i, name in enumerate(msg_class.ordered_fieldnames):
             count = msg_class.array_lengths[i]
-            if count:
-                values += [f"msg.{name}[{k}]" for k in range(count)]
-            else:
-                values.append(f"msg.{name}")
-            slices[name] = f"[*w[{start}:{start + count}]]" if count else f"w[{start}]"
+            layout[name] = (start, count)
+            values += [f"msg.{name}[{k}]" for k in range(count)] if count else [f"msg.{name}"]
             start += max(count, 1)
+        slices = {
+            name: f"[*w[{first}:{first + count}]]" if count else f"w[{first}]"
+            for name, (first, count) in layout.items()
+        }
         fields = ", ".join(f'"{name}": {slices[name]}' for name in msg_class.fieldnames)
-        template = _template(msg_class)
+        template = _template(msg_class, layout)
         constants = {
             key: value
             for key, value in template.items()
@@ -125,17 +128,14 @@ class FrameCodec:
         self.unpack = scope["unpack"]  # type: ignore[assignment]
 
 
-def _template(msg_class: type[mavlink.MAVLink_message]) -> dict[str, object]:
+def _template(
+    msg_class: type[mavlink.MAVLink_message], layout: dict[str, tuple[int, int]]
+) -> dict[str, object]:
     """The attributes pymavlink's constructor gives a message of ``msg_class`` (its fields
     zero): the constants a decoded one must carry besides its fields and header."""
     wire = msg_class.unpacker.unpack(bytes(msg_class.unpacker.size))
-    args, start = [], 0
-    order = {name: i for i, name in enumerate(msg_class.ordered_fieldnames)}
-    starts = {}
-    for i, name in enumerate(msg_class.ordered_fieldnames):
-        starts[name] = start
-        start += max(msg_class.array_lengths[i], 1)
-    for name in msg_class.fieldnames:
-        count, first = msg_class.array_lengths[order[name]], starts[name]
-        args.append(list(wire[first : first + count]) if count else wire[first])
+    args = [
+        list(wire[first : first + count]) if count else wire[first]
+        for first, count in (layout[name] for name in msg_class.fieldnames)
+    ]
     return dict(msg_class(*args).__dict__)
