@@ -322,7 +322,7 @@ def _lockstep_pair(
             other = stack.recorder(tmp / "bench.mcap").pid
         sim = stack.sitl("--lockstep")
         ap = stack.autopilot("--rate", str(rate))
-        stack.wait_heartbeat()
+        stack.wait_heartbeat(60.0)  # a loaded machine starts the processes slowly
         stack.set_mode(16)
         stack.arm()
         if load > 0.0:
