@@ -40,14 +40,14 @@ def _heading(P: np.ndarray) -> HeadingFilter:
 
 
 def _van_loan(F_c: np.ndarray, G_Q_G: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discretisation of x' = F_c x + w, E[w w'] = G_Q_G (Van Loan 1978), by a fine sum."""
+    """Exact discretisation of x' = F_c x + w, E[w w'] = G_Q_G (Van Loan 1978), by a fine
+    midpoint sum over 4000 steps (the steps' terms in one array: a loop of 4000 matrix products
+    per example made each of these tests several seconds)."""
     n = 4000
     h = dt / n
-    Q = np.zeros_like(F_c)
-    for k in range(n):
-        s = (k + 0.5) * h
-        Phi = np.eye(len(F_c)) + F_c * s + F_c @ F_c * s * s / 2.0
-        Q += Phi @ G_Q_G @ Phi.T * h
+    s = ((np.arange(n) + 0.5) * h)[:, None, None]
+    Phi = np.eye(len(F_c)) + F_c * s + F_c @ F_c * s * s / 2.0
+    Q = (Phi @ G_Q_G @ Phi.transpose(0, 2, 1)).sum(axis=0) * h
     return np.eye(len(F_c)) + F_c * dt + F_c @ F_c * dt * dt / 2.0, Q
 
 
