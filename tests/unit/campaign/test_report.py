@@ -40,10 +40,17 @@ def _journal(folder: CampaignDir, draws: int = 40) -> None:
                     )
 
 
-def test_a_report_of_figures_and_a_summary(tmp_path):
-    folder = CampaignDir(tmp_path / "c")
+@pytest.fixture(scope="module")
+def report_of_160_runs(tmp_path_factory) -> tuple[CampaignDir, list]:
+    """The report of the default journal (160 runs of each controller), made once: the tests
+    that read it only read it, and making its seven figures is most of their time."""
+    folder = CampaignDir(tmp_path_factory.mktemp("report") / "c")
     _journal(folder)
-    files = make_report(folder)
+    return folder, make_report(folder)
+
+
+def test_a_report_of_figures_and_a_summary(report_of_160_runs):
+    folder, files = report_of_160_runs
     names = {f.name for f in files}
     assert names == {"cdf.png", "paired.png", "sensitivity.png", "gains_p95.png",
                      "failures.png", "convergence.png", "summary.md"}  # fmt: skip
@@ -79,10 +86,10 @@ def test_failures():
     assert failed({"status": "ok", "metrics": {"event_t": None, "settle_path": None}})
 
 
-def test_the_p95_interval_states_its_coverage_and_is_not_given_of_too_few_runs(tmp_path):
-    big = CampaignDir(tmp_path / "big")
-    _journal(big)  # 160 runs of each controller
-    make_report(big)
+def test_the_p95_interval_states_its_coverage_and_is_not_given_of_too_few_runs(
+    tmp_path, report_of_160_runs
+):
+    big, _ = report_of_160_runs
     text = (big.report / "summary.md").read_text()
     assert "- ladrc: p95" in text and "over 160 runs, interval" in text
     assert "of coverage 95." in text and "of 160)" in text
