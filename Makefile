@@ -22,16 +22,27 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 demo: setup
 	$(PY) -m tools.demo
 
-# The whole suite: lint, then every layer (unit, process, clients), listing the 25 slowest
-# tests (the suite's budget is ten minutes). pytest exits 5 when it collects no test; that is
-# not a failure of the suite.
+# The unit layer on two worker processes, each test file kept on one (its module fixtures are
+# made once): its tests start no vehicle, claim their ports and instances, and write only under
+# their own tmp_path, so they share nothing but the cores.
+UNIT_WORKERS ?= 2
+UNIT := $(VENV)/bin/pytest -n $(UNIT_WORKERS) --dist loadfile tests/unit
+
+# The whole suite: lint, then every layer, listing the 25 slowest tests of each (the suite's
+# budget is ten minutes): the unit layer in parallel, then the process and client layers one
+# test at a time (they fly in real time or lockstep against the machine's cores). Both run
+# even if the first fails. pytest exits 5 when it collects no test; that is not a failure.
 test: setup
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/pytest --durations=25; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
+	$(UNIT) --durations=25; unit=$$?; \
+	$(VENV)/bin/pytest --durations=25 tests/process tests/clients; rest=$$?; \
+	for rc in $$unit $$rest; do \
+		if [ $$rc -eq 5 ]; then echo "no tests collected"; elif [ $$rc -ne 0 ]; then exit $$rc; fi; \
+	done
 
 # The fast layer alone (no processes, under a minute).
 unit: setup
-	$(VENV)/bin/pytest tests/unit
+	$(UNIT)
 
 lint: setup
 	$(VENV)/bin/ruff check .
