@@ -131,15 +131,17 @@ def test_the_autopilot_flies_on_the_filter_and_counts_the_bad_data_it_refused(st
 
 HOLD = (5.0, -3.0, 30.0)
 """The held pose (m, NED): the vehicle starts at the origin at the surface."""
-HOLD_FROM_S, HOLD_TO_S = 150.0, 270.0
-"""The window judged, s of simulation time from the first sample the recorder has."""
+HOLD_FROM_S, HOLD_TO_S = 90.0, 210.0
+"""The window judged, s of simulation time from the target's sending: 120 s of holding, from
+25 s after the vehicle is at depth (within 0.02 m by 70 s; from 80 s the horizontal error per
+10 s is 0.09-0.20 m, as it still is at 270 s)."""
 HORIZONTAL_BOUND_M, DEPTH_BOUND_M = 0.5, 0.1
 
 
 def test_station_keeping_at_30_m_on_the_sensors_stays_within_its_bound(tmp_path):
     """GUIDED to 30 m, then held on the estimate: the truth stays within 0.5 m horizontally and
-    0.1 m in depth of the target from 150 s to 270 s of simulation time (measured: 0.20-0.21 m
-    and 0.02-0.03 m). The compass's hard-iron bias is left uncorrected (COMPASS_OFS 0), the
+    0.1 m in depth of the target for 120 s of simulation time, from 90 s to 210 s (measured:
+    0.20 m and 0.02 m, as over 150-270 s). The compass's hard-iron bias is left uncorrected (COMPASS_OFS 0), the
     DVL at 50 m above the 80 m seafloor is at the edge of its range, so the USBL's fixes (about
     0.8 m SD each at this range, 1 Hz) bound the drift; the pressure sensor holds the depth."""
     stack = Stack(tmp_path, nav="sensors")
