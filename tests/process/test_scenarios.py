@@ -63,13 +63,25 @@ def test_a_recorded_mission_cut_by_a_failsafe_has_the_failsafe_in_its_log(stack,
 
 
 def test_a_mission_completes_over_a_lossy_simulator_link(stack, tmp_path):
+    """Two legs at 1 m/s (about 20 s of simulation time, 2000 samples): with 20 % loss each
+    way about a third of the exchanges are re-sent, so the count is in the hundreds; each
+    re-send waits the simulator's answer timeout, which is why the legs are short and fast."""
     sim = stack.sitl("--lockstep", "--scenario", "lossy-link")
     stack.autopilot()
-    mission = tmp_path / "survey.plan"
-    survey_with_helix(mission)
+    mission = tmp_path / "legs.plan"
+    local = M.MAV_FRAME_LOCAL_NED
+    plan(
+        mission,
+        [
+            (M.MAV_CMD_DO_CHANGE_SPEED, local, [1, 1.0, -1, 0, 0, 0, 0]),
+            (M.MAV_CMD_NAV_WAYPOINT, local, [0, 0.5, 0, None, 6.0, 0.0, 2.0]),
+            (M.MAV_CMD_NAV_WAYPOINT, local, [0, 0.5, 0, None, 6.0, 6.0, 3.0]),
+        ],
+    )
     flown = groundstation(stack, "run", str(mission))
     assert flown.returncode == 0, flown.stderr[-2000:]
     sim.stop()
+    assert f"mission {mission} complete" in flown.stdout
     assert number(sim.output(), "resends") > 100  # the loss was real, and lockstep rode through it
 
 
