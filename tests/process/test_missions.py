@@ -147,6 +147,9 @@ def test_a_failsafe_that_only_warns_lets_the_run_go_on_to_the_end(stack, tmp_pat
 # A QGroundControl plan as an ArduSub user writes it: home, a jump, a loiter, a return.
 
 NORTH_OF_HOME_M = 40.0
+SIDE_M = 3.0
+"""The plan's legs, m, flown at the default 0.5 m/s: the tests judge the items' order, the
+loiters and the return, which short legs show as well as long ones, in less simulated time."""
 
 
 def qgc_survey(path):
@@ -160,9 +163,9 @@ def qgc_survey(path):
         return [g.lat, g.lon, g.alt]
 
     items = [
-        (11, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(6.0, 0.0, 2.0)]),
-        (12, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(6.0, 6.0, 2.0)]),
-        (13, M.MAV_CMD_NAV_LOITER_TIME, rel, [4, 0, 0, 0, *at(0.0, 6.0, 3.0)]),
+        (11, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(SIDE_M, 0.0, 2.0)]),
+        (12, M.MAV_CMD_NAV_WAYPOINT, rel, [0, 0.5, 0, None, *at(SIDE_M, SIDE_M, 2.0)]),
+        (13, M.MAV_CMD_NAV_LOITER_TIME, rel, [4, 0, 0, 0, *at(0.0, SIDE_M, 3.0)]),
         (14, M.MAV_CMD_DO_JUMP, M.MAV_FRAME_MISSION, [11, 1, 0, 0, 0, 0, 0]),
         (15, M.MAV_CMD_NAV_RETURN_TO_LAUNCH, M.MAV_FRAME_MISSION, [0, 0, 0, 0, 0, 0, 0]),
     ]
@@ -229,7 +232,7 @@ def test_a_qgc_plan_with_home_a_jump_and_a_loiter_flies_end_to_end(
         for r in status
         if r["mission_seq"] == loiter
         and round(r["t"], 3) in truth
-        and math.dist(truth[round(r["t"], 3)], (0.0, 6.0, 3.0)) < 0.5
+        and math.dist(truth[round(r["t"], 3)], (0.0, SIDE_M, 3.0)) < 0.5
     )
     # two loiters of 4 s of simulation time, each within half a metre of the point
     assert len(at_loiter) > 2 * 4.0 * 50
