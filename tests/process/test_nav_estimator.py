@@ -141,9 +141,10 @@ HORIZONTAL_BOUND_M, DEPTH_BOUND_M = 0.5, 0.1
 def test_station_keeping_at_30_m_on_the_sensors_stays_within_its_bound(tmp_path):
     """GUIDED to 30 m, then held on the estimate: the truth stays within 0.5 m horizontally and
     0.1 m in depth of the target for 120 s of simulation time, from 90 s to 210 s (measured:
-    0.20 m and 0.02 m, as over 150-270 s). The compass's hard-iron bias is left uncorrected (COMPASS_OFS 0), the
-    DVL at 50 m above the 80 m seafloor is at the edge of its range, so the USBL's fixes (about
-    0.8 m SD each at this range, 1 Hz) bound the drift; the pressure sensor holds the depth."""
+    0.20 m and 0.02 m, as over 150-270 s). The compass's hard-iron bias is left uncorrected
+    (COMPASS_OFS 0), the DVL at 50 m above the 80 m seafloor is at the edge of its range, so the
+    USBL's fixes (about 0.8 m SD each at this range, 1 Hz) bound the drift; the pressure sensor
+    holds the depth."""
     stack = Stack(tmp_path, nav="sensors")
     try:
         log = tmp_path / "hold.mcap"
