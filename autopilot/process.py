@@ -198,6 +198,7 @@ class AutopilotProcess:
         self._check_failsafes(started)
         nav = v.nav_source
         v.navigator = nav.navigator if nav.started else None
+        v.gps_report = self.sim.gps_report
         fix = self.sim.fix
         if fix is not None:
             c = v.commander

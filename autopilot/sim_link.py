@@ -102,6 +102,8 @@ class SimulatorLink:
         """Depth (m) of the depth sensor's pressure (hPa), as the vehicle's water has it."""
         self.altitude: tuple[float, float] | None = None
         """(time, m) of the DVL's newest altitude above the bottom."""
+        self.gps_report: nav_sensors.GpsReport | None = None
+        """The GPS receiver's newest report of its fix (satellites, dilution, accuracy)."""
         self.counters = SimLinkCounters()
         self.lockstep = False
         self.sim_clock = False
@@ -211,6 +213,9 @@ class SimulatorLink:
             fix = nav_sensors.decode_position(msg, self.origin)
             if fix is not None:
                 self.nav.take(fix)
+            report = nav_sensors.decode_gps_report(msg)
+            if report is not None:
+                self.gps_report = report
         elif kind == "VISION_POSITION_DELTA":
             self.nav.take(nav_sensors.decode_dvl(msg))
         elif kind == "SCALED_PRESSURE2":

@@ -50,12 +50,13 @@ MODULES = (
     "autopilot.core.guidance.profile",
     "autopilot.core.guidance.paths",
     "autopilot.core.guidance.executor",
+    "autopilot.core.guidance.heading",
     "campaign.metrics",
 )
 """What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
-mission (guidance's executor, paths and profiles: most of its time in the spiral mission) and a
-campaign run's figures. Not the records (auvlink/records.py): orjson, which encodes them for
-the bus, crashes on a compiled dataclass."""
+mission (guidance's executor, paths, profiles and heading plan: most of its time in the spiral
+mission) and a campaign run's figures. Not the records (auvlink/records.py): orjson, which
+encodes them for the bus, crashes on a compiled dataclass."""
 
 
 def source_of(module: str) -> Path:

@@ -21,7 +21,8 @@ from typing import Any, Protocol
 NAME_MAX = 16
 """MAVLink's PARAM_VALUE.param_id holds 16 characters."""
 
-Converter = Callable[[float], Any]
+Converter = Callable[..., Any]
+"""A value's converter: a function of the float, or an enum class (its member of that value)."""
 
 
 @dataclass(frozen=True)

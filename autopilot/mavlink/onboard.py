@@ -43,6 +43,7 @@ from autopilot.mavlink.telemetry import DEFAULT_STREAMS
 from auvlink.geo import GeoOrigin, GeoPoint
 from auvlink.mavlink.identity import Identity
 from auvlink.mavlink.mission_items import home_item as home_mission_item
+from auvlink.mavlink.nav_sensors import GpsReport
 from auvlink.records import BatteryReading, NavFix, RawMissionItem
 
 if TYPE_CHECKING:
@@ -70,6 +71,9 @@ class Onboard:
     navigator: Navigator | None = None
     """The estimator the controller flies on: set once the simulator sends the navigation
     sensors and the first position fix started it; None with the ideal pose (ODOMETRY)."""
+    gps_report: GpsReport | None = None
+    """The GPS receiver's newest report besides its position (GPS_RAW_INT's satellites and
+    accuracies); None before a GPS has spoken."""
     home_item: bool = False
     """ArduPilot's mission convention (the ArduPilot identity): item 0 is home, not flown."""
     streams: StreamScheduler = field(default_factory=lambda: StreamScheduler(DEFAULT_STREAMS))

@@ -26,6 +26,7 @@ counts (autopilot/core/navigation/estimator.py).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from pymavlink.dialects.v20 import ardupilotmega as apm
 from pymavlink.dialects.v20 import common as mavlink
@@ -176,6 +177,30 @@ def _gps_input(t: float, gps_id: int, point, accuracy: float, satellites: int):
         round(point.lat * 1e7), round(point.lon * 1e7), point.alt,
         1.0, 1.0, 0.0, 0.0, 0.0, 0.0, accuracy, 0.0, satellites, 0,
     )  # fmt: skip
+
+
+@dataclass(slots=True)
+class GpsReport:
+    """What a GPS receiver says of its fix besides the position, as AP_GPS keeps it for
+    GPS_RAW_INT: satellites in view, the dilutions of precision and the horizontal accuracy
+    (m; NaN when the receiver gave none)."""
+
+    t: float
+    satellites: int
+    hdop: float
+    vdop: float
+    horiz_accuracy: float
+
+
+def decode_gps_report(msg: mavlink.MAVLink_gps_input_message) -> GpsReport | None:
+    """The receiver's report of a GPS_INPUT of the surface GPS (gps_id 0) with a 3D fix;
+    None otherwise (the acoustic positioner's fixes are not a GPS's, as in ArduPilot, where
+    a second GPS_INPUT id is a second receiver)."""
+    if msg.fix_type < FIX_3D or msg.gps_id != GPS_ID:
+        return None
+    ignored = msg.ignore_flags & mavlink.GPS_INPUT_IGNORE_FLAG_HORIZONTAL_ACCURACY
+    accuracy = math.nan if ignored else float(msg.horiz_accuracy)
+    return GpsReport(msg.time_usec * 1e-6, msg.satellites_visible, msg.hdop, msg.vdop, accuracy)
 
 
 def decode_position(msg: mavlink.MAVLink_gps_input_message, origin: GeoOrigin):

@@ -155,5 +155,6 @@ def test_with_the_navigation_sensors_is_armable_returns_at_the_surface_and_the_v
         assert time.monotonic() < deadline, "never armable"
         time.sleep(0.5)
     assert v.gps_0.fix_type == 3 and v.ekf_ok
+    assert (v.gps_0.satellites_visible, v.gps_0.eph) == (10, 100)  # the receiver's GPS_INPUT
     arm_in(v, "STABILIZE")
     assert v.armed

@@ -108,11 +108,16 @@ class PathHeading:
 
     @property
     def _rate_per_metre(self) -> float:
-        return self.traverse.path.heading(0.0)[1]
+        return self._heading(0.0)[1]
+
+    def _heading(self, s: float) -> tuple[float, float]:
+        heading = self.traverse.path.heading(s)
+        assert heading is not None, "a path heading is planned only for a path with a direction"
+        return heading
 
     def at(self, t: float) -> tuple[float, float, float]:
         s, sd, sdd = self.traverse.progress(t)
-        psi, k = self.traverse.path.heading(s)
+        psi, k = self._heading(s)
         return psi, k * sd, k * sdd
 
     def steady(self, t: float) -> bool:

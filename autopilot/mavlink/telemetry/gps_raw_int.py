@@ -10,13 +10,16 @@ to NO_FIX, not NO_GPS, when its messages stop for AP_GPS's GPS_TIMEOUT_MS. The r
 the simulator's (GPS_INPUT id 0), whose fixes the estimator fuses; with the ideal pose
 (``sitl --nav ideal``) the position is the simulator's navigation fix, not a GPS, and the
 message says NO_GPS. While the fix holds, lat, lon and alt are the estimate's, just corrected
-by it; satellites, eph and the accuracies are "unknown" (the estimator keeps only the fix's
-position). The message is in ArduSub's extended-status group and streams at that group's
-default, SRn_EXT_STAT's 1 Hz, as SYS_STATUS does.
+by it; satellites_visible, eph and epv (HDOP and VDOP x 100) and h_acc (mm) are the
+receiver's last GPS_INPUT's, as AP_GPS passes them through (satellites 255 and eph/epv
+"unknown" before it has given any); vel and cog are "unknown" (the fixes carry no velocity).
+The message is in ArduSub's extended-status group and streams at that group's default,
+SRn_EXT_STAT's 1 Hz, as SYS_STATUS does.
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -58,20 +61,43 @@ def build(v: Onboard) -> mavlink.MAVLink_gps_raw_int_message:
     fix = gps_fix_type(v)
     lat = lon = alt = 0
     satellites = 0
+    eph = epv = UNKNOWN_U16
+    h_acc = 0
     if fix == mavlink.GPS_FIX_TYPE_3D_FIX:
         est = v.navigator.estimate()
         geo = v.origin.to_geodetic(est.x, est.y, est.z)
         lat, lon, alt = round(geo.lat * 1e7), round(geo.lon * 1e7), round(geo.alt * 1e3)
-        satellites = UNKNOWN_SATELLITES
+        report = v.gps_report
+        if report is None:
+            satellites = UNKNOWN_SATELLITES
+        else:
+            satellites = min(report.satellites, UNKNOWN_SATELLITES - 1)
+            eph, epv = _dop(report.hdop), _dop(report.vdop)
+            h_acc = _millimetres(report.horiz_accuracy)
     return mavlink.MAVLink_gps_raw_int_message(
         int(v.sim_t * 1e6),
         fix,
         lat,
         lon,
         alt,
-        UNKNOWN_U16,
-        UNKNOWN_U16,
+        eph,
+        epv,
         UNKNOWN_U16,
         UNKNOWN_U16,
         satellites,
+        h_acc=h_acc,
     )
+
+
+def _dop(dop: float) -> int:
+    """A dilution of precision as GPS_RAW_INT's eph/epv (x 100; unknown if not a number)."""
+    if not math.isfinite(dop) or dop < 0.0:
+        return UNKNOWN_U16
+    return min(UNKNOWN_U16 - 1, round(dop * 100.0))
+
+
+def _millimetres(metres: float) -> int:
+    """An accuracy as GPS_RAW_INT's h_acc (mm; 0 when the receiver gave none)."""
+    if not math.isfinite(metres) or metres < 0.0:
+        return 0
+    return min(0xFFFFFFFF, round(metres * 1e3))

@@ -13,7 +13,9 @@ from autopilot.mavlink.data_streams import request_data_stream
 from autopilot.mavlink.onboard import Onboard
 from autopilot.mavlink.telemetry.ekf_status_report import IDEAL
 from autopilot.mavlink.telemetry.gps_raw_int import GPS_TIMEOUT_S
-from auvlink.nav_readings import DvlReading
+from auvlink.geo import GeoOrigin
+from auvlink.mavlink import nav_sensors as codec
+from auvlink.nav_readings import DvlReading, GpsFix, UsblFix
 from auvlink.records import NavFix
 from auvlink.vehicle import load_vehicle
 from tests.support.navigation import at_rest, started
@@ -144,6 +146,23 @@ def test_gps_raw_int_has_a_3d_fix_at_the_surface_and_no_fix_once_it_stops():
     dived = sent(vehicle(nav), "GPS_RAW_INT")
     assert dived.fix_type == M.GPS_FIX_TYPE_NO_FIX  # the receiver is there, without a fix
     assert (dived.lat, dived.lon, dived.satellites_visible) == (0, 0, 0)
+
+
+def test_gps_raw_int_passes_the_receivers_satellites_dilution_and_accuracy_through():
+    """As AP_GPS does with a GPS_INPUT receiver: satellites_visible, HDOP/VDOP x 100 as eph/epv
+    and the horizontal accuracy in mm, from the receiver's last GPS_INPUT (here the
+    simulator's, through real bytes); the acoustic positioner's GPS_INPUT is not a GPS's."""
+    origin = GeoOrigin()
+    gps_input = codec.encode_gps(GpsFix(3.0, 1.0, 2.0), origin, 2.0, satellites=12)
+    usbl_input = codec.encode_usbl(UsblFix(3.0, 1.0, 2.0, 30.0, 30.1), origin, 3.0)
+    assert codec.decode_gps_report(wire(usbl_input)) is None
+    v = vehicle(started(3.0))
+    unknown = sent(v, "GPS_RAW_INT")  # a 3D fix, no report kept: satellites unknown
+    assert (unknown.satellites_visible, unknown.eph, unknown.h_acc) == (255, 0xFFFF, 0)
+    v.gps_report = codec.decode_gps_report(wire(gps_input))
+    gps = sent(v, "GPS_RAW_INT")
+    assert (gps.satellites_visible, gps.eph, gps.epv, gps.h_acc) == (12, 100, 100, 2000)
+    assert (gps.vel, gps.cog) == (0xFFFF, 0xFFFF)
 
 
 def test_gps_raw_int_says_no_gps_until_a_receiver_spoke_and_with_the_ideal_pose():
