@@ -51,11 +51,36 @@ MODULES = (
     "autopilot.core.guidance.paths",
     "autopilot.core.guidance.executor",
     "campaign.metrics",
+    "auvlink.nav_readings",
+    "sitl.nav_sensors.cadence",
+    "sitl.nav_sensors.normal",
+    "sitl.nav_sensors.readings",
+    "sitl.nav_sensors.imu",
+    "sitl.nav_sensors.compass",
+    "sitl.nav_sensors.pressure",
+    "sitl.nav_sensors.dvl",
+    "sitl.nav_sensors.gps",
+    "sitl.nav_sensors.usbl",
+    "sitl.nav_sensors.schedule",
+    "autopilot.core.navigation.covariance",
+    "autopilot.core.navigation.heading",
+    "autopilot.core.navigation.horizontal",
+    "autopilot.core.navigation.vertical",
+    "autopilot.core.navigation.gating",
+    "autopilot.core.navigation.history",
+    "autopilot.core.navigation.calibration",
+    "autopilot.core.navigation.estimator",
+    "autopilot.core.navigation.source",
+    "sitl.nav_in_loop",
 )
 """What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
-mission (guidance's executor, paths and profiles: most of its time in the spiral mission) and a
-campaign run's figures. Not the records (auvlink/records.py): orjson, which encodes them for
-the bus, crashes on a compiled dataclass."""
+mission (guidance's executor, paths and profiles: most of its time in the spiral mission), a
+campaign run's figures, and the navigation in the loop (``nav="sensors"``): the sensor models,
+the estimator and its source, and the readings between them, which travel as MAVLink, never
+as JSON. Each group after the modules it imports. Not the bus records (auvlink/records.py,
+auvlink/topics.py): orjson, which encodes them for the bus, crashes on a compiled dataclass.
+Not the sensor faults (sitl/nav_sensors/faults.py): the scenario's player copies them field by
+field through ``__slots__``, which a compiled class does not have."""
 
 
 def source_of(module: str) -> Path:

@@ -10,15 +10,21 @@ from dataclasses import dataclass
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame, UsblFix
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, init=False)
 class PressureReading:
-    """The external pressure sensor (SCALED_PRESSURE2)."""
+    """The external pressure sensor (SCALED_PRESSURE2); its own ``__init__`` as the frequent
+    readings' (auvlink/nav_readings.py)."""
 
     t: float
     pressure_hpa: float
     """Absolute, of the water above the sensor and the air above it."""
     temperature: float
     """degC."""
+
+    def __init__(self, t: float, pressure_hpa: float, temperature: float) -> None:
+        self.t = t
+        self.pressure_hpa = pressure_hpa
+        self.temperature = temperature
 
 
 class _Carrier:

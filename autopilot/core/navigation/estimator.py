@@ -154,21 +154,6 @@ class NavHealth:
     uncertainty: float
 
 
-class _Gate:
-    """A gate parameter's field (SD): setting it sets the NIS threshold of each of its
-    measurement kinds, for that kind's number of dimensions."""
-
-    def __init__(self, *kinds: tuple[str, int]) -> None:
-        self.kinds = kinds
-
-    def __get__(self, nav: Navigator | None, owner: type | None = None) -> float | _Gate:
-        return self if nav is None else nav._gates[self.kinds[0][0]]
-
-    def __set__(self, nav: Navigator, sigmas: float) -> None:
-        for kind, dof in self.kinds:
-            nav._set_gate(kind, sigmas, dof)
-
-
 class Navigator:
     """The estimator. Build it at a known pose; then each tick ``predict`` and ``fuse_*``."""
 
@@ -183,7 +168,6 @@ class Navigator:
     gps_noise: float
     usbl_noise: float
     usbl_range_noise: float
-    max_delay: float
     speed_bound: float
     accel_bound: float
     rate_bound: float
@@ -237,10 +221,41 @@ class Navigator:
         self._gates[kind] = sigmas
         self._thresholds[kind] = chi2_gate(sigmas, dof)
 
-    compass_gate = _Gate((COMPASS, 1))
-    velocity_gate = _Gate((DVL, 3))
-    position_gate = _Gate((GPS, 2), (USBL, 3))
-    depth_gate = _Gate((DEPTH, 1))
+    # The gates (SD): setting one sets the NIS threshold of each of its measurement kinds, for
+    # that kind's number of dimensions. Properties, not a descriptor class: compiled, a class
+    # attribute of a native class is an instance attribute's default, not a descriptor.
+    @property
+    def compass_gate(self) -> float:
+        return self._gates[COMPASS]
+
+    @compass_gate.setter
+    def compass_gate(self, sigmas: float) -> None:
+        self._set_gate(COMPASS, sigmas, 1)
+
+    @property
+    def velocity_gate(self) -> float:
+        return self._gates[DVL]
+
+    @velocity_gate.setter
+    def velocity_gate(self, sigmas: float) -> None:
+        self._set_gate(DVL, sigmas, 3)
+
+    @property
+    def position_gate(self) -> float:
+        return self._gates[GPS]
+
+    @position_gate.setter
+    def position_gate(self, sigmas: float) -> None:
+        self._set_gate(GPS, sigmas, 2)
+        self._set_gate(USBL, sigmas, 3)
+
+    @property
+    def depth_gate(self) -> float:
+        return self._gates[DEPTH]
+
+    @depth_gate.setter
+    def depth_gate(self, sigmas: float) -> None:
+        self._set_gate(DEPTH, sigmas, 1)
 
     @property
     def max_delay(self) -> float:

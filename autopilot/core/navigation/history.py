@@ -35,10 +35,12 @@ Covariance = tuple[float, float, float, float, float, float, float, float, float
 """Horizontal p00, p01, p11, then vertical p00, p01, p02, p11, p12, p22."""
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, init=False)
 class Event:
     """One update of the translational filters: when, what (kind and its measurement tuple,
-    noise included), the state before and after it and the covariance after it."""
+    noise included), the state before and after it and the covariance after it. Its own
+    ``__init__``, built natively when compiled, as the frequent readings' (one event per
+    depth reading and checkpoint)."""
 
     t: float
     kind: str
@@ -46,6 +48,17 @@ class Event:
     before: State
     after: State
     covariance: Covariance
+
+    def __init__(
+        self, t: float, kind: str, measurement: tuple[float, ...], before: State, after: State,
+        covariance: Covariance,
+    ) -> None:  # fmt: skip
+        self.t = t
+        self.kind = kind
+        self.measurement = measurement
+        self.before = before
+        self.after = after
+        self.covariance = covariance
 
 
 def state_of(h: HorizontalFilter, v: VerticalFilter) -> State:

@@ -29,9 +29,9 @@ no clock; the in-process closed loop can drive it exactly as the autopilot's lin
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
-from collections.abc import Callable
 
 from autopilot.core.navigation.calibration import SensorCalibration
 from autopilot.core.navigation.estimator import COMPASS, FUTURE_SLACK_S, IMU, Navigator
@@ -49,6 +49,7 @@ from auvlink.records import NavFix
 from auvlink.topics import NavInnovation
 
 AidingReading = DepthReading | DvlReading | GpsFix | UsblFix
+SENSOR_OF: dict[type, str] = {DepthReading: DEPTH, DvlReading: DVL, GpsFix: GPS, UsblFix: USBL}
 VERDICTS_KEPT = 1000
 """The newest verdicts kept for a caller that does not clear them (a run without a bus):
 about 13 s of every sensor at its default rate (76 readings a second)."""
@@ -82,13 +83,6 @@ class NavSource:
         self._held: deque[AidingReading] = deque(maxlen=HELD_MAX)
         self._heading: HeadingReading | None = None
         self._depth: DepthReading | None = None
-        nav = self.navigator
-        self._fuse: dict[type, tuple[str, Callable[[AidingReading], bool]]] = {
-            DepthReading: (DEPTH, nav.fuse_depth),
-            DvlReading: (DVL, nav.fuse_dvl),
-            GpsFix: (GPS, nav.fuse_gps),
-            UsblFix: (USBL, nav.fuse_usbl),
-        }
 
     def counts_line(self) -> str:
         """Per sensor fused/gated/refused, then the refusals by reason (the exit line)."""
@@ -131,10 +125,9 @@ class NavSource:
         held = self._held
         if held:
             aided = False
-            fusers = self._fuse
             for reading in held:
-                kind, fuse = fusers[type(reading)]
-                aided = fuse(reading) or aided
+                kind, fused = self._fuse(reading)
+                aided = fused or aided
                 self._judged(t, kind, reading.t)
             held.clear()
             if aided:
@@ -142,6 +135,18 @@ class NavSource:
         self.fix = NavFix(nav.t, nav.horizontal.xn, nav.horizontal.xe, nav.vertical.z,
                           nav.heading.psi)  # fmt: skip
         return self.fix
+
+    def _fuse(self, reading: AidingReading) -> tuple[str, bool]:
+        """The reading's sensor and whether the Navigator fused it (a method, not a table of
+        bound methods: compiled, those are Python calls)."""
+        nav = self.navigator
+        if isinstance(reading, DepthReading):
+            return DEPTH, nav.fuse_depth(reading)
+        if isinstance(reading, DvlReading):
+            return DVL, nav.fuse_dvl(reading)
+        if isinstance(reading, GpsFix):
+            return GPS, nav.fuse_gps(reading)
+        return USBL, nav.fuse_usbl(reading)
 
     def _judged(self, t: float, kind: str, stamp: float) -> None:
         s = self.navigator.stats[kind]
@@ -172,8 +177,8 @@ class NavSource:
                 self._refuse(t, COMPASS, heading.t, "nonfinite")
         position: GpsFix | UsblFix | None = None
         for reading in self._held:
-            kind = self._fuse[type(reading)][0]
-            values = [getattr(reading, name) for name in reading.__slots__]
+            kind = SENSOR_OF[type(reading)]
+            values = [getattr(reading, f.name) for f in dataclasses.fields(reading)]
             if not math.isfinite(sum(v for v in values if not isinstance(v, bool))):
                 self._refuse(t, kind, reading.t, "nonfinite")
             elif reading.t > t + FUTURE_SLACK_S:
