@@ -6,6 +6,7 @@ simulation time) and listed by ``NavSensors.sample`` at the sample it is deliver
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame, UsblFix
 
@@ -27,11 +28,16 @@ class PressureReading:
         self.temperature = temperature
 
 
-class _Carrier:
-    """A shared reading (``reading``) with its message's other fields; stamped as it is."""
+Shared = TypeVar("Shared", DvlReading, GpsFix, UsblFix)
 
-    __slots__ = ()
-    reading: DvlReading | GpsFix | UsblFix
+
+@dataclass(slots=True)
+class _Carrier(Generic[Shared]):
+    """A shared reading (``reading``) with its message's other fields; stamped as it is.
+    Generic, not a union narrowed in each carrier: mypyc compiles no attribute redefined
+    with another type."""
+
+    reading: Shared
 
     @property
     def t(self) -> float:
@@ -39,10 +45,9 @@ class _Carrier:
 
 
 @dataclass(slots=True)
-class DvlPing(_Carrier):
+class DvlPing(_Carrier[DvlReading]):
     """One DVL velocity report with bottom lock (VISION_POSITION_DELTA, DISTANCE_SENSOR)."""
 
-    reading: DvlReading
     interval: float
     """s since the previous ping."""
     fom: float
@@ -54,20 +59,18 @@ class DvlPing(_Carrier):
 
 
 @dataclass(slots=True)
-class GpsReading(_Carrier):
+class GpsReading(_Carrier[GpsFix]):
     """A GPS fix (GPS_INPUT gps_id 0); ``accuracy`` its horizontal SD per axis, m."""
 
-    reading: GpsFix
     accuracy: float
     satellites: int
 
 
 @dataclass(slots=True)
-class UsblReading(_Carrier):
+class UsblReading(_Carrier[UsblFix]):
     """An acoustic fix (GPS_INPUT gps_id 1), delivered after the acoustic travel time;
     ``accuracy`` its SD per axis at this slant range, m."""
 
-    reading: UsblFix
     accuracy: float
 
 

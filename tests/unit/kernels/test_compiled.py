@@ -14,7 +14,7 @@ import pytest
 from kernels import compiled
 
 FLIGHT = """
-import json, sys
+import dataclasses, hashlib, json, sys
 from pathlib import Path
 from kernels import compiled
 if sys.argv[1]:
@@ -26,25 +26,38 @@ from auvlink.vehicle import load_vehicle
 from campaign.metrics import run_digest
 from sitl.closed_loop import run_closed_loop
 from sitl.dynamics import VehicleState
-from sitl.events import paper_robustness
+from sitl.events import CompassBias, DvlLockLoss, UsblOutliers, paper_robustness
+nav = sys.argv[2]
 vehicle = load_vehicle("auv")
+vehicle = dataclasses.replace(
+    vehicle, sensors=dataclasses.replace(vehicle.sensors, seafloor_depth=40.0)
+)
 spiral = PaperSpiral()
 p = spiral.sample(0.0).pos
 start = VehicleState(0.0, p[0], p[1], p[2], 0.0, 0.0, 0.0, 0.0, 0.0)
-events = paper_robustness(5.0, 10.0)
-log = run_closed_loop(vehicle, make_controller(vehicle), spiral, 15.0, start, events, seed=4)
-print(json.dumps({"digest": run_digest(log), "loaded": compiled.loaded()}))
+if nav == "ideal":
+    events = paper_robustness(5.0, 10.0)
+else:  # the sensors' faults: outliers gated, a compass bias, the DVL's lock lost a while
+    events = [UsblOutliers(3.0, 0.5, None, 6.0), CompassBias(5.0, 0.0, 20.0, 0.0, 4.0),
+              DvlLockLoss(8.0, 2.0)]
+log = run_closed_loop(
+    vehicle, make_controller(vehicle), spiral, 15.0, start, events, seed=4, nav=nav
+)
+# The navigation's own records, every float by its repr (exact): the verdicts and estimates.
+navigation = hashlib.sha256(repr(
+    ([dataclasses.astuple(i) for i in log.innovations],
+     [dataclasses.astuple(e) for e in log.nav_estimates])
+).encode()).hexdigest()[:16]
+print(json.dumps({"digest": run_digest(log), "navigation": navigation,
+                  "estimates": len(log.nav_estimates), "loaded": compiled.loaded()}))
 """
 
 
-def _fly(build_dir: str) -> dict:
+def _fly(build_dir: str, nav: str = "ideal") -> dict:
     done = subprocess.run(
-        [sys.executable, "-c", FLIGHT, build_dir],
-        capture_output=True,
-        text=True,
-        check=True,
-        cwd=compiled.ROOT,
-    )
+        [sys.executable, "-c", FLIGHT, build_dir, nav],
+        capture_output=True, text=True, check=True, cwd=compiled.ROOT, timeout=300,
+    )  # fmt: skip
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -65,6 +78,17 @@ def test_the_compiled_modules_fly_the_pure_modules_floats_bit_for_bit():
     pure = _fly("")
     assert set(native["loaded"].values()) == {"compiled"}
     assert native["digest"] == pure["digest"]
+
+
+@pytest.mark.optional(reason="the compiled modules exist only after `make compiled`")
+def test_the_compiled_navigation_flies_the_pure_sensors_and_estimates_bit_for_bit():
+    if not compiled.loadable(compiled.DEFAULT_DIR):
+        pytest.skip("no compiled build (make compiled)")
+    native = _fly(str(compiled.DEFAULT_DIR), "sensors")
+    pure = _fly("", "sensors")
+    assert set(native["loaded"].values()) == {"compiled"}
+    assert pure["estimates"] > 100  # the estimator started and ran: a flight on its fixes
+    assert (native["digest"], native["navigation"]) == (pure["digest"], pure["navigation"])
 
 
 CHOICE = """
