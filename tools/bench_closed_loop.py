@@ -11,7 +11,8 @@ bottom in the last 50 m only, as a real dive to that depth.
 
 ``--build pure|compiled|both`` flies each run in a fresh process with that form of the core
 (kernels/compiled.py), the forms alternated, and with both prints the ratio of their median
-CPU times (target: compiled at least 3.2 x pure, 1000x real time where pure is 320x). Without
+CPU times (target: compiled at least 3.2 x pure, 1000x real time where pure is 320x); with
+``--nav both`` too, each form's sensors / ideal ratio, from the same alternated runs. Without
 it the runs fly in this process, with the core ``kernels.chosen`` took.
 """
 
@@ -105,6 +106,19 @@ def compare_builds(args: argparse.Namespace, navs: tuple[NavMode, ...], seafloor
                 f"  {nav:7s} compiled / pure speed: {ratio:.2f} of medians; pairs "
                 f"{min(pairs):.2f}-{max(pairs):.2f} (target at least {TARGET_COMPILED:.1f})"
             )
+    if len(navs) == 2:
+        for build in builds:
+            print_nav_ratio(f"{build:8s} ", cpu[build, "sensors"], cpu[build, "ideal"])
+
+
+def print_nav_ratio(label: str, sensors: list[float], ideal: list[float]) -> None:
+    """The sensors run's CPU over the ideal one's: of the medians, and the alternated pairs'."""
+    ratios = [s / i for s, i in zip(sensors, ideal, strict=True)]
+    ratio = statistics.median(sensors) / statistics.median(ideal)
+    print(
+        f"  {label}sensors / ideal, cpu: {ratio:.2f} of medians; pairs "
+        f"{min(ratios):.2f}-{max(ratios):.2f} (target at most {TARGET_RATIO:.2f})"
+    )
 
 
 def main() -> None:
@@ -154,12 +168,7 @@ def main() -> None:
             f"(target {TARGET_SPEEDUP:.0f}x), {c / args.duration * 1e4:.1f} us a tick"
         )
     if len(navs) == 2:
-        ratios = [s / i for s, i in zip(cpu["sensors"], cpu["ideal"], strict=True)]
-        ratio = statistics.median(cpu["sensors"]) / statistics.median(cpu["ideal"])
-        print(
-            f"  sensors / ideal, cpu: {ratio:.2f} of medians; pairs "
-            f"{min(ratios):.2f}-{max(ratios):.2f} (target at most {TARGET_RATIO:.2f})"
-        )
+        print_nav_ratio("", cpu["sensors"], cpu["ideal"])
 
 
 if __name__ == "__main__":
