@@ -54,7 +54,6 @@ MODULES = (
     "auvlink.nav_readings",
     "sitl.nav_sensors.cadence",
     "sitl.nav_sensors.normal",
-    "sitl.nav_sensors.readings",
     "sitl.nav_sensors.imu",
     "sitl.nav_sensors.compass",
     "sitl.nav_sensors.pressure",
@@ -80,7 +79,9 @@ the estimator and its source, and the readings between them, which travel as MAV
 as JSON. Each group after the modules it imports. Not the bus records (auvlink/records.py,
 auvlink/topics.py): orjson, which encodes them for the bus, crashes on a compiled dataclass.
 Not the sensor faults (sitl/nav_sensors/faults.py): the scenario's player copies them field by
-field through ``__slots__``, which a compiled class does not have."""
+field through ``__slots__``, which a compiled class does not have. Not the simulator's own
+records (sitl/nav_sensors/readings.py): its carriers share a stamp through a base class whose
+``reading`` each narrows, which mypyc refuses, and they are made a few times a second."""
 
 
 def source_of(module: str) -> Path:

@@ -6,15 +6,13 @@ simulation time) and listed by ``NavSensors.sample`` at the sample it is deliver
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Generic, TypeVar
 
 from auvlink.nav_readings import DvlReading, GpsFix, ImuFrame, UsblFix
 
 
-@dataclass(slots=True, init=False)
+@dataclass(slots=True)
 class PressureReading:
-    """The external pressure sensor (SCALED_PRESSURE2); its own ``__init__`` as the frequent
-    readings' (auvlink/nav_readings.py)."""
+    """The external pressure sensor (SCALED_PRESSURE2)."""
 
     t: float
     pressure_hpa: float
@@ -22,22 +20,12 @@ class PressureReading:
     temperature: float
     """degC."""
 
-    def __init__(self, t: float, pressure_hpa: float, temperature: float) -> None:
-        self.t = t
-        self.pressure_hpa = pressure_hpa
-        self.temperature = temperature
 
+class _Carrier:
+    """A shared reading (``reading``) with its message's other fields; stamped as it is."""
 
-Shared = TypeVar("Shared", DvlReading, GpsFix, UsblFix)
-
-
-@dataclass(slots=True)
-class _Carrier(Generic[Shared]):
-    """A shared reading (``reading``) with its message's other fields; stamped as it is.
-    Generic, not a union narrowed in each carrier: mypyc compiles no attribute redefined
-    with another type."""
-
-    reading: Shared
+    __slots__ = ()
+    reading: DvlReading | GpsFix | UsblFix
 
     @property
     def t(self) -> float:
@@ -45,9 +33,10 @@ class _Carrier(Generic[Shared]):
 
 
 @dataclass(slots=True)
-class DvlPing(_Carrier[DvlReading]):
+class DvlPing(_Carrier):
     """One DVL velocity report with bottom lock (VISION_POSITION_DELTA, DISTANCE_SENSOR)."""
 
+    reading: DvlReading
     interval: float
     """s since the previous ping."""
     fom: float
@@ -59,18 +48,20 @@ class DvlPing(_Carrier[DvlReading]):
 
 
 @dataclass(slots=True)
-class GpsReading(_Carrier[GpsFix]):
+class GpsReading(_Carrier):
     """A GPS fix (GPS_INPUT gps_id 0); ``accuracy`` its horizontal SD per axis, m."""
 
+    reading: GpsFix
     accuracy: float
     satellites: int
 
 
 @dataclass(slots=True)
-class UsblReading(_Carrier[UsblFix]):
+class UsblReading(_Carrier):
     """An acoustic fix (GPS_INPUT gps_id 1), delivered after the acoustic travel time;
     ``accuracy`` its SD per axis at this slant range, m."""
 
+    reading: UsblFix
     accuracy: float
 
 
