@@ -75,14 +75,15 @@ MODULES = (
 )
 """What is compiled: the in-process loop's hot path, the loop itself included, the legs of a
 mission (guidance's executor, paths, profiles and heading plan: most of its time in the spiral
-mission), a campaign run's figures, and the navigation in the loop (``nav="sensors"``): the sensor models,
-the estimator and its source, and the readings between them, which travel as MAVLink, never
-as JSON. Each group after the modules it imports. Not the bus records (auvlink/records.py,
-auvlink/topics.py): orjson, which encodes them for the bus, crashes on a compiled dataclass.
-Not the sensor faults (sitl/nav_sensors/faults.py): the scenario's player copies them field by
-field through ``__slots__``, which a compiled class does not have. Not the simulator's own
-records (sitl/nav_sensors/readings.py): its carriers share a stamp through a base class whose
-``reading`` each narrows, which mypyc refuses, and they are made a few times a second."""
+mission), a campaign run's figures, and the navigation in the loop (``nav="sensors"``): the
+sensor models, the estimator and its source, and the readings between them, which travel as
+MAVLink, never as JSON. Each group after the modules it imports. Not the bus records
+(auvlink/records.py, auvlink/topics.py): orjson, which encodes them for the bus, crashes on a
+compiled dataclass. Not the sensor faults (sitl/nav_sensors/faults.py): the scenario's player
+copies them field by field through ``__slots__``, which a compiled class does not have. Not
+the simulator's own records (sitl/nav_sensors/readings.py): its carriers share a stamp through
+a base class whose ``reading`` each narrows, which mypyc refuses, and they are made a few times
+a second."""
 
 
 def source_of(module: str) -> Path:
