@@ -17,22 +17,36 @@ M = mavutil.mavlink
 POSHOLD = Mode.POSHOLD
 
 
-def position(stack, after_ms=0):
-    msg = stack.recv("LOCAL_POSITION_NED", 10.0, lambda m: m.time_boot_ms >= after_ms)
+def position(stack, after_ms=0, timeout=60.0):
+    msg = stack.recv("LOCAL_POSITION_NED", timeout, lambda m: m.time_boot_ms >= after_ms)
     assert msg is not None, "telemetry stopped"
     return msg
 
 
-def texts_until(stack, seconds):
-    """Whole STATUSTEXTs (chunks joined) heard for ``seconds`` of wall time."""
-    gcs, out, deadline = stack.gcs(), [], time.time() + seconds
-    assembler = TextAssembler()
-    while time.time() < deadline:
-        msg = gcs.recv_match(type="STATUSTEXT", blocking=True, timeout=0.2)
-        text = assembler.add(msg) if msg is not None else None
-        if text is not None:
-            out.append(text)
-    return out
+def heard_texts(stack) -> list[str]:
+    """Every whole STATUSTEXT (chunks joined) the ground station hears from now on, whichever
+    read takes it off the link: a text that arrives while the test waits for another message
+    is kept, not lost."""
+    said, assembler = [], TextAssembler()
+
+    def keep(_link, msg) -> None:
+        if msg.get_type() == "STATUSTEXT":
+            text = assembler.add(msg)
+            if text is not None:
+                said.append(text)
+
+    stack.gcs().message_hooks.append(keep)
+    return said
+
+
+def wait_said(stack, said, words, timeout=30.0) -> bool:
+    """Read the link until a text with ``words`` has been heard (True) or ``timeout`` passed."""
+    deadline = time.time() + timeout
+    while not any(words in t for t in said):
+        if time.time() > deadline:
+            return False
+        stack.gcs().recv_match(blocking=True, timeout=0.2)
+    return True
 
 
 @pytest.mark.timeout(240)
@@ -48,12 +62,16 @@ def test_a_flood_of_hostile_pilot_input_leaves_a_holding_vehicle_where_it_is(sta
     stranger_bytes = M.MAVLink_manual_control_message(stack.sysid, 1000, 1000, 1000, 1000, 0).pack(
         stranger
     )
+    said = heard_texts(stack)
     for k in range(3000):  # a flood: neutral sticks, as fast as the socket takes them
         gcs.mav.manual_control_send(stack.sysid, 0, 0, 500, 0, 0)
         if k % 10 == 0:
             gcs.write(stranger_bytes)
-    said = texts_until(stack, 1.0)  # the flood drains (a burst beyond the socket's buffer is
-    # lost in the kernel, as on any link): what follows must arrive
+    # the flood drains (a burst beyond the socket's buffer is lost in the kernel, as on any
+    # link): a command answered after it says the autopilot has read what came before, so
+    # what follows arrives
+    stack.command(M.MAV_CMD_REQUEST_MESSAGE, M.MAVLINK_MSG_ID_AUTOPILOT_VERSION, timeout=30.0)
+    assert wait_said(stack, said, "Pilot input from system 42 ignored"), said
     gcs.mav.manual_control_send(stack.sysid, 32767, 32767, 32767, 32767, 0)  # axes "unused"
     gcs.mav.set_position_target_global_int_send(
         0, stack.sysid, 1, M.MAV_FRAME_GLOBAL_INT, 0b110111111000,
@@ -63,9 +81,7 @@ def test_a_flood_of_hostile_pilot_input_leaves_a_holding_vehicle_where_it_is(sta
         0, stack.sysid, 1, M.MAV_FRAME_LOCAL_NED, 0b110111000111,
         0, 0, 0, math.nan, 0.0, 0.0, 0, 0, 0, 0, 0,
     )  # fmt: skip  # a NaN velocity
-    said += texts_until(stack, 3.0)
-    assert any("Pilot input from system 42 ignored" in t for t in said), said
-    assert any("not in GUIDED" in t for t in said), said
+    assert wait_said(stack, said, "not in GUIDED"), said
     later = position(stack, held.time_boot_ms + 30_000)
     moved = math.dist((later.x, later.y, later.z), (held.x, held.y, held.z))
     assert moved < 0.05  # 30 s of the vehicle's time: the held point did not move
@@ -73,7 +89,7 @@ def test_a_flood_of_hostile_pilot_input_leaves_a_holding_vehicle_where_it_is(sta
     assert hb.custom_mode == POSHOLD  # nothing the flood said changed the mode
     # Once the stream stops, the pilot-input failsafe acts (FS_PILOT_INPUT 2, ArduSub's
     # default: disarm), after FS_PILOT_TIMEOUT of the pilot's own (wall) clock.
-    assert any("Lost manual control" in t for t in said + texts_until(stack, 4.0))
+    assert wait_said(stack, said, "Lost manual control"), said
     disarmed = stack.recv(
         "HEARTBEAT", 5.0, lambda m: not m.base_mode & M.MAV_MODE_FLAG_SAFETY_ARMED
     )
